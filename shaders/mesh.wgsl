@@ -49,22 +49,53 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     //#if ambient
     color = frame.ambient.rgb * obj.ka.rgb;
     //#endif
+    // Each kind's first light is peeled off its loop (`*_single`); a variant for exactly one light
+    // of a kind keeps only that, one for several only the loop (`*_many`), and the general shader
+    // both, the loop starting after the peeled light. On lavapipe a loop over the storage array
+    // costs about a sixth of a one-light Phong frame that the straight-line code does not.
     //#if directional
-    for (var i = 0u; i < frame.directional_count; i = i + 1u) {
+    var next_directional = 0u;
+    //#if directional_single
+    if (frame.directional_count > 0u) {
+        color = color + directional_contribution(lights[0], obj, form, n, v);
+        next_directional = 1u;
+    }
+    //#endif
+    //#if directional_many
+    for (var i = next_directional; i < frame.directional_count; i = i + 1u) {
         color = color + directional_contribution(lights[i], obj, form, n, v);
     }
     //#endif
+    //#endif
     //#if point
     let first_point = frame.directional_count;
-    for (var i = 0u; i < frame.point_count; i = i + 1u) {
+    var next_point = 0u;
+    //#if point_single
+    if (frame.point_count > 0u) {
+        color = color + positional_contribution(lights[first_point], obj, form, p, n, v);
+        next_point = 1u;
+    }
+    //#endif
+    //#if point_many
+    for (var i = next_point; i < frame.point_count; i = i + 1u) {
         color = color + positional_contribution(lights[first_point + i], obj, form, p, n, v);
     }
     //#endif
+    //#endif
     //#if spot
     let first_spot = frame.directional_count + frame.point_count;
-    for (var i = 0u; i < frame.spot_count; i = i + 1u) {
+    var next_spot = 0u;
+    //#if spot_single
+    if (frame.spot_count > 0u) {
+        color = color + positional_contribution(lights[first_spot], obj, form, p, n, v);
+        next_spot = 1u;
+    }
+    //#endif
+    //#if spot_many
+    for (var i = next_spot; i < frame.spot_count; i = i + 1u) {
         color = color + positional_contribution(lights[first_spot + i], obj, form, p, n, v);
     }
+    //#endif
     //#endif
     return tone_map(color);
 }
@@ -170,7 +201,9 @@ struct PhongOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    //#if vertex_color
     @location(2) tint: vec3<f32>,
+    //#endif
 }
 
 @vertex
@@ -183,7 +216,6 @@ fn vs_phong(
 ) -> PhongOut {
     let p = to_world(position);
     var out: PhongOut;
-    out.tint = vec3<f32>(1.0);
     //#if vertex_color
     out.tint = color;
     //#endif
@@ -215,6 +247,10 @@ fn phong_normal(world: vec3<f32>, normal: vec3<f32>, front_facing: bool) -> vec3
 
 @fragment
 fn fs_phong(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    return vec4<f32>(illuminate(in.world, phong_normal(in.world, in.normal, front_facing), in.tint), 1.0);
+    var tint = vec3<f32>(1.0);
+    //#if vertex_color
+    tint = in.tint;
+    //#endif
+    return vec4<f32>(illuminate(in.world, phong_normal(in.world, in.normal, front_facing), tint), 1.0);
 }
 //#endif

@@ -251,7 +251,7 @@ fn models_exr_and_shader_listing() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success());
     assert!(
-        text.contains("// ==== pipeline 1 of") && text.contains("directional=some point=none"),
+        text.contains("// ==== pipeline 1 of") && text.contains("directional=one point=none"),
         "{text}"
     );
     assert!(!text.contains("fn positional_contribution"));

@@ -73,8 +73,9 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
             "`{absent}` is in the lean variant [{key}]:\n{wgsl}"
         );
     }
+    // Exactly one directional light: straight-line code, no loop over the light array.
     assert!(
-        wgsl.contains("directional_contribution(lights[i]"),
+        wgsl.contains("directional_contribution(lights[0]") && !wgsl.contains("for ("),
         "{wgsl}"
     );
     let full = &code(&general[0].1);
@@ -160,15 +161,29 @@ fn light_changes_reuse_pipelines_and_a_new_kind_builds_one() {
         "a moved light rebuilt pipelines"
     );
 
-    // More spotlights: the same kinds, the same pipelines.
+    // A second spotlight: the variants with the spot loop instead of the one-spot code.
     let spot = scene.lights[1];
-    scene.lights.extend([spot, spot, spot]);
+    scene.lights.push(spot);
+    let err = prepared.update(&gpu.queue, &scene, (64, 48)).unwrap_err();
+    assert!(
+        matches!(err, shade::RenderError::FeaturesChanged { .. }),
+        "{err}"
+    );
+    renderer.prepare(&gpu.device, &scene).unwrap();
+    let looping = renderer.pipeline_count();
+    assert!(
+        looping > built,
+        "several spotlights reused the one-spot variants"
+    );
+    // More spotlights still: the same kinds and buckets, the same pipelines.
+    scene.lights.extend([spot, spot]);
     let prepared = renderer.prepare(&gpu.device, &scene).unwrap();
     assert_eq!(
         renderer.pipeline_count(),
-        built,
+        looping,
         "more lights of a present kind rebuilt pipelines"
     );
+    let built = looping;
     scene.lights.push(Light::Directional {
         direction: -DVec3::Y,
         color: DVec3::ONE,
@@ -211,7 +226,7 @@ fn keys_name_what_they_keep() {
     let (key, _) = &scene_variants(&scene, false).unwrap()[0];
     let shown = key.to_string();
     assert!(
-        shown.contains("directional=some")
+        shown.contains("directional=one")
             && shown.contains("point=none")
             && shown.contains("specular=none"),
         "{shown}"

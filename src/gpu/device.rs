@@ -31,6 +31,29 @@ impl HeadlessGpu {
     /// [`RenderError::NoAdapter`] (with a hint to install `mesa-vulkan-drivers`),
     /// [`RenderError::UnexpectedAdapter`] or [`RenderError::RequestDevice`].
     pub fn new() -> Result<Self, RenderError> {
+        Self::with_features(wgpu::Features::empty())
+    }
+
+    /// [`HeadlessGpu::new`] with `TIMESTAMP_QUERY` requested when the adapter offers it, so an
+    /// [`ImageRenderer`](super::ImageRenderer) times each pass on the GPU (benchmarks, reports).
+    /// [`HeadlessGpu::has_timestamps`] says whether it was granted.
+    ///
+    /// # Errors
+    /// As [`HeadlessGpu::new`].
+    pub fn with_timestamps() -> Result<Self, RenderError> {
+        Self::with_features(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// Whether the device has timestamp queries.
+    #[must_use]
+    pub fn has_timestamps(&self) -> bool {
+        self.device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// A device with those of `wanted` the adapter has.
+    fn with_features(wanted: wgpu::Features) -> Result<Self, RenderError> {
         let backends =
             wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
         let adapter =
@@ -56,7 +79,7 @@ impl HeadlessGpu {
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("shade headless device"),
-            required_features: wgpu::Features::empty(),
+            required_features: wanted & adapter.features(),
             required_limits: adapter.limits(),
             ..Default::default()
         }))

@@ -2,14 +2,16 @@
 //! pipeline is built for its key, and keys that are equal share pipelines across objects, renders
 //! and frames.
 //!
-//! Light counts: a key records which kinds of light are present, not how many. Measured on
-//! lavapipe, constant loop bounds per count bucket (as `override` constants) let LLVM unroll the
-//! light loops, which made first draws up to 40 % slower with no gain in warm frames, and every
-//! bucket boundary a scene crossed cost one more pipeline; so the loops run to the count in the
-//! frame uniform and the number of variants is bounded by the structural features alone. A scene
-//! keeps its pipelines while lights move, change colour or intensity, or are added or removed
-//! within the kinds it has; a new kind of light, the first non-trivial attenuation or soft spot
-//! edge, ambient appearing, or a material gaining k_s builds new ones.
+//! Light counts: a key records, per kind of light, none, exactly one or several. Exactly one is
+//! its own variant because it is the common case of golden tests and benchmarks and its shader
+//! has no loop: on lavapipe the loop over the storage array cost about a sixth of a one-light
+//! Phong frame (sphere-720p, `shade bench`). Beyond one, the loops run to the count in the frame
+//! uniform: constant loop bounds per count bucket (as `override` constants) let LLVM unroll the
+//! loops, which made first draws up to 40 % slower with no gain in warm frames, and every bucket
+//! boundary a scene crossed cost one more pipeline. A scene keeps its pipelines while lights
+//! move, change colour or intensity, or are added or removed within the buckets it has; a new
+//! kind of light, a second light of a kind, the first non-trivial attenuation or soft spot edge,
+//! ambient appearing, or a material gaining k_s builds new ones.
 
 use std::collections::BTreeSet;
 use std::fmt;
@@ -18,21 +20,22 @@ use super::mesh_buffers::MeshInfo;
 use super::pipelines::PipelineKind;
 use crate::scene::{Light, Object, Scene, ShadingMode, SpecularForm, ToneMap};
 
-/// Whether a kind of light is present: `LightBucket(0)` (none) or [`LightBucket::UNBOUNDED`].
+/// How many lights of a kind: `LightBucket(0)` (none), `LightBucket(1)` (exactly one: the
+/// shader has no loop for the kind) or [`LightBucket::UNBOUNDED`] (several).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct LightBucket(pub u32);
 
 impl LightBucket {
-    /// Some lights of the kind, any number.
+    /// Several lights of the kind, any number.
     pub const UNBOUNDED: LightBucket = LightBucket(u32::MAX);
 
     /// The bucket of `count` lights.
     #[must_use]
     pub fn of(count: usize) -> Self {
-        if count == 0 {
-            LightBucket(0)
-        } else {
-            Self::UNBOUNDED
+        match count {
+            0 => LightBucket(0),
+            1 => LightBucket(1),
+            _ => Self::UNBOUNDED,
         }
     }
 
@@ -45,10 +48,10 @@ impl LightBucket {
 
 impl fmt::Display for LightBucket {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.0 == 0 {
-            write!(f, "none")
-        } else {
-            write!(f, "some")
+        match self.0 {
+            0 => write!(f, "none"),
+            1 => write!(f, "one"),
+            _ => write!(f, "several"),
         }
     }
 }
@@ -134,6 +137,14 @@ impl FeatureKey {
         // shader gets them too.
         let cull_back = !two_sided;
         let mirrored = cull_back && object.transform.matrix().determinant() < 0.0;
+        if kind == PipelineKind::Floor {
+            return Self {
+                vertex_color,
+                cull_back,
+                mirrored,
+                ..Self::floor()
+            };
+        }
         if uber || !matches!(kind, PipelineKind::Mode(_)) {
             return Self {
                 vertex_color,
@@ -184,6 +195,28 @@ impl FeatureKey {
         }
     }
 
+    /// The benchmark floor's key: no lighting feature at all (its culling and vertex layout
+    /// follow the mesh, as for every key).
+    #[must_use]
+    pub fn floor() -> Self {
+        Self {
+            kind: PipelineKind::Floor,
+            specular: None,
+            directional: LightBucket(0),
+            point: LightBucket(0),
+            spot: LightBucket(0),
+            attenuation: false,
+            spot_smooth: false,
+            ambient: false,
+            two_sided: false,
+            cull_back: false,
+            mirrored: false,
+            vertex_color: false,
+            tone: ToneMap::None,
+            uber: false,
+        }
+    }
+
     /// The preprocessor features of this key.
     #[must_use]
     pub fn features(&self) -> BTreeSet<&'static str> {
@@ -198,6 +231,14 @@ impl FeatureKey {
         add(self.directional.0 > 0, "directional");
         add(self.point.0 > 0, "point");
         add(self.spot.0 > 0, "spot");
+        for (bucket, single, many) in [
+            (self.directional, "directional_single", "directional_many"),
+            (self.point, "point_single", "point_many"),
+            (self.spot, "spot_single", "spot_many"),
+        ] {
+            add(bucket.0 == 1, single);
+            add(bucket.0 > 1, many);
+        }
         add(self.point.0 > 0 || self.spot.0 > 0, "positional");
         add(
             self.attenuation && (self.point.0 > 0 || self.spot.0 > 0),
@@ -228,6 +269,8 @@ impl FeatureKey {
                 add(true, "mode_gouraud");
                 add(true, "mode_phong");
             }
+            // Bindings and transforms only; the vertex-colour input is not read.
+            PipelineKind::Floor => return BTreeSet::new(),
         }
         if self.uber {
             let mut all: BTreeSet<&'static str> =
@@ -258,6 +301,7 @@ impl fmt::Display for FeatureKey {
             PipelineKind::Mode(m) => m.name(),
             PipelineKind::Custom => "custom",
             PipelineKind::Fullscreen => "fullscreen",
+            PipelineKind::Floor => "floor",
         };
         if self.uber {
             return write!(f, "{kind} general (every feature)");
@@ -283,13 +327,14 @@ pub(crate) fn back_faces_visible(scene: &Scene, object: &Object, info: &MeshInfo
     scene.camera.eye.distance(center) <= radius * 1.001
 }
 
-/// The key of every object of `scene`; `infos[i]` describes object `i`'s mesh. `custom`: every
-/// object runs the user's shader; `uber`: the general shader everywhere.
+/// The key of every object of `scene`; `infos[i]` describes object `i`'s mesh. `drawn_as`: every
+/// object is drawn as this kind (a user's shader, the floor) instead of its shading mode; `uber`:
+/// the general shader everywhere.
 #[must_use]
 pub(crate) fn object_keys(
     scene: &Scene,
     infos: &[MeshInfo],
-    custom: bool,
+    drawn_as: Option<PipelineKind>,
     uber: bool,
 ) -> Vec<FeatureKey> {
     let features = SceneFeatures::of(scene);
@@ -298,11 +343,7 @@ pub(crate) fn object_keys(
         .iter()
         .zip(infos)
         .map(|(o, info)| {
-            let kind = if custom {
-                PipelineKind::Custom
-            } else {
-                PipelineKind::Mode(scene.mode_of(o))
-            };
+            let kind = drawn_as.unwrap_or(PipelineKind::Mode(scene.mode_of(o)));
             FeatureKey::new(scene, features, o, kind, info, uber)
         })
         .collect()
@@ -314,9 +355,11 @@ mod tests {
     use crate::gpu::shader::{validate_wgsl, variant_source};
 
     #[test]
-    fn buckets_say_present_or_not() {
+    fn buckets_say_none_one_or_several() {
         assert_eq!(LightBucket::of(0).0, 0);
-        for n in [1, 2, 17, 256] {
+        assert_eq!(LightBucket::of(1).0, 1);
+        assert!(LightBucket::of(1).holds(1) && !LightBucket::of(1).holds(2));
+        for n in [2, 17, 256] {
             assert_eq!(LightBucket::of(n), LightBucket::UNBOUNDED);
             assert!(LightBucket::of(n).holds(1000));
         }
@@ -335,7 +378,12 @@ mod tests {
             ] {
                 for bits in 0u32..256 {
                     let on = |i: u32| bits & (1 << i) != 0;
-                    let b = |i: u32| LightBucket(u32::from(on(i)));
+                    // One light of a kind in half the variants, several in the other half.
+                    let b = |i: u32| match (on(i), bits % 2 == 0) {
+                        (false, _) => LightBucket(0),
+                        (true, true) => LightBucket(1),
+                        (true, false) => LightBucket::UNBOUNDED,
+                    };
                     let key = FeatureKey {
                         kind,
                         specular,

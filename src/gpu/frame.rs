@@ -152,6 +152,17 @@ impl FrameAttachments {
         view: &wgpu::TextureView,
         clear: wgpu::Color,
     ) -> wgpu::RenderPass<'e> {
+        self.begin_timed_pass(encoder, view, clear, None)
+    }
+
+    /// [`FrameAttachments::begin_pass`] with timestamp writes around the pass.
+    pub(crate) fn begin_timed_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        view: &wgpu::TextureView,
+        clear: wgpu::Color,
+        timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) -> wgpu::RenderPass<'e> {
         let (attachment, resolve_target, store) = match &self.msaa_view {
             // The samples are only needed until they are resolved.
             Some(msaa) => (msaa, Some(view), wgpu::StoreOp::Discard),
@@ -176,7 +187,7 @@ impl FrameAttachments {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: None,
         })

@@ -1,6 +1,6 @@
 //! The headless path: render into an offscreen target and read it back as an image.
 
-use super::{copy_to_buffer, format_for, OffscreenTarget, RenderError, Renderer, RendererOptions};
+use super::{format_for, ImageRenderer, RenderError, Renderer, RendererOptions};
 use crate::scene::{Encoding, Scene};
 
 /// Renders `scene` at its image size into an RGBA8 image, encoded as the scene asks.
@@ -171,18 +171,9 @@ fn render_with(
     renderer: Renderer,
     fullscreen: bool,
 ) -> Result<image::RgbaImage, RenderError> {
-    let (bytes, pending_format) = render_raw(device, queue, scene, renderer, fullscreen)?;
-    let rgba =
-        super::texels_to_rgba8(pending_format, scene.image.encoding, &bytes).ok_or_else(|| {
-            RenderError::Readback {
-                message: format!("cannot convert {pending_format:?} texels to RGBA8"),
-            }
-        })?;
-    image::RgbaImage::from_raw(scene.image.width, scene.image.height, rgba).ok_or_else(|| {
-        RenderError::Readback {
-            message: "readback size does not match the image".into(),
-        }
-    })
+    ImageRenderer::new(device, queue, renderer)
+        .fullscreen(fullscreen)
+        .render(device, queue, scene)
 }
 
 /// Renders and reads back the texels as the target stores them, with the target's format.
@@ -190,40 +181,10 @@ fn render_raw(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     scene: &Scene,
-    mut renderer: Renderer,
+    renderer: Renderer,
     fullscreen: bool,
 ) -> Result<(Vec<u8>, wgpu::TextureFormat), RenderError> {
-    let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let (w, h) = (scene.image.width, scene.image.height);
-    let target = OffscreenTarget::with_options(device, w, h, renderer.options())?;
-    let prepared = renderer.prepare(device, scene)?;
-    prepared.update(queue, scene, (w, h))?;
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("shade render"),
-    });
-    {
-        let mut pass = target.begin_pass(&mut encoder, prepared.background);
-        if fullscreen {
-            renderer.render_fullscreen(&mut pass, &prepared);
-        } else {
-            renderer.render(&mut pass, &prepared);
-        }
-    }
-    let pending = copy_to_buffer(device, &mut encoder, &target);
-    let format = pending.format();
-    queue.submit([encoder.finish()]);
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(RenderError::Gpu {
-            during: "rendering",
-            message: e.to_string(),
-        });
-    }
-    if let Some(e) = pollster::block_on(memory.pop()) {
-        return Err(RenderError::Gpu {
-            during: "rendering (out of GPU memory: try a smaller image or mesh)",
-            message: e.to_string(),
-        });
-    }
-    Ok((pending.wait(device)?, format))
+    ImageRenderer::new(device, queue, renderer)
+        .fullscreen(fullscreen)
+        .render_texels(device, queue, scene)
 }

@@ -6,6 +6,7 @@ mod error;
 pub mod features;
 mod frame;
 mod headless;
+mod image_renderer;
 mod mesh_buffers;
 mod pipelines;
 mod prepared;
@@ -13,6 +14,7 @@ pub mod preprocess;
 mod renderer;
 pub mod shader;
 mod target;
+mod timer;
 pub mod uniforms;
 
 pub use device::HeadlessGpu;
@@ -22,6 +24,7 @@ pub use headless::{
     render_custom_image, render_fullscreen_image, render_image, render_image_f32,
     render_image_with, render_with_renderer,
 };
+pub use image_renderer::ImageRenderer;
 pub use mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};
 pub use pipelines::PipelineKind;
 pub use prepared::PreparedScene;

@@ -22,6 +22,9 @@ pub enum PipelineKind {
     Custom,
     /// A user's `user_shade` function over one triangle covering the image.
     Fullscreen,
+    /// The benchmark floor: the scene's geometry, transform and depth test with a constant-colour
+    /// fragment stage (`shaders/floor.wgsl`).
+    Floor,
 }
 
 impl PipelineKind {
@@ -45,6 +48,7 @@ impl PipelineKind {
             }
             PipelineKind::Custom => ("vs_phong", "fs_custom", Some(SmoothVertex::LAYOUT)),
             PipelineKind::Fullscreen => ("vs_fullscreen", "fs_fullscreen", None),
+            PipelineKind::Floor => ("vs_floor", "fs_floor", Some(SmoothVertex::LAYOUT)),
         }
     }
 }

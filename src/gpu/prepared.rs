@@ -25,7 +25,7 @@ pub struct PreparedScene {
     object_stride: u64,
     meshes: Vec<GpuMesh>,
     draws: Vec<Draw>,
-    custom: bool,
+    drawn_as: Option<PipelineKind>,
     uber: bool,
     /// Clear colour (linear RGB) of the scene's background.
     pub background: wgpu::Color,
@@ -45,7 +45,7 @@ struct Sources<'a> {
 }
 
 impl<'a> Sources<'a> {
-    fn of(scene: &'a Scene, custom: bool) -> Self {
+    fn of(scene: &'a Scene, drawn_as: Option<PipelineKind>) -> Self {
         let mut list: Vec<(&MeshSource, bool, bool)> = Vec::new();
         let mut of_object = Vec::with_capacity(scene.objects.len());
         for o in &scene.objects {
@@ -56,7 +56,7 @@ impl<'a> Sources<'a> {
                     list.len() - 1
                 }
             };
-            let flat = !custom && scene.mode_of(o) == ShadingMode::Flat;
+            let flat = drawn_as.is_none() && scene.mode_of(o) == ShadingMode::Flat;
             list[i].1 |= !flat;
             list[i].2 |= flat;
             of_object.push(i);
@@ -112,10 +112,10 @@ fn check_materials(scene: &Scene) -> Result<(), RenderError> {
 pub(crate) fn keys_for(
     scene: &Scene,
     infos: &[MeshInfo],
-    custom: bool,
+    drawn_as: Option<PipelineKind>,
     uber: bool,
 ) -> Vec<FeatureKey> {
-    object_keys(scene, infos, custom, uber)
+    object_keys(scene, infos, drawn_as, uber)
 }
 
 impl PreparedScene {
@@ -125,8 +125,8 @@ impl PreparedScene {
         scene: &Scene,
     ) -> Result<Self, RenderError> {
         check_materials(scene)?;
-        let (custom, uber) = (renderer.is_custom(), renderer.is_general());
-        let sources = Sources::of(scene, custom);
+        let (drawn_as, uber) = (renderer.drawn_as(), renderer.is_general());
+        let sources = Sources::of(scene, drawn_as);
         let meshes = sources
             .list
             .iter()
@@ -136,7 +136,7 @@ impl PreparedScene {
             })
             .collect::<Result<Vec<_>, RenderError>>()?;
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
-        let keys = keys_for(scene, &infos, custom, uber);
+        let keys = keys_for(scene, &infos, drawn_as, uber);
         let draws: Vec<Draw> = keys
             .iter()
             .enumerate()
@@ -149,7 +149,7 @@ impl PreparedScene {
         for d in &draws {
             renderer.ensure_pipeline(device, d.key);
         }
-        if custom {
+        if drawn_as == Some(PipelineKind::Custom) {
             renderer.ensure_pipeline(device, FeatureKey::general(PipelineKind::Fullscreen));
         }
 
@@ -211,7 +211,7 @@ impl PreparedScene {
             object_stride,
             meshes,
             draws,
-            custom,
+            drawn_as,
             uber,
             background: wgpu::Color {
                 r: bg.x,
@@ -255,7 +255,7 @@ impl PreparedScene {
             .iter()
             .map(|d| self.meshes[d.mesh].info)
             .collect();
-        let keys = keys_for(scene, &infos, self.custom, self.uber);
+        let keys = keys_for(scene, &infos, self.drawn_as, self.uber);
         if let Some((d, k)) = self.draws.iter().zip(&keys).find(|(d, k)| d.key != **k) {
             return Err(RenderError::FeaturesChanged {
                 what: format!(

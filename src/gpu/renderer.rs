@@ -11,7 +11,7 @@ use super::RenderError;
 use crate::scene::Scene;
 
 /// What the renderer draws into.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct RendererOptions {
     /// Format of the colour target. An `*Srgb` format encodes on write; any other stores linear
     /// values.
@@ -44,6 +44,7 @@ pub struct Renderer {
     object_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     user_wgsl: Option<String>,
+    floor: bool,
     uber: bool,
     modules: HashMap<FeatureKey, wgpu::ShaderModule>,
     pipelines: HashMap<FeatureKey, wgpu::RenderPipeline>,
@@ -98,6 +99,7 @@ impl Renderer {
             object_layout,
             pipeline_layout,
             user_wgsl: None,
+            floor: false,
             uber: false,
             modules: HashMap::new(),
             pipelines: HashMap::new(),
@@ -125,6 +127,28 @@ impl Renderer {
         let mut renderer = Self::new(device, options);
         renderer.user_wgsl = Some(user_wgsl.to_string());
         Ok(renderer)
+    }
+
+    /// The benchmark floor: draws every object's geometry with the same vertex buffers,
+    /// transforms, culling and depth test as the shading modes, and a fragment stage that writes
+    /// one constant colour (`shaders/floor.wgsl`). What a frame costs without the illumination
+    /// model: `shade bench` reports each scene's time as a ratio to it.
+    #[must_use]
+    pub fn floor(device: &wgpu::Device, options: RendererOptions) -> Self {
+        let mut renderer = Self::new(device, options);
+        renderer.floor = true;
+        renderer
+    }
+
+    /// Every object's pipeline kind when it does not follow the object's shading mode.
+    pub(crate) fn drawn_as(&self) -> Option<PipelineKind> {
+        if self.user_wgsl.is_some() {
+            Some(PipelineKind::Custom)
+        } else if self.floor {
+            Some(PipelineKind::Floor)
+        } else {
+            None
+        }
     }
 
     /// With `true`, every object is drawn with the general shader that holds every feature and

@@ -11,11 +11,15 @@ pub const MESH_WGSL: &str = include_str!("../../shaders/mesh.wgsl");
 /// `shaders/custom.wgsl`.
 pub const CUSTOM_WGSL: &str = include_str!("../../shaders/custom.wgsl");
 
+/// `shaders/floor.wgsl`.
+pub const FLOOR_WGSL: &str = include_str!("../../shaders/floor.wgsl");
+
 /// Every WGSL file of the crate, by name, for validation tests and `shade shader`.
-pub const WGSL_FILES: [(&str, &str); 3] = [
+pub const WGSL_FILES: [(&str, &str); 4] = [
     ("lighting.wgsl", LIGHTING_WGSL),
     ("mesh.wgsl", MESH_WGSL),
     ("custom.wgsl", CUSTOM_WGSL),
+    ("floor.wgsl", FLOOR_WGSL),
 ];
 
 /// The source of the shader variant for `key`: the composed files with the blocks of the features
@@ -30,6 +34,10 @@ pub fn variant_source(key: &super::features::FeatureKey) -> String {
     if matches!(key.kind, PipelineKind::Custom | PipelineKind::Fullscreen) {
         source.push('\n');
         source.push_str(CUSTOM_WGSL);
+    }
+    if key.kind == PipelineKind::Floor {
+        source.push('\n');
+        source.push_str(FLOOR_WGSL);
     }
     super::preprocess::specialise(&source, &key.features())
         .expect("the shader directives are well formed (checked by a test)")
@@ -100,7 +108,7 @@ pub fn scene_variants(
         .map(|o| super::prepared::load_mesh(&o.mesh).map(|m| super::MeshInfo::of(&m)))
         .collect::<Result<Vec<_>, _>>()?;
     let mut out: Vec<(super::features::FeatureKey, String)> = Vec::new();
-    for key in super::features::object_keys(scene, &infos, false, general) {
+    for key in super::features::object_keys(scene, &infos, None, general) {
         if !out.iter().any(|(k, _)| *k == key) {
             out.push((key, variant_source(&key.source_key())));
         }
@@ -136,6 +144,22 @@ mod tests {
                 "missing entry point {want}: {entries:?}"
             );
         }
+    }
+
+    /// The floor variant: lighting, mesh and floor composed with no features; only the
+    /// transforms and the frame and object bindings remain (no light binding).
+    #[test]
+    fn floor_wgsl_validates_without_lighting() {
+        use crate::gpu::features::FeatureKey;
+        let source = variant_source(&FeatureKey::floor());
+        let (module, _) = validate_wgsl("floor.wgsl", &source).unwrap_or_else(|e| panic!("{e}"));
+        let entries: Vec<&str> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        assert_eq!(entries, ["vs_floor", "fs_floor"]);
+        assert!(!source.contains("var<storage, read> lights"), "{source}");
     }
 
     #[test]

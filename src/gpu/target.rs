@@ -114,6 +114,22 @@ impl OffscreenTarget {
         self.attachments
             .begin_pass(encoder, &self.color_view, background)
     }
+
+    /// [`OffscreenTarget::begin_pass`] with timestamp writes around the pass.
+    pub(crate) fn begin_timed_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        background: wgpu::Color,
+        timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) -> wgpu::RenderPass<'e> {
+        self.attachments
+            .begin_timed_pass(encoder, &self.color_view, background, timestamp_writes)
+    }
+
+    /// Whether this target fits a renderer with `options` at `size`.
+    pub(crate) fn fits(&self, options: RendererOptions, size: (u32, u32)) -> bool {
+        self.attachments.options() == options && (self.width, self.height) == size
+    }
 }
 
 /// Bytes per padded row for `width` pixels of `bytes_per_pixel`.
@@ -126,10 +142,7 @@ pub fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> u32 {
 #[derive(Debug)]
 pub struct PendingReadback {
     buffer: wgpu::Buffer,
-    width: u32,
-    height: u32,
-    padded: u32,
-    bytes_per_pixel: u32,
+    layout: RowLayout,
     format: wgpu::TextureFormat,
 }
 
@@ -183,15 +196,101 @@ fn copy_unchecked(
     encoder: &mut wgpu::CommandEncoder,
     texture: &wgpu::Texture,
 ) -> PendingReadback {
-    let (width, height) = (texture.width(), texture.height());
-    let bytes_per_pixel = texture.format().block_copy_size(None).unwrap_or(4);
-    let padded = padded_row_bytes(width, bytes_per_pixel);
+    let layout = RowLayout::of(texture.width(), texture.height(), texture.format());
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("shade readback"),
-        size: u64::from(padded) * u64::from(height),
+        size: layout.buffer_size(),
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
+    record_copy(encoder, texture, &buffer, layout);
+    PendingReadback {
+        buffer,
+        layout,
+        format: texture.format(),
+    }
+}
+
+/// How a texture's rows lie in a readback buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct RowLayout {
+    pub width: u32,
+    pub height: u32,
+    /// Bytes per row in the buffer (a multiple of [`ROW_ALIGNMENT`]).
+    pub padded: u32,
+    pub bytes_per_pixel: u32,
+}
+
+impl RowLayout {
+    pub(crate) fn of(width: u32, height: u32, format: wgpu::TextureFormat) -> Self {
+        let bytes_per_pixel = format.block_copy_size(None).unwrap_or(4);
+        Self {
+            width,
+            height,
+            padded: padded_row_bytes(width, bytes_per_pixel),
+            bytes_per_pixel,
+        }
+    }
+
+    /// Bytes of the buffer the rows are copied into.
+    pub(crate) fn buffer_size(self) -> u64 {
+        u64::from(self.padded) * u64::from(self.height)
+    }
+
+    /// Bytes of one tightly packed row.
+    fn row(self) -> usize {
+        (self.width * self.bytes_per_pixel) as usize
+    }
+}
+
+/// Maps `buffer` (a submitted copy laid out as `layout`), waits for it, and replaces `out` with
+/// its tightly packed rows: one copy out of the mapping (a single `memcpy` when rows need no
+/// padding), then the buffer is unmapped for reuse. `out` keeps its allocation between calls.
+pub(crate) fn read_rows(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    layout: RowLayout,
+    out: &mut Vec<u8>,
+) -> Result<(), RenderError> {
+    let slice = buffer.slice(..layout.buffer_size());
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    let readback = |e: &dyn std::fmt::Display| RenderError::Readback {
+        message: e.to_string(),
+    };
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| readback(&e))?;
+    rx.recv()
+        .map_err(|e| readback(&e))?
+        .map_err(|e| readback(&e))?;
+    let row = layout.row();
+    out.clear();
+    out.reserve(row * layout.height as usize);
+    {
+        let data = slice.get_mapped_range().map_err(|e| readback(&e))?;
+        if row == layout.padded as usize {
+            out.extend_from_slice(&data[..row * layout.height as usize]);
+        } else {
+            for y in 0..layout.height as usize {
+                let start = y * layout.padded as usize;
+                out.extend_from_slice(&data[start..start + row]);
+            }
+        }
+    }
+    buffer.unmap();
+    Ok(())
+}
+
+/// Records a copy of mip level 0 of `texture` into `buffer`, laid out as `layout`.
+pub(crate) fn record_copy(
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    buffer: &wgpu::Buffer,
+    layout: RowLayout,
+) {
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture,
@@ -200,27 +299,19 @@ fn copy_unchecked(
             aspect: wgpu::TextureAspect::All,
         },
         wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
+            buffer,
             layout: wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(height),
+                bytes_per_row: Some(layout.padded),
+                rows_per_image: Some(layout.height),
             },
         },
         wgpu::Extent3d {
-            width,
-            height,
+            width: layout.width,
+            height: layout.height,
             depth_or_array_layers: 1,
         },
     );
-    PendingReadback {
-        buffer,
-        width,
-        height,
-        padded,
-        bytes_per_pixel,
-        format: texture.format(),
-    }
 }
 
 impl PendingReadback {
@@ -230,30 +321,8 @@ impl PendingReadback {
     /// # Errors
     /// [`RenderError::Readback`] if mapping fails or the device is lost.
     pub fn wait(self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
-        let slice = self.buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        let readback = |e: &dyn std::fmt::Display| RenderError::Readback {
-            message: e.to_string(),
-        };
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| readback(&e))?;
-        rx.recv()
-            .map_err(|e| readback(&e))?
-            .map_err(|e| readback(&e))?;
-        let row = (self.width * self.bytes_per_pixel) as usize;
-        let mut out = Vec::with_capacity(row * self.height as usize);
-        {
-            let data = slice.get_mapped_range().map_err(|e| readback(&e))?;
-            for y in 0..self.height as usize {
-                let start = y * self.padded as usize;
-                out.extend_from_slice(&data[start..start + row]);
-            }
-        }
-        self.buffer.unmap();
+        let mut out = Vec::new();
+        read_rows(device, &self.buffer, self.layout, &mut out)?;
         Ok(out)
     }
 
@@ -269,13 +338,12 @@ impl PendingReadback {
         device: &wgpu::Device,
         float_encoding: Encoding,
     ) -> Result<image::RgbaImage, RenderError> {
-        let (width, height, format) = (self.width, self.height, self.format);
+        let (width, height, format) = (self.layout.width, self.layout.height, self.format);
         let texels = self.wait(device)?;
-        let rgba = texels_to_rgba8(format, float_encoding, &texels).ok_or_else(|| {
-            RenderError::Readback {
+        let rgba =
+            into_rgba8(format, float_encoding, texels).ok_or_else(|| RenderError::Readback {
                 message: format!("cannot convert {format:?} texels to RGBA8"),
-            }
-        })?;
+            })?;
         image::RgbaImage::from_raw(width, height, rgba).ok_or_else(|| RenderError::Readback {
             message: "readback size does not match the image".into(),
         })
@@ -316,17 +384,25 @@ pub fn texels_to_rgba8(
     float_encoding: Encoding,
     texels: &[u8],
 ) -> Option<Vec<u8>> {
+    into_rgba8(format, float_encoding, texels.to_vec())
+}
+
+/// [`texels_to_rgba8`] taking the texels by value: RGBA8 comes back as it is (no copy), BGRA8
+/// is swizzled in place.
+pub(crate) fn into_rgba8(
+    format: wgpu::TextureFormat,
+    float_encoding: Encoding,
+    mut texels: Vec<u8>,
+) -> Option<Vec<u8>> {
     use wgpu::TextureFormat as F;
     match format {
-        F::Rgba8Unorm | F::Rgba8UnormSrgb if texels.len().is_multiple_of(4) => {
-            Some(texels.to_vec())
+        F::Rgba8Unorm | F::Rgba8UnormSrgb if texels.len().is_multiple_of(4) => Some(texels),
+        F::Bgra8Unorm | F::Bgra8UnormSrgb if texels.len().is_multiple_of(4) => {
+            for p in texels.chunks_exact_mut(4) {
+                p.swap(0, 2);
+            }
+            Some(texels)
         }
-        F::Bgra8Unorm | F::Bgra8UnormSrgb if texels.len().is_multiple_of(4) => Some(
-            texels
-                .chunks_exact(4)
-                .flat_map(|p| [p[2], p[1], p[0], p[3]])
-                .collect(),
-        ),
         F::Rgba16Float if texels.len().is_multiple_of(8) => Some(
             texels
                 .chunks_exact(2)

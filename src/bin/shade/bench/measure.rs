@@ -1,0 +1,217 @@
+//! Timing one scene: warm frames of the scene and of its floor (alternating, so both see the
+//! same machine), GPU time from timestamp queries, PNG encoding, and cold runs of `shade render`
+//! as separate processes.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use shade::gpu::ImageRenderer;
+use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
+
+use super::summary::Summary;
+
+/// Warm-frame measurements of one scene in this process.
+#[derive(Debug, Clone)]
+pub struct Warm {
+    /// Triangles drawn per frame.
+    pub triangles: u64,
+    /// Prepare (meshes, buffers, pipelines) plus the first frame, ms.
+    pub first_ms: f64,
+    /// Render + readback per frame, ms.
+    pub warm: Summary,
+    /// The same frames drawn by the floor renderer, ms.
+    pub floor: Summary,
+    /// GPU time of the scene's render pass, ms (timestamp queries).
+    pub gpu: Option<Summary>,
+    /// GPU time of the floor's pass, ms.
+    pub floor_gpu: Option<Summary>,
+    /// PNG encoding of the frame, ms.
+    pub encode: Summary,
+    /// Bytes of the encoded PNG.
+    pub png_bytes: usize,
+}
+
+fn options_for(scene: &Scene) -> RendererOptions {
+    RendererOptions {
+        color_format: shade::gpu::format_for(scene.image.encoding),
+        sample_count: 1,
+    }
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// Prepares `scene` with a fresh renderer and with the floor, then times `frames` warm frames of
+/// each, alternating, and `frames` PNG encodes of the last image.
+pub fn warm(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm> {
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let options = options_for(scene);
+    let start = Instant::now();
+    let mut lit = ImageRenderer::new(device, queue, Renderer::new(device, options));
+    let lit_scene = lit.prepare(device, scene)?;
+    let mut image = image::RgbaImage::new(0, 0);
+    lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
+    let first_ms = ms(start);
+    let mut floor = ImageRenderer::new(device, queue, Renderer::floor(device, options));
+    let floor_scene = floor.prepare(device, scene)?;
+    let mut floor_image = image::RgbaImage::new(0, 0);
+    floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
+
+    let (mut walls, mut floors, mut gpus, mut floor_gpus) = (vec![], vec![], vec![], vec![]);
+    for _ in 0..frames {
+        let t = Instant::now();
+        lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
+        walls.push(ms(t));
+        gpus.extend(lit.last_gpu_ms());
+        let t = Instant::now();
+        floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
+        floors.push(ms(t));
+        floor_gpus.extend(floor.last_gpu_ms());
+    }
+    let mut encodes = Vec::with_capacity(frames);
+    let mut png_bytes = 0;
+    for _ in 0..frames.clamp(1, 10) {
+        let t = Instant::now();
+        png_bytes = shade::output::encode_png(&image)?.len();
+        encodes.push(ms(t));
+    }
+    let summary = |v: &[f64]| Summary::of(v).context("no finite samples");
+    Ok(Warm {
+        triangles: lit_scene.triangle_count(),
+        first_ms,
+        warm: summary(&walls)?,
+        floor: summary(&floors)?,
+        gpu: Summary::of(&gpus),
+        floor_gpu: Summary::of(&floor_gpus),
+        encode: summary(&encodes)?,
+        png_bytes,
+    })
+}
+
+/// Cold runs: `shade render SCENE --stats` as new processes.
+#[derive(Debug, Clone)]
+pub struct Cold {
+    /// Process start to PNG on disk (the process has exited), seconds.
+    pub wall: Summary,
+    /// The same with Mesa's on-disk shader cache disabled: every pipeline compiles.
+    pub wall_no_cache: Option<Summary>,
+    /// Peak resident memory of the process, MiB.
+    pub peak_mb: Option<Summary>,
+}
+
+/// Runs `shade render scene` `runs` times (after one untimed run that fills the shader cache),
+/// then `runs` times with the shader cache disabled when `no_cache_runs` is set.
+pub fn cold(scene: &Path, out_dir: &Path, runs: usize, no_cache_runs: bool) -> Result<Cold> {
+    let exe = std::env::current_exe().context("cannot find the shade executable")?;
+    let output = out_dir.join("cold.png");
+    let run = |disable_cache: bool| -> Result<(f64, Option<f64>)> {
+        let mut cmd = Command::new(&exe);
+        cmd.arg("render")
+            .arg(scene)
+            .arg("-o")
+            .arg(&output)
+            .arg("--stats")
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        if disable_cache {
+            cmd.env("MESA_SHADER_CACHE_DISABLE", "true");
+        }
+        let t = Instant::now();
+        let done = cmd.output().context("cannot start shade render")?;
+        let wall = t.elapsed().as_secs_f64();
+        if !done.status.success() {
+            bail!(
+                "shade render {} failed: {}",
+                scene.display(),
+                String::from_utf8_lossy(&done.stderr).trim()
+            );
+        }
+        Ok((
+            wall,
+            peak_from_stats(&String::from_utf8_lossy(&done.stderr)),
+        ))
+    };
+    run(false)?;
+    let mut walls = Vec::new();
+    let mut peaks = Vec::new();
+    for _ in 0..runs {
+        let (wall, peak) = run(false)?;
+        walls.push(wall);
+        peaks.extend(peak);
+    }
+    let mut no_cache = Vec::new();
+    if no_cache_runs {
+        for _ in 0..runs {
+            no_cache.push(run(true)?.0);
+        }
+    }
+    Ok(Cold {
+        wall: Summary::of(&walls).context("no cold runs")?,
+        wall_no_cache: Summary::of(&no_cache),
+        peak_mb: Summary::of(&peaks),
+    })
+}
+
+/// The `peak_mb` of the JSON line `shade render --stats` prints on stderr.
+fn peak_from_stats(stderr: &str) -> Option<f64> {
+    stderr
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .find_map(|v| v.get("peak_mb").and_then(serde_json::Value::as_f64))
+}
+
+/// Seconds to render all `scenes` in one `shade render` process, and the sum of rendering each
+/// in its own process (the median of `runs` each).
+pub fn batch(scenes: &[&Path], out_dir: &Path, runs: usize) -> Result<(Summary, Summary)> {
+    let exe = std::env::current_exe().context("cannot find the shade executable")?;
+    let time = |args: &[&std::ffi::OsStr]| -> Result<f64> {
+        let t = Instant::now();
+        let done = Command::new(&exe)
+            .arg("render")
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .output()
+            .context("cannot start shade render")?;
+        if !done.status.success() {
+            bail!(
+                "shade render failed: {}",
+                String::from_utf8_lossy(&done.stderr).trim()
+            );
+        }
+        Ok(t.elapsed().as_secs_f64())
+    };
+    let dir = out_dir.join("batch");
+    let mut together = Vec::new();
+    let mut apart = Vec::new();
+    for _ in 0..runs {
+        let mut args: Vec<&std::ffi::OsStr> = scenes.iter().map(|p| p.as_os_str()).collect();
+        args.extend([std::ffi::OsStr::new("-o"), dir.as_os_str()]);
+        together.push(time(&args)?);
+        let one = out_dir.join("one.png");
+        let mut sum = 0.0;
+        for s in scenes {
+            sum += time(&[s.as_os_str(), "-o".as_ref(), one.as_os_str()])?;
+        }
+        apart.push(sum);
+    }
+    Ok((
+        Summary::of(&together).context("no batch runs")?,
+        Summary::of(&apart).context("no batch runs")?,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peak_is_read_from_the_stats_line() {
+        let stderr = "MESA: warning: something\n{\"scene\":\"a.toml\",\"peak_mb\":96.5}\n";
+        assert_eq!(peak_from_stats(stderr), Some(96.5));
+        assert_eq!(peak_from_stats("no json here"), None);
+    }
+}

@@ -1,0 +1,345 @@
+//! `shade bench`: how fast headless rendering is on this machine, scene by scene, against the
+//! floor (the same geometry with a constant-colour fragment stage), and how it scales.
+
+mod measure;
+mod scaling;
+mod summary;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use serde::Serialize;
+use shade::{HeadlessGpu, Scene};
+
+use crate::exit;
+use summary::Summary;
+
+/// The shipped benchmark scenes.
+const BENCH_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/bench");
+
+/// Options of `shade bench`.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Scene files to time; without any, every scene in the shipped assets/bench/.
+    pub scenes: Vec<PathBuf>,
+    /// Warm frames per scene (each also drawn by the floor).
+    #[arg(long, value_name = "N", default_value_t = 30)]
+    pub frames: usize,
+    /// Cold runs (`shade render` as a new process) per scene; 0 leaves them out.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub cold_runs: usize,
+    /// Also time cold runs with Mesa's on-disk shader cache disabled.
+    #[arg(long)]
+    pub no_cache: bool,
+    /// Also sweep pixels (256² to 4K), triangles (1 k to 4 M) and lights (1 to 256) and fit
+    /// the exponent of time against each.
+    #[arg(long)]
+    pub scaling: bool,
+    /// Smaller sweeps (for a quick look; the README's numbers use the full ones).
+    #[arg(long)]
+    pub quick: bool,
+    /// Print the results as JSON on stdout instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the JSON results to this file.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// The results of one scene (the `--json` object).
+#[derive(Debug, Serialize)]
+struct SceneResult {
+    scene: String,
+    width: u32,
+    height: u32,
+    triangles: u64,
+    lights: usize,
+    /// Median warm frame: render + readback, ms.
+    warm_ms: f64,
+    /// Median cold run: process start to PNG on disk, s.
+    cold_s: Option<f64>,
+    /// Median cold run with the shader cache disabled, s.
+    cold_no_cache_s: Option<f64>,
+    /// Median GPU time of the render pass, ms (timestamp queries).
+    gpu_ms: Option<f64>,
+    /// Median warm frame of the floor, ms.
+    floor_ms: f64,
+    /// warm_ms / floor_ms.
+    floor_ratio: f64,
+    /// Median PNG encode, ms.
+    encode_ms: f64,
+    png_bytes: usize,
+    /// Median peak resident memory of a cold run, MiB.
+    peak_mb: Option<f64>,
+    /// Prepare plus first frame in a warm process, ms.
+    first_ms: f64,
+    /// Every measured quantity with its spread.
+    spread: Spread,
+}
+
+#[derive(Debug, Serialize)]
+struct Spread {
+    warm_ms: Summary,
+    floor_ms: Summary,
+    gpu_ms: Option<Summary>,
+    floor_gpu_ms: Option<Summary>,
+    encode_ms: Summary,
+    cold_s: Option<Summary>,
+    cold_no_cache_s: Option<Summary>,
+    peak_mb: Option<Summary>,
+}
+
+#[derive(Debug, Serialize)]
+struct Batch {
+    scenes: usize,
+    /// All scenes in one `shade render` process, s.
+    together_s: Summary,
+    /// The sum of one process per scene, s.
+    apart_s: Summary,
+    scenes_per_s: f64,
+    speedup: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    adapter: String,
+    cpus: usize,
+    scenes: Vec<SceneResult>,
+    batch: Option<Batch>,
+    scaling: Vec<scaling::Sweep>,
+}
+
+fn default_scenes() -> Result<Vec<PathBuf>> {
+    let dir = Path::new(BENCH_DIR);
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| {
+            format!(
+                "cannot read the shipped benchmark scenes in {BENCH_DIR}: name scene files instead"
+            )
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    found.sort();
+    Ok(found)
+}
+
+/// Runs `shade bench`.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    if args.frames < 3 {
+        bail!(exit::BadInput(format!(
+            "--frames {} is out of range: must be at least 3",
+            args.frames
+        )));
+    }
+    let paths = if args.scenes.is_empty() {
+        default_scenes()?
+    } else {
+        args.scenes.clone()
+    };
+    let scenes: Vec<(PathBuf, Scene)> = paths
+        .iter()
+        .map(|p| Ok((p.clone(), Scene::load(p)?)))
+        .collect::<Result<_>>()?;
+    let gpu = HeadlessGpu::with_timestamps()?;
+    let progress = |what: &str| {
+        if !args.json {
+            eprintln!("  timing {what}");
+        }
+    };
+    let tmp = TempDir::new()?;
+    let mut results = Vec::new();
+    for (path, scene) in &scenes {
+        progress(&path.display().to_string());
+        results.push(time_scene(&gpu, path, scene, args, tmp.path())?);
+    }
+    let batch = if args.cold_runs > 0 && scenes.len() > 1 {
+        progress("the batch");
+        let list: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+        let (together, apart) = measure::batch(&list, tmp.path(), args.cold_runs.min(3))?;
+        Some(Batch {
+            scenes: list.len(),
+            scenes_per_s: list.len() as f64 / together.median,
+            speedup: apart.median / together.median,
+            together_s: together,
+            apart_s: apart,
+        })
+    } else {
+        None
+    };
+    let scaling = if args.scaling {
+        scaling::run(&gpu, args.frames.min(10), args.quick, &progress)?
+    } else {
+        Vec::new()
+    };
+    let report = Report {
+        adapter: gpu.describe(),
+        cpus: std::thread::available_parallelism().map_or(1, usize::from),
+        scenes: results,
+        batch,
+        scaling,
+    };
+    let json = serde_json::to_string_pretty(&report)?;
+    if let Some(out) = &args.output {
+        shade::output::write_atomically(out, json.as_bytes())?;
+    }
+    if args.json {
+        println!("{json}");
+    } else {
+        print_tables(&report, gpu.has_timestamps());
+    }
+    Ok(())
+}
+
+fn time_scene(
+    gpu: &HeadlessGpu,
+    path: &Path,
+    scene: &Scene,
+    args: &BenchArgs,
+    tmp: &Path,
+) -> Result<SceneResult> {
+    let warm = measure::warm(gpu, scene, args.frames)
+        .with_context(|| format!("timing {}", path.display()))?;
+    let cold = if args.cold_runs > 0 {
+        Some(measure::cold(path, tmp, args.cold_runs, args.no_cache)?)
+    } else {
+        None
+    };
+    let name = path.file_stem().unwrap_or_default().to_string_lossy();
+    Ok(SceneResult {
+        scene: name.into_owned(),
+        width: scene.image.width,
+        height: scene.image.height,
+        triangles: warm.triangles,
+        lights: scene.lights.len(),
+        warm_ms: warm.warm.median,
+        cold_s: cold.as_ref().map(|c| c.wall.median),
+        cold_no_cache_s: cold
+            .as_ref()
+            .and_then(|c| c.wall_no_cache.map(|s| s.median)),
+        gpu_ms: warm.gpu.map(|s| s.median),
+        floor_ms: warm.floor.median,
+        floor_ratio: warm.warm.median / warm.floor.median,
+        encode_ms: warm.encode.median,
+        png_bytes: warm.png_bytes,
+        peak_mb: cold.as_ref().and_then(|c| c.peak_mb.map(|s| s.median)),
+        first_ms: warm.first_ms,
+        spread: Spread {
+            warm_ms: warm.warm,
+            floor_ms: warm.floor,
+            gpu_ms: warm.gpu,
+            floor_gpu_ms: warm.floor_gpu,
+            encode_ms: warm.encode,
+            cold_s: cold.as_ref().map(|c| c.wall),
+            cold_no_cache_s: cold.as_ref().and_then(|c| c.wall_no_cache),
+            peak_mb: cold.as_ref().and_then(|c| c.peak_mb),
+        },
+    })
+}
+
+fn opt(v: Option<f64>, scale: f64, digits: usize) -> String {
+    v.map_or_else(|| "-".to_owned(), |v| format!("{:.digits$}", v * scale))
+}
+
+fn print_tables(report: &Report, timestamps: bool) {
+    println!("adapter: {} ({} CPUs)", report.adapter, report.cpus);
+    println!(
+        "{:<16} {:>9} {:>9} {:>8} {:>10} {:>8} {:>9} {:>7} {:>9} {:>8} {:>8} {:>8}",
+        "scene",
+        "size",
+        "triangles",
+        "lights",
+        "warm ms",
+        "±IQR %",
+        "floor ms",
+        "ratio",
+        "gpu ms",
+        "encode",
+        "cold ms",
+        "peak MB"
+    );
+    for s in &report.scenes {
+        println!(
+            "{:<16} {:>9} {:>9} {:>8} {:>10.2} {:>8.0} {:>9.2} {:>7.2} {:>9} {:>8.2} {:>8} {:>8}",
+            s.scene,
+            format!("{}x{}", s.width, s.height),
+            s.triangles,
+            s.lights,
+            s.warm_ms,
+            s.spread.warm_ms.spread_percent(),
+            s.floor_ms,
+            s.floor_ratio,
+            opt(s.gpu_ms, 1.0, 2),
+            s.encode_ms,
+            opt(s.cold_s, 1e3, 0),
+            opt(s.peak_mb, 1.0, 0),
+        );
+    }
+    if !timestamps {
+        println!("(gpu ms: this adapter has no timestamp queries)");
+    }
+    if report.scenes.iter().any(|s| s.cold_no_cache_s.is_some()) {
+        for s in &report.scenes {
+            println!(
+                "{}: cold {} ms with the shader cache, {} ms without",
+                s.scene,
+                opt(s.cold_s, 1e3, 0),
+                opt(s.cold_no_cache_s, 1e3, 0)
+            );
+        }
+    }
+    if let Some(b) = &report.batch {
+        println!(
+            "batch: {} scenes in one process {:.2} s ({:.1} scenes/s), one process each {:.2} s: {:.1}x faster",
+            b.scenes, b.together_s.median, b.scenes_per_s, b.apart_s.median, b.speedup
+        );
+    }
+    for sweep in &report.scaling {
+        println!(
+            "\nscaling with {}: exponent {} (upper half {}, floor {}), {} ms per unit + {} ms",
+            sweep.sweep,
+            opt(sweep.exponent, 1.0, 2),
+            opt(sweep.exponent_upper, 1.0, 2),
+            opt(sweep.floor_exponent, 1.0, 2),
+            opt(sweep.ms_per_unit, 1.0, 6),
+            opt(sweep.fixed_ms, 1.0, 2),
+        );
+        println!(
+            "{:>12} {:>11} {:>10} {:>10} {:>10} {:>9}",
+            sweep.sweep, "size", "triangles", "warm ms", "floor ms", "gpu ms"
+        );
+        for p in &sweep.points {
+            println!(
+                "{:>12} {:>11} {:>10} {:>10.2} {:>10.2} {:>9}",
+                p.x,
+                format!("{}x{}", p.width, p.height),
+                p.triangles,
+                p.warm_ms,
+                p.floor_ms,
+                opt(p.gpu_ms, 1.0, 2)
+            );
+        }
+    }
+}
+
+/// A folder for cold-run outputs, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new() -> Result<Self> {
+        let dir = std::env::temp_dir().join(format!("shade-bench-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        Ok(Self(dir))
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}

@@ -1,0 +1,245 @@
+//! Many images from one device: a [`Renderer`] whose pipelines, offscreen target and readback
+//! buffer are kept from one image to the next, so the thousandth render of a golden suite or a
+//! batch costs only its draw and its copy out.
+
+use super::target::{into_rgba8, read_rows, record_copy, RowLayout};
+use super::timer::GpuTimer;
+use super::{OffscreenTarget, PreparedScene, RenderError, Renderer};
+use crate::scene::Scene;
+
+/// Renders scenes into images one after another on the caller's device.
+///
+/// Kept between renders: the renderer's pipelines (cached by feature key, so scenes with the same
+/// features share them), the offscreen target (rebuilt only when the image size changes) and one
+/// mappable readback buffer. A warm frame ([`ImageRenderer::render_prepared`]) writes the
+/// scene's uniforms, records one pass and one copy, waits, and copies the mapped rows once into
+/// the returned image; nothing else is allocated by shade.
+///
+/// On a device created with `TIMESTAMP_QUERY` (see
+/// [`HeadlessGpu::with_timestamps`](super::HeadlessGpu::with_timestamps)) each frame's pass is
+/// timed on the GPU: [`ImageRenderer::last_gpu_ms`].
+///
+/// ```no_run
+/// let gpu = shade::HeadlessGpu::new()?;
+/// let renderer = shade::Renderer::new(&gpu.device, shade::RendererOptions::default());
+/// let mut images = shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+/// for scene in [shade::Scene::demo(), shade::Scene::demo()] {
+///     let image = images.render(&gpu.device, &gpu.queue, &scene)?;
+///     assert_eq!(image.width(), scene.image.width);
+/// }
+/// assert_eq!(images.renderer().pipeline_count(), 3); // built for the first scene, reused
+/// # Ok::<(), shade::RenderError>(())
+/// ```
+#[derive(Debug)]
+pub struct ImageRenderer {
+    renderer: Renderer,
+    target: Option<(OffscreenTarget, wgpu::Buffer, RowLayout)>,
+    timer: Option<GpuTimer>,
+    last_gpu_ms: Option<f64>,
+    fullscreen: bool,
+}
+
+impl ImageRenderer {
+    /// Wraps `renderer` (made on `device`). Nothing is allocated until the first render.
+    #[must_use]
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, renderer: Renderer) -> Self {
+        Self {
+            renderer,
+            target: None,
+            timer: GpuTimer::new(device, queue),
+            last_gpu_ms: None,
+            fullscreen: false,
+        }
+    }
+
+    /// Draws [`Renderer::render_fullscreen`] instead of the scene's meshes (a custom-shader
+    /// renderer's full-image mode).
+    pub(crate) fn fullscreen(mut self, on: bool) -> Self {
+        self.fullscreen = on;
+        self
+    }
+
+    /// The renderer, with the pipelines built so far.
+    #[must_use]
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+
+    /// Uploads `scene` for [`ImageRenderer::render_prepared`] (see [`Renderer::prepare`]).
+    ///
+    /// # Errors
+    /// As [`Renderer::prepare`].
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        scene: &Scene,
+    ) -> Result<PreparedScene, RenderError> {
+        self.renderer.prepare(device, scene)
+    }
+
+    /// Prepares `scene` and renders it at its image size: [`ImageRenderer::prepare`] then
+    /// [`ImageRenderer::render_prepared`]. GPU validation and out-of-memory errors of the
+    /// whole render are returned, not left to the device's error handler.
+    ///
+    /// # Errors
+    /// Any [`RenderError`]: a mesh that cannot be loaded, an image over the device limits, a GPU
+    /// validation error or a failed readback.
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let (texels, format) = self.render_texels(device, queue, scene)?;
+        to_image(scene, format, texels)
+    }
+
+    /// Renders `prepared` (prepared by this renderer from `scene`, whose camera, lights and
+    /// materials may have changed since) at `scene`'s image size: a warm frame.
+    ///
+    /// # Errors
+    /// [`RenderError::FeaturesChanged`] if `scene` now needs other pipelines (prepare it again);
+    /// otherwise as [`ImageRenderer::render`].
+    pub fn render_prepared(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &PreparedScene,
+        scene: &Scene,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let mut image = image::RgbaImage::new(0, 0);
+        self.render_prepared_into(device, queue, prepared, scene, &mut image)?;
+        Ok(image)
+    }
+
+    /// [`ImageRenderer::render_prepared`] into the caller's `image`, whose allocation is reused
+    /// (resized to the scene's image size): with an 8-bit RGBA target a warm frame allocates
+    /// nothing. On error `image` is left empty.
+    ///
+    /// # Errors
+    /// As [`ImageRenderer::render_prepared`].
+    pub fn render_prepared_into(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &PreparedScene,
+        scene: &Scene,
+        image: &mut image::RgbaImage,
+    ) -> Result<(), RenderError> {
+        let mut texels = std::mem::replace(image, image::RgbaImage::new(0, 0)).into_raw();
+        let format = self.draw(device, queue, prepared, scene, &mut texels)?;
+        *image = to_image(scene, format, texels)?;
+        Ok(())
+    }
+
+    /// GPU time of the last frame's render pass in milliseconds, from timestamp queries; `None`
+    /// on a device without `TIMESTAMP_QUERY` or before the first frame.
+    #[must_use]
+    pub fn last_gpu_ms(&self) -> Option<f64> {
+        self.last_gpu_ms
+    }
+
+    /// Whether frames are timed on the GPU.
+    #[must_use]
+    pub fn has_gpu_timer(&self) -> bool {
+        self.timer.is_some()
+    }
+
+    /// Prepares and draws `scene` inside validation and out-of-memory error scopes; returns the
+    /// texels as the target stores them, with its format.
+    pub(crate) fn render_texels(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<(Vec<u8>, wgpu::TextureFormat), RenderError> {
+        let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut texels = Vec::new();
+        let drawn = self
+            .renderer
+            .prepare(device, scene)
+            .and_then(|prepared| self.draw(device, queue, &prepared, scene, &mut texels));
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu {
+                during: "rendering",
+                message: e.to_string(),
+            });
+        }
+        if let Some(e) = pollster::block_on(memory.pop()) {
+            return Err(RenderError::Gpu {
+                during: "rendering (out of GPU memory: try a smaller image or mesh)",
+                message: e.to_string(),
+            });
+        }
+        Ok((texels, drawn?))
+    }
+
+    /// Updates, records, submits and reads back one frame into `texels`.
+    fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &PreparedScene,
+        scene: &Scene,
+        texels: &mut Vec<u8>,
+    ) -> Result<wgpu::TextureFormat, RenderError> {
+        let size = (scene.image.width, scene.image.height);
+        prepared.update(queue, scene, size)?;
+        let options = self.renderer.options();
+        if !matches!(&self.target, Some((t, _, _)) if t.fits(options, size)) {
+            self.target = None; // free the old target before allocating the new one
+            let target = OffscreenTarget::with_options(device, size.0, size.1, options)?;
+            let layout = RowLayout::of(size.0, size.1, options.color_format);
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("shade readback"),
+                size: layout.buffer_size(),
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            self.target = Some((target, buffer, layout));
+        }
+        let Some((target, buffer, layout)) = &self.target else {
+            unreachable!("the target was made above");
+        };
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("shade frame"),
+        });
+        {
+            let writes = self.timer.as_ref().map(GpuTimer::pass_writes);
+            let mut pass = target.begin_timed_pass(&mut encoder, prepared.background, writes);
+            if self.fullscreen {
+                self.renderer.render_fullscreen(&mut pass, prepared);
+            } else {
+                self.renderer.render(&mut pass, prepared);
+            }
+        }
+        if let Some(timer) = &self.timer {
+            timer.resolve(&mut encoder);
+        }
+        record_copy(&mut encoder, &target.color, buffer, *layout);
+        queue.submit([encoder.finish()]);
+        read_rows(device, buffer, *layout, texels)?;
+        self.last_gpu_ms = match &self.timer {
+            Some(timer) => Some(timer.read_ms(device)?),
+            None => None,
+        };
+        Ok(options.color_format)
+    }
+}
+
+fn to_image(
+    scene: &Scene,
+    format: wgpu::TextureFormat,
+    texels: Vec<u8>,
+) -> Result<image::RgbaImage, RenderError> {
+    let rgba =
+        into_rgba8(format, scene.image.encoding, texels).ok_or_else(|| RenderError::Readback {
+            message: format!("cannot convert {format:?} texels to RGBA8"),
+        })?;
+    image::RgbaImage::from_raw(scene.image.width, scene.image.height, rgba).ok_or_else(|| {
+        RenderError::Readback {
+            message: "readback size does not match the image".into(),
+        }
+    })
+}

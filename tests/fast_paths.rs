@@ -1,0 +1,197 @@
+//! The fast paths give the same pictures as the plain ones: an `ImageRenderer` reused across
+//! scenes and sizes, warm frames into a reused image, the benchmark floor, and the one-light
+//! shader variants against the general shader.
+
+mod common;
+
+use std::path::Path;
+
+use shade::golden::{compare, Tolerance};
+use shade::gpu::ImageRenderer;
+use shade::{Renderer, RendererOptions, Scene};
+
+fn scene(text: &str) -> Scene {
+    shade::scene::parse_scene(text, Path::new("fast.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+const SPHERE: &str = "[image]\nwidth = 160\nheight = 120\n[camera]\neye = [0, 0, 4]\n\
+    [ambient]\nintensity = 0.1\n[material.m]\nks = 0.5\nn = 32\n\
+    [[object]]\nmesh = \"sphere\"\nsegments = 32\nmaterial = \"m\"\n";
+
+fn with_lights(lights: &str) -> Scene {
+    scene(&format!("{SPHERE}{lights}"))
+}
+
+const POINT: &str = "[[light]]\nkind = \"point\"\nposition = [2, 3, 4]\n";
+
+fn fresh(scene: &Scene) -> image::RgbaImage {
+    common::render(scene)
+}
+
+fn images(options: RendererOptions) -> ImageRenderer {
+    let gpu = common::gpu();
+    ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options))
+}
+
+#[test]
+fn a_reused_image_renderer_matches_fresh_renders_across_scenes_and_sizes() {
+    let gpu = common::gpu();
+    let a = with_lights(POINT);
+    let mut b = scene(&format!(
+        "{}[[light]]\nkind = \"directional\"\ndirection = [-1, -1, -1]\n",
+        SPHERE.replace("segments = 32", "segments = 12")
+    ));
+    (b.image.width, b.image.height) = (97, 61);
+    let mut images = images(RendererOptions::default());
+    let mut pipelines = Vec::new();
+    for s in [&a, &b, &a] {
+        let reused = images.render(&gpu.device, &gpu.queue, s).unwrap();
+        assert_eq!(reused, fresh(s), "a reused renderer drew another picture");
+        pipelines.push(images.renderer().pipeline_count());
+    }
+    assert_eq!(
+        pipelines[1], pipelines[2],
+        "the first scene's pipeline was rebuilt"
+    );
+    assert!(
+        pipelines[1] > pipelines[0],
+        "the second scene needs its own variant"
+    );
+}
+
+#[test]
+fn warm_frames_follow_the_scene_and_reuse_the_image() {
+    let gpu = common::gpu();
+    let mut s = with_lights(POINT);
+    let mut images = images(RendererOptions::default());
+    let prepared = images.prepare(&gpu.device, &s).unwrap();
+    let mut image = image::RgbaImage::new(0, 0);
+    images
+        .render_prepared_into(&gpu.device, &gpu.queue, &prepared, &s, &mut image)
+        .unwrap();
+    assert_eq!(image, fresh(&s));
+    let first = image.as_raw().as_ptr();
+    // Move the light: a warm frame, the same allocation, the moved light's picture.
+    let before = image.clone();
+    if let shade::scene::Light::Point { position, .. } = &mut s.lights[0] {
+        position.x = -2.0;
+    }
+    images
+        .render_prepared_into(&gpu.device, &gpu.queue, &prepared, &s, &mut image)
+        .unwrap();
+    assert_eq!(
+        image.as_raw().as_ptr(),
+        first,
+        "the warm frame allocated a new image"
+    );
+    assert_ne!(image, before, "the moved light changed nothing");
+    assert_eq!(image, fresh(&s));
+    // A second point light needs the loop variant: refused, not drawn wrongly.
+    s.lights.push(s.lights[0]);
+    let err = images
+        .render_prepared(&gpu.device, &gpu.queue, &prepared, &s)
+        .unwrap_err();
+    assert!(
+        matches!(err, shade::RenderError::FeaturesChanged { .. }),
+        "{err}"
+    );
+}
+
+#[test]
+fn bgra_targets_come_back_as_rgba() {
+    let gpu = common::gpu();
+    let s = with_lights(POINT);
+    let mut images = images(RendererOptions {
+        color_format: wgpu::TextureFormat::Bgra8UnormSrgb,
+        sample_count: 1,
+    });
+    assert_eq!(
+        images.render(&gpu.device, &gpu.queue, &s).unwrap(),
+        fresh(&s)
+    );
+}
+
+#[test]
+fn the_floor_covers_the_same_pixels_with_one_colour() {
+    let gpu = common::gpu();
+    // Two overlapping objects: depth testing and culling decide the coverage, as when lit.
+    let s = scene(&format!(
+        "{SPHERE}[[object]]\nmesh = \"cube\"\nmaterial = \"m\"\nscale = 0.6\ntranslate = [0.9, 0.3, 0.5]\n{POINT}"
+    ));
+    let lit = fresh(&s);
+    let mut floor = ImageRenderer::new(
+        &gpu.device,
+        &gpu.queue,
+        Renderer::floor(&gpu.device, RendererOptions::default()),
+    );
+    let flat = floor.render(&gpu.device, &gpu.queue, &s).unwrap();
+    let background = lit.get_pixel(0, 0).0;
+    // Linear 0.5, sRGB-encoded by the target: 187.5.
+    let grey = [188, 188, 188, 255];
+    let mut covered = 0;
+    for (l, f) in lit.pixels().zip(flat.pixels()) {
+        let lit_covered = l.0 != background;
+        if lit_covered {
+            covered += 1;
+            assert!(
+                f.0 == grey || f.0 == [187, 187, 187, 255],
+                "a covered pixel is not the floor colour: {:?}",
+                f.0
+            );
+        } else {
+            assert_eq!(f.0, background, "the floor drew where the scene did not");
+        }
+    }
+    assert!(covered > 2000, "too little coverage to test: {covered}");
+}
+
+/// The variants for exactly one light of a kind (no loop) and for several (the loop) draw what
+/// the general shader draws.
+#[test]
+fn one_light_and_several_light_variants_match_the_general_shader() {
+    let gpu = common::gpu();
+    let point = POINT;
+    let spot = "[[light]]\nkind = \"spot\"\nposition = [1, 2, 3]\ndirection = [-1, -2, -3]\ncone_deg = 20\ninner_cone_deg = 15\n";
+    let directional =
+        "[[light]]\nkind = \"directional\"\ndirection = [-1, -1, -2]\nintensity = 0.5\n";
+    let cases = [
+        point.to_owned(),
+        format!("{point}{point}"),
+        spot.to_owned(),
+        format!(
+            "{spot}{}",
+            spot.replace("[1, 2, 3]", "[-1, 2, 3]")
+                .replace("[-1, -2, -3]", "[1, -2, -3]")
+        ),
+        directional.to_owned(),
+        format!("{directional}{}", directional.replace("-2]", "-1]")),
+        format!("{directional}{point}{spot}"),
+    ];
+    for lights in &cases {
+        let s = with_lights(lights);
+        let special = fresh(&s);
+        let renderer = Renderer::new(&gpu.device, RendererOptions::default()).general_shader(true);
+        let general =
+            shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &s, renderer).unwrap();
+        // Within 1/255 (the same tolerance as the scene-file comparison in specialisation.rs).
+        let tolerance = Tolerance {
+            per_channel: 1,
+            max_bad_fraction: 0.0005,
+            hard_max: 255,
+            flip: None,
+        };
+        let report = compare(&general, &special, &tolerance);
+        assert!(report.passed, "{lights}: {report}");
+        assert_ne!(
+            special,
+            with_nothing(&s),
+            "{lights}: the lights drew nothing"
+        );
+    }
+}
+
+fn with_nothing(s: &Scene) -> image::RgbaImage {
+    let mut dark = s.clone();
+    dark.lights.clear();
+    fresh(&dark)
+}
