@@ -2,8 +2,9 @@
 // shading with shade's meshes, camera and lights. Composed after lighting.wgsl and mesh.wgsl; the
 // user's source follows it and must define
 //     fn user_shade(s: Surface) -> vec3<f32>
-// returning linear RGB (clamped to [0, 1] here). It may use `frame`, `lights`, `object` (material),
-// `illuminate(p, n, tint)`, the contributions and every other symbol of lighting.wgsl and mesh.wgsl.
+// returning linear RGB (clamped to [0, 1] here). It may use `frame`, `light_at(i)` (light i,
+// sorted directional, point, spot), `object` (material), `illuminate(p, n, tint)`, the
+// contributions and every other symbol of lighting.wgsl and mesh.wgsl.
 //
 // Symbols                      | meaning                                          | space
 // -----------------------------|--------------------------------------------------|----------------------

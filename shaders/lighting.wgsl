@@ -12,6 +12,8 @@
 // LIGHT_POINT/SPOT/DIRECTIONAL    | Light.kind values                         | —
 // SPECULAR_PHONG/BLINN_PHONG      | Frame.specular_form values                | —
 // TONE_CLAMP/REINHARD/NONE        | Frame.tone_map values                     | —
+// UNIFORM_LIGHTS                  | lights held in the uniform array (the rest| —
+//                                 | in a storage array, mesh.wgsl)            |
 // attenuation_factor(c, d)        | f_at = 1 / max(c1 + c2 d + c3 d², 1)      | d: world units
 // spot_factor(cos_o, cos_i, cos_a)| cone factor S, hard edge if cos_i == cos_o| cosines
 // specular_term(form,l,n,v,shin)  | (R·V)^n or (N·H)^n; n = 0 gives 1         | unit vectors
@@ -41,6 +43,10 @@ const TONE_NONE: u32 = 2u;
 
 // Below this distance a positional light is on the surface and contributes nothing.
 const MIN_LIGHT_DISTANCE: f32 = 1e-12;
+
+// The first UNIFORM_LIGHTS lights are read from a uniform array, any beyond from a storage array
+// (mesh.wgsl `light_at`). 256 × 64 bytes = 16 KiB, the smallest uniform block every backend has.
+const UNIFORM_LIGHTS: u32 = 256u;
 
 struct Frame {
     view_proj: mat4x4<f32>,   // camera-relative world → clip (reversed depth)
@@ -92,10 +98,9 @@ fn spot_factor(cos_outer: f32, cos_inner: f32, cos_angle: f32) -> f32 {
     // A cone of 0° lights nothing (not even its own axis).
     var s = select(0.0, 1.0, cos_angle >= cos_outer && cos_outer < 1.0);
     //#if spot_smooth
-    if (cos_inner - cos_outer > 1e-6) {
-        let t = clamp((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0);
-        s = t * t * (3.0 - 2.0 * t);
-    }
+    let width = cos_inner - cos_outer;
+    let t = clamp((cos_angle - cos_outer) / max(width, 1e-6), 0.0, 1.0);
+    s = select(s, t * t * (3.0 - 2.0 * t), width > 1e-6);
     //#endif
     return s;
 }
@@ -114,36 +119,27 @@ fn specular_term(form: u32, l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, shininess:
     if (form == SPECULAR_BLINN_PHONG) {
         let h = l + v;
         let len = length(h);
-        if (len > 1e-6) {
-            base = dot(n, h / len);
-        }
+        base = select(0.0, dot(n, h / max(len, 1e-6)), len > 1e-6);
     }
     //#endif
-    if (shininess == 0.0) {
-        return 1.0;
-    }
     // pow(x, n) = exp2(n log2 x): exact 0 and 1 at the ends, so huge n never meets inf · 0.
-    if (base <= 0.0) {
-        return 0.0;
-    }
-    if (base >= 1.0) {
-        return 1.0;
-    }
-    return pow(base, shininess);
+    // Straight-line code with selects (no early returns): a SIMD rasteriser runs every branch
+    // anyway, and masks cost more than the selects.
+    let b = clamp(base, 1e-30, 1.0);
+    var s = select(pow(b, shininess), 0.0, base <= 0.0);
+    s = select(s, 1.0, base >= 1.0);
+    return select(s, 1.0, shininess == 0.0);
 }
 //#endif
 
 // k_d (L·N) + k_s spec for unit L, N, V; zero where the light is behind the surface.
 fn surface_term(obj: Object, form: u32, l: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     let n_dot_l = dot(n, l);
-    if (n_dot_l <= 0.0) {
-        return vec3<f32>(0.0);
-    }
     var term = obj.kd.rgb * n_dot_l;
     //#if specular
     term = term + obj.ks * specular_term(form, l, n, v, obj.shininess);
     //#endif
-    return term;
+    return select(vec3<f32>(0.0), term, n_dot_l > 0.0);
 }
 
 //#if directional
@@ -157,10 +153,7 @@ fn directional_contribution(light: Light, obj: Object, form: u32, n: vec3<f32>, 
 fn positional_contribution(light: Light, obj: Object, form: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     let to_light = light.position - p;
     let d = length(to_light);
-    if (d < MIN_LIGHT_DISTANCE) {
-        return vec3<f32>(0.0);
-    }
-    let l = to_light / d;
+    let l = to_light / max(d, MIN_LIGHT_DISTANCE);
     var factor = 1.0;
     //#if attenuation
     factor = attenuation_factor(light.attenuation, d);
@@ -170,9 +163,8 @@ fn positional_contribution(light: Light, obj: Object, form: u32, p: vec3<f32>, n
         factor = factor * spot_factor(light.cos_outer, light.cos_inner, dot(-l, light.direction));
     }
     //#endif
-    if (factor == 0.0) {
-        return vec3<f32>(0.0);
-    }
-    return light.radiance * factor * surface_term(obj, form, l, n, v);
+    // Zero where the light sits on the point or the factor vanishes (so 0 · inf never happens).
+    let lit = light.radiance * factor * surface_term(obj, form, l, n, v);
+    return select(vec3<f32>(0.0), lit, d >= MIN_LIGHT_DISTANCE && factor != 0.0);
 }
 //#endif

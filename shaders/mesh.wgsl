@@ -4,7 +4,9 @@
 // Symbols                 | meaning                                          | space
 // ------------------------|--------------------------------------------------|----------------------
 // frame    @group(0) @b(0)| Frame uniform                                    | camera-relative world
-// lights   @group(0) @b(1)| storage array<Light>: directional, point, spot   | camera-relative world
+// lights   @group(0) @b(1)| uniform array<Light, 256>: directional, point,  | camera-relative world
+//                         | spot (sorted); more_lights @b(2): the rest       |
+// light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
 // tone_map(c)             | clamp / Reinhard / nothing, as frame.tone_map says| —
@@ -20,12 +22,29 @@
 // @location(2) polygon centroid — each polygon's vertices carry the same normal and centroid.
 // With vertex colours, a second buffer gives @location(3) colour (flat: the polygon's mean).
 //
-// Specialisation features used here (see lighting.wgsl): lights, ambient, directional, point,
-// spot, two_sided, vertex_color, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong.
+// Specialisation features used here (see lighting.wgsl): lights, lights_overflow, ambient,
+// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 //#if lights
-@group(0) @binding(1) var<storage, read> lights: array<Light>;
+// Lights sorted directional, point, spot (src/gpu/uniforms.rs). A uniform array, not a storage
+// one: lavapipe reads an element of a uniform array with one load per component for the whole
+// SIMD group, where a storage array costs a gather per lane (16 lights at 720p: 30 % faster).
+@group(0) @binding(1) var<uniform> lights: array<Light, UNIFORM_LIGHTS>;
+//#if lights_overflow
+// Lights beyond the first UNIFORM_LIGHTS (scenes with that many lights only).
+@group(0) @binding(2) var<storage, read> more_lights: array<Light>;
+//#endif
+
+// Light `i` of the sorted list.
+fn light_at(i: u32) -> Light {
+    //#if lights_overflow
+    if (i >= UNIFORM_LIGHTS) {
+        return more_lights[i - UNIFORM_LIGHTS];
+    }
+    //#endif
+    return lights[i];
+}
 //#endif
 @group(1) @binding(0) var<uniform> object: Object;
 
@@ -57,13 +76,13 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     var next_directional = 0u;
     //#if directional_single
     if (frame.directional_count > 0u) {
-        color = color + directional_contribution(lights[0], obj, form, n, v);
+        color = color + directional_contribution(light_at(0u), obj, form, n, v);
         next_directional = 1u;
     }
     //#endif
     //#if directional_many
     for (var i = next_directional; i < frame.directional_count; i = i + 1u) {
-        color = color + directional_contribution(lights[i], obj, form, n, v);
+        color = color + directional_contribution(light_at(i), obj, form, n, v);
     }
     //#endif
     //#endif
@@ -72,13 +91,13 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     var next_point = 0u;
     //#if point_single
     if (frame.point_count > 0u) {
-        color = color + positional_contribution(lights[first_point], obj, form, p, n, v);
+        color = color + positional_contribution(light_at(first_point), obj, form, p, n, v);
         next_point = 1u;
     }
     //#endif
     //#if point_many
     for (var i = next_point; i < frame.point_count; i = i + 1u) {
-        color = color + positional_contribution(lights[first_point + i], obj, form, p, n, v);
+        color = color + positional_contribution(light_at(first_point + i), obj, form, p, n, v);
     }
     //#endif
     //#endif
@@ -87,13 +106,13 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     var next_spot = 0u;
     //#if spot_single
     if (frame.spot_count > 0u) {
-        color = color + positional_contribution(lights[first_spot], obj, form, p, n, v);
+        color = color + positional_contribution(light_at(first_spot), obj, form, p, n, v);
         next_spot = 1u;
     }
     //#endif
     //#if spot_many
     for (var i = next_spot; i < frame.spot_count; i = i + 1u) {
-        color = color + positional_contribution(lights[first_spot + i], obj, form, p, n, v);
+        color = color + positional_contribution(light_at(first_spot + i), obj, form, p, n, v);
     }
     //#endif
     //#endif

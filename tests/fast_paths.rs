@@ -195,3 +195,23 @@ fn with_nothing(s: &Scene) -> image::RgbaImage {
     dark.lights.clear();
     fresh(&dark)
 }
+
+/// Lights past the uniform array (256) are read from the storage array: a scene whose only lit
+/// light is the 300th draws what the scene with that light alone draws.
+#[test]
+fn lights_beyond_the_uniform_array_are_read() {
+    let dark = "[[light]]\nkind = \"point\"\nposition = [0, 5, 0]\nintensity = 0\n";
+    let many = with_lights(&format!("{}{POINT}", dark.repeat(299)));
+    assert_eq!(many.lights.len(), 300);
+    let keys = shade::gpu::shader::scene_variants(&many, false).unwrap();
+    assert!(keys.iter().all(|(k, _)| k.lights_overflow), "{}", keys[0].0);
+    let alone = with_lights(POINT);
+    let tolerance = Tolerance {
+        per_channel: 1,
+        max_bad_fraction: 0.0,
+        hard_max: 1,
+        flip: None,
+    };
+    let report = compare(&fresh(&alone), &fresh(&many), &tolerance);
+    assert!(report.passed, "{report}");
+}

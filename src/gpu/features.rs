@@ -69,6 +69,10 @@ pub struct FeatureKey {
     pub point: LightBucket,
     /// Spotlights.
     pub spot: LightBucket,
+    /// More lights than the uniform light array holds
+    /// ([`UNIFORM_LIGHTS`](super::uniforms::UNIFORM_LIGHTS)): the rest are read from a storage
+    /// array.
+    pub lights_overflow: bool,
     /// Some positional light's attenuation differs from (1, 0, 0).
     pub attenuation: bool,
     /// Some spotlight has a soft edge (inner cone narrower than the outer).
@@ -98,6 +102,7 @@ pub(crate) struct SceneFeatures {
     pub directional: LightBucket,
     pub point: LightBucket,
     pub spot: LightBucket,
+    pub lights_overflow: bool,
     pub attenuation: bool,
     pub spot_smooth: bool,
     pub ambient: bool,
@@ -110,6 +115,7 @@ impl SceneFeatures {
             directional: LightBucket::of(count(|l| matches!(l, Light::Directional { .. }))),
             point: LightBucket::of(count(|l| matches!(l, Light::Point { .. }))),
             spot: LightBucket::of(count(|l| matches!(l, Light::Spot { .. }))),
+            lights_overflow: scene.lights.len() > super::uniforms::UNIFORM_LIGHTS as usize,
             attenuation: scene.lights.iter().any(|l| !l.attenuation().is_none()),
             spot_smooth: scene.lights.iter().any(|l| {
                 matches!(*l, Light::Spot { cone_deg, inner_cone_deg, .. }
@@ -161,6 +167,7 @@ impl FeatureKey {
             directional: features.directional,
             point: features.point,
             spot: features.spot,
+            lights_overflow: features.lights_overflow,
             attenuation: features.attenuation,
             spot_smooth: features.spot_smooth,
             ambient: features.ambient && m.ka.max_element() > 0.0,
@@ -183,6 +190,7 @@ impl FeatureKey {
             directional: LightBucket::UNBOUNDED,
             point: LightBucket::UNBOUNDED,
             spot: LightBucket::UNBOUNDED,
+            lights_overflow: true,
             attenuation: true,
             spot_smooth: true,
             ambient: true,
@@ -205,6 +213,7 @@ impl FeatureKey {
             directional: LightBucket(0),
             point: LightBucket(0),
             spot: LightBucket(0),
+            lights_overflow: false,
             attenuation: false,
             spot_smooth: false,
             ambient: false,
@@ -228,6 +237,7 @@ impl FeatureKey {
         };
         let lights = [self.directional, self.point, self.spot];
         add(lights.iter().any(|b| b.0 > 0), "lights");
+        add(self.lights_overflow, "lights_overflow");
         add(self.directional.0 > 0, "directional");
         add(self.point.0 > 0, "point");
         add(self.spot.0 > 0, "spot");
@@ -309,8 +319,10 @@ impl fmt::Display for FeatureKey {
         let spec = self.specular.map_or("none", SpecularForm::name);
         write!(
             f,
-            "{kind} specular={spec} directional={} point={} spot={} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} vertex_color={} tone_map={}",
-            self.directional, self.point, self.spot, self.attenuation, self.spot_smooth, self.ambient, self.two_sided, self.cull_back, self.vertex_color, self.tone.name()
+            "{kind} specular={spec} directional={} point={} spot={}{} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} vertex_color={} tone_map={}",
+            self.directional, self.point, self.spot,
+            if self.lights_overflow { " lights_overflow" } else { "" },
+            self.attenuation, self.spot_smooth, self.ambient, self.two_sided, self.cull_back, self.vertex_color, self.tone.name()
         )
     }
 }
@@ -337,16 +349,22 @@ pub(crate) fn object_keys(
     drawn_as: Option<PipelineKind>,
     uber: bool,
 ) -> Vec<FeatureKey> {
+    keys_of(scene, infos.iter(), drawn_as, uber).collect()
+}
+
+/// [`object_keys`] as an iterator (no allocation: [`PreparedScene::update`](super::PreparedScene::update)
+/// checks the keys every frame).
+pub(crate) fn keys_of<'a>(
+    scene: &'a Scene,
+    infos: impl Iterator<Item = &'a MeshInfo> + 'a,
+    drawn_as: Option<PipelineKind>,
+    uber: bool,
+) -> impl Iterator<Item = FeatureKey> + 'a {
     let features = SceneFeatures::of(scene);
-    scene
-        .objects
-        .iter()
-        .zip(infos)
-        .map(|(o, info)| {
-            let kind = drawn_as.unwrap_or(PipelineKind::Mode(scene.mode_of(o)));
-            FeatureKey::new(scene, features, o, kind, info, uber)
-        })
-        .collect()
+    scene.objects.iter().zip(infos).map(move |(o, info)| {
+        let kind = drawn_as.unwrap_or(PipelineKind::Mode(scene.mode_of(o)));
+        FeatureKey::new(scene, features, o, kind, info, uber)
+    })
 }
 
 #[cfg(test)]
@@ -390,6 +408,8 @@ mod tests {
                         directional: b(0),
                         point: b(1),
                         spot: b(2),
+                        // Light counts over the uniform array in a third of the variants.
+                        lights_overflow: bits % 3 == 1 && (on(0) || on(1) || on(2)),
                         attenuation: on(3),
                         spot_smooth: on(4),
                         ambient: on(5),

@@ -1,14 +1,13 @@
 //! A scene prepared for drawing: meshes uploaded once, lights and materials in buffers that
 //! [`PreparedScene::update`] rewrites between frames.
 
-use bytemuck::Zeroable;
 use wgpu::util::DeviceExt;
 
-use super::features::{object_keys, FeatureKey};
+use super::features::{keys_of, object_keys, FeatureKey};
 use super::mesh_buffers::{GpuMesh, MeshInfo};
 use super::pipelines::PipelineKind;
 use super::renderer::Renderer;
-use super::uniforms::{sorted_lights, FrameRaw, LightRaw, ObjectRaw};
+use super::uniforms::{sorted_lights, FrameRaw, LightRaw, ObjectRaw, UNIFORM_LIGHTS};
 use super::RenderError;
 use crate::mesh::Mesh;
 use crate::scene::{MeshSource, Scene, ShadingMode};
@@ -18,6 +17,7 @@ use crate::scene::{MeshSource, Scene, ShadingMode};
 pub struct PreparedScene {
     frame_buffer: wgpu::Buffer,
     light_buffer: wgpu::Buffer,
+    more_light_buffer: wgpu::Buffer,
     light_capacity: usize,
     frame_group: wgpu::BindGroup,
     object_buffer: wgpu::Buffer,
@@ -27,6 +27,7 @@ pub struct PreparedScene {
     draws: Vec<Draw>,
     drawn_as: Option<PipelineKind>,
     uber: bool,
+    scratch: std::sync::Mutex<Vec<u8>>,
     /// Clear colour (linear RGB) of the scene's background.
     pub background: wgpu::Color,
 }
@@ -159,10 +160,18 @@ impl PreparedScene {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let light_capacity = scene.lights.len().max(1);
+        let light_capacity = scene.lights.len();
+        let light_size = std::mem::size_of::<LightRaw>();
+        let in_uniform = UNIFORM_LIGHTS as usize;
         let light_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shade lights"),
-            size: (light_capacity * std::mem::size_of::<LightRaw>()) as u64,
+            size: (in_uniform * light_size) as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let more_light_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shade lights beyond the uniform array"),
+            size: (light_capacity.saturating_sub(in_uniform).max(1) * light_size) as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -178,6 +187,10 @@ impl PreparedScene {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: light_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: more_light_buffer.as_entire_binding(),
                 },
             ],
         });
@@ -204,6 +217,7 @@ impl PreparedScene {
         Ok(Self {
             frame_buffer,
             light_buffer,
+            more_light_buffer,
             light_capacity,
             frame_group,
             object_buffer,
@@ -213,6 +227,7 @@ impl PreparedScene {
             draws,
             drawn_as,
             uber,
+            scratch: std::sync::Mutex::new(Vec::new()),
             background: wgpu::Color {
                 r: bg.x,
                 g: bg.y,
@@ -250,13 +265,9 @@ impl PreparedScene {
             });
         }
         check_materials(scene)?;
-        let infos: Vec<MeshInfo> = self
-            .draws
-            .iter()
-            .map(|d| self.meshes[d.mesh].info)
-            .collect();
-        let keys = keys_for(scene, &infos, self.drawn_as, self.uber);
-        if let Some((d, k)) = self.draws.iter().zip(&keys).find(|(d, k)| d.key != **k) {
+        let infos = self.draws.iter().map(|d| &self.meshes[d.mesh].info);
+        let keys = keys_of(scene, infos, self.drawn_as, self.uber);
+        if let Some((d, k)) = self.draws.iter().zip(keys).find(|(d, k)| d.key != *k) {
             return Err(RenderError::FeaturesChanged {
                 what: format!(
                     "object {}: prepared as [{}], now needs [{}]",
@@ -267,23 +278,35 @@ impl PreparedScene {
         let eye = scene.camera.eye;
         let frame = FrameRaw::new(scene, &scene.camera, target_size, scene.shading.specular);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        let mut lights: Vec<LightRaw> = sorted_lights(&scene.lights)
-            .into_iter()
-            .map(|l| LightRaw::new(l, eye))
-            .collect();
-        if lights.is_empty() {
-            lights.push(LightRaw::zeroed());
+        // One scratch buffer, kept between frames, for the light array and the object uniforms.
+        let mut scratch = self
+            .scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        scratch.clear();
+        for light in sorted_lights(&scene.lights) {
+            scratch.extend_from_slice(bytemuck::bytes_of(&LightRaw::new(light, eye)));
         }
-        queue.write_buffer(&self.light_buffer, 0, bytemuck::cast_slice(&lights));
+        let split = scratch
+            .len()
+            .min(UNIFORM_LIGHTS as usize * std::mem::size_of::<LightRaw>());
+        let (first, rest) = scratch.split_at(split);
+        if !first.is_empty() {
+            queue.write_buffer(&self.light_buffer, 0, first);
+        }
+        if !rest.is_empty() {
+            queue.write_buffer(&self.more_light_buffer, 0, rest);
+        }
+        scratch.clear();
         let stride = self.object_stride as usize;
-        let mut objects = vec![0u8; stride * scene.objects.len()];
-        for (i, o) in scene.objects.iter().enumerate() {
+        for o in &scene.objects {
             let raw = ObjectRaw::new(o, scene.material_of(o), eye);
-            objects[i * stride..i * stride + std::mem::size_of::<ObjectRaw>()]
-                .copy_from_slice(bytemuck::bytes_of(&raw));
+            scratch.extend_from_slice(bytemuck::bytes_of(&raw));
+            let padded = scratch.len().next_multiple_of(stride);
+            scratch.resize(padded, 0);
         }
-        if !objects.is_empty() {
-            queue.write_buffer(&self.object_buffer, 0, &objects);
+        if !scratch.is_empty() {
+            queue.write_buffer(&self.object_buffer, 0, &scratch);
         }
         Ok(())
     }

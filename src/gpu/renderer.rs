@@ -72,8 +72,10 @@ impl Renderer {
             label: Some("shade frame"),
             entries: &[
                 uniform_entry(0, false),
+                // The first UNIFORM_LIGHTS lights, then the rest (shaders/mesh.wgsl).
+                uniform_entry(1, false),
                 wgpu::BindGroupLayoutEntry {
-                    binding: 1,
+                    binding: 2,
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Storage { read_only: true },

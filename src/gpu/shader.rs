@@ -159,7 +159,7 @@ mod tests {
             .map(|e| e.name.as_str())
             .collect();
         assert_eq!(entries, ["vs_floor", "fs_floor"]);
-        assert!(!source.contains("var<storage, read> lights"), "{source}");
+        assert!(!source.contains("lights: array<Light"), "{source}");
     }
 
     #[test]

@@ -25,8 +25,13 @@ pub const TONE_REINHARD: u32 = 1;
 /// `Frame.tone_map`: none (WGSL `TONE_NONE`).
 pub const TONE_NONE: u32 = 2;
 
+/// Lights held in the uniform light array (WGSL `UNIFORM_LIGHTS`); any beyond are in a storage
+/// array.
+pub const UNIFORM_LIGHTS: u32 = 256;
+
 /// The constants shared with WGSL, by name, for the reflection test.
-pub const SHARED_CONSTANTS: [(&str, u32); 8] = [
+pub const SHARED_CONSTANTS: [(&str, u32); 9] = [
+    ("UNIFORM_LIGHTS", UNIFORM_LIGHTS),
     ("TONE_CLAMP", TONE_CLAMP),
     ("TONE_REINHARD", TONE_REINHARD),
     ("TONE_NONE", TONE_NONE),
@@ -65,16 +70,13 @@ pub struct FrameRaw {
 
 /// The lights in the order the shaders read them: directional, then point, then spot (each kind
 /// in scene order).
-#[must_use]
-pub fn sorted_lights(lights: &[Light]) -> Vec<&Light> {
+pub fn sorted_lights(lights: &[Light]) -> impl Iterator<Item = &Light> + Clone {
     let rank = |l: &Light| match l {
         Light::Directional { .. } => 0,
         Light::Point { .. } => 1,
         Light::Spot { .. } => 2,
     };
-    let mut v: Vec<&Light> = lights.iter().collect();
-    v.sort_by_key(|l| rank(l));
-    v
+    (0..3).flat_map(move |r| lights.iter().filter(move |l| rank(l) == r))
 }
 
 /// WGSL `Light`.
