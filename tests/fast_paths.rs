@@ -215,3 +215,68 @@ fn lights_beyond_the_uniform_array_are_read() {
     let report = compare(&fresh(&alone), &fresh(&many), &tolerance);
     assert!(report.passed, "{report}");
 }
+
+/// A wavy grid with vertex colours, its triangles in row order or scattered.
+fn wavy_grid(n: u32, scattered: bool) -> shade::mesh::Mesh {
+    let at = |x: u32, z: u32| z * (n + 1) + x;
+    let mut positions = Vec::new();
+    let mut colors = Vec::new();
+    for z in 0..=n {
+        for x in 0..=n {
+            let (u, v) = (
+                x as f32 / n as f32 * 2.0 - 1.0,
+                z as f32 / n as f32 * 2.0 - 1.0,
+            );
+            positions.push(glam::Vec3::new(
+                u,
+                0.15 * (3.0 * u).sin() * (3.0 * v).cos(),
+                v,
+            ));
+            colors.push(glam::Vec3::new(0.5 + 0.5 * u, 0.5 + 0.5 * v, 1.0));
+        }
+    }
+    let mut triangles = Vec::new();
+    for z in 0..n {
+        for x in 0..n {
+            triangles.push([at(x, z), at(x, z + 1), at(x + 1, z + 1)]);
+            triangles.push([at(x, z), at(x + 1, z + 1), at(x + 1, z)]);
+        }
+    }
+    if scattered {
+        let len = triangles.len();
+        triangles = (0..len).map(|i| triangles[(i * 7919) % len]).collect();
+    }
+    let mut mesh = shade::mesh::Mesh::new(positions, triangles);
+    mesh.colors = Some(colors);
+    mesh
+}
+
+/// Meshes whose own order reuses vertices poorly are reordered on upload; the picture (colours
+/// and normals included) does not change.
+#[test]
+fn reordering_a_scattered_mesh_keeps_the_picture() {
+    let scattered = wavy_grid(60, true);
+    let tris: Vec<[u32; 3]> = scattered.triangles().collect();
+    assert!(
+        shade::mesh::locality::needs_reordering(&tris),
+        "not scattered enough to test"
+    );
+    let rows = wavy_grid(60, false);
+    assert!(!shade::mesh::locality::needs_reordering(
+        &rows.triangles().collect::<Vec<_>>()
+    ));
+    for mode in ["phong", "gouraud"] {
+        let render = |mesh: &shade::mesh::Mesh| {
+            let mut s = scene(&format!(
+                "[image]\nwidth = 160\nheight = 120\n[camera]\neye = [0, 2.5, 1.5]\n\
+                 [shading]\nmode = \"{mode}\"\n[ambient]\nintensity = 0.2\n\
+                 [material.m]\nks = 0.6\nn = 40\n[[object]]\nmesh = \"plane\"\nmaterial = \"m\"\n{POINT}"
+            ));
+            s.objects[0].mesh =
+                shade::scene::MeshSource::Shared(shade::scene::SharedMesh::new(mesh.clone()));
+            fresh(&s)
+        };
+        let (a, b) = (render(&rows), render(&scattered));
+        assert!(a == b, "{mode}: the reordered mesh draws another picture");
+    }
+}

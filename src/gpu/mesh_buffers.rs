@@ -5,7 +5,7 @@
 use wgpu::util::DeviceExt;
 
 use super::uniforms::{arr, FacetVertex, SmoothVertex};
-use crate::mesh::{normals, Mesh};
+use crate::mesh::{locality, normals, Mesh};
 use crate::scene::NormalWeighting;
 
 /// One vertex and one index buffer.
@@ -146,6 +146,30 @@ pub fn facet_vertices(mesh: &Mesh) -> (Vec<FacetVertex>, Vec<u32>) {
     (vertices, indices)
 }
 
+/// The smooth form reordered for vertex reuse when its own order reuses vertices poorly
+/// ([`locality::needs_reordering`]): triangles along a Morton curve, vertices renumbered by
+/// first use (vertex colours with them). Well-ordered meshes come back unchanged.
+fn in_draw_order(
+    positions: &[glam::Vec3],
+    vertices: Vec<SmoothVertex>,
+    indices: Vec<u32>,
+    colors: Option<Vec<[f32; 3]>>,
+) -> (Vec<SmoothVertex>, Vec<u32>, Option<Vec<[f32; 3]>>) {
+    let mut triangles: Vec<[u32; 3]> = indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
+    if !locality::needs_reordering(&triangles) {
+        return (vertices, indices, colors);
+    }
+    locality::spatial_order(&mut triangles, positions);
+    let old = locality::first_use_order(&mut triangles, vertices.len());
+    let pick = |o: &u32| vertices[*o as usize];
+    let reordered = old.iter().map(pick).collect();
+    let colors = colors.map(|c| old.iter().map(|o| c[*o as usize]).collect());
+    (reordered, triangles.concat(), colors)
+}
+
 fn upload<V: bytemuck::Pod>(
     device: &wgpu::Device,
     label: &str,
@@ -230,6 +254,7 @@ impl GpuMesh {
                     .colors
                     .as_ref()
                     .map(|c| c.iter().map(|c| c.to_array()).collect());
+                let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors);
                 upload(device, "shade smooth mesh", &v, &i, colors)
             }),
             faceted: faceted.then(|| {

@@ -6,6 +6,7 @@
 //! and convex; [`Mesh::triangles`] fan-triangulates them from their first vertex, preserving
 //! the winding. Front faces are counter-clockwise seen from outside (right-handed).
 
+pub mod locality;
 pub mod normals;
 pub mod shapes;
 
