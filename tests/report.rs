@@ -25,7 +25,7 @@ const SILHOUETTE_TOLERANCE: f64 = 0.005;
 
 fn gpu() -> &'static HeadlessGpu {
     static GPU: OnceLock<HeadlessGpu> = OnceLock::new();
-    GPU.get_or_init(|| HeadlessGpu::new().unwrap_or_else(|e| panic!("{e}")))
+    GPU.get_or_init(|| HeadlessGpu::with_timestamps().unwrap_or_else(|e| panic!("{e}")))
 }
 
 /// The small sweep: the sphere at 8, 16 and 32 segments, every mode, diffuse and Phong n = 32,

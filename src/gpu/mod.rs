@@ -14,7 +14,7 @@ pub mod preprocess;
 mod renderer;
 pub mod shader;
 mod target;
-mod timer;
+pub(crate) mod timer;
 pub mod uniforms;
 
 pub use device::HeadlessGpu;

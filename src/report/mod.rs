@@ -17,7 +17,7 @@
 //! ```no_run
 //! use shade::report::{analysis, output, plots, run_sweep, sweep::SweepSpec, timing::Bench};
 //!
-//! let gpu = shade::HeadlessGpu::new()?;
+//! let gpu = shade::HeadlessGpu::with_timestamps()?;
 //! let bench = Bench::new(&gpu)?;
 //! let rows = run_sweep(&SweepSpec::quick(), &bench, &mut |_| {})?;
 //! let findings = analysis::Findings::new(&rows, analysis::PSNR_BUDGET);

@@ -1,13 +1,14 @@
 //! What a frame costs: first-draw time, warm wall time per frame (render and readback) and GPU
 //! time per frame from timestamp queries where the adapter has them.
 //!
-//! [`Bench`] holds its own device on the adapter of a [`HeadlessGpu`]: that device asks for
-//! `TIMESTAMP_QUERY` when the adapter offers it (the headless device asks for no features).
+//! [`Bench`] times on the caller's [`HeadlessGpu`]; GPU times need one made by
+//! [`HeadlessGpu::with_timestamps`].
 
 use std::time::Instant;
 
 use super::ReportError;
 use crate::gpu::{copy_to_buffer, format_for, OffscreenTarget};
+use crate::gpu::timer::GpuTimer;
 use crate::scene::Scene;
 use crate::{HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
 
@@ -21,16 +22,8 @@ pub struct Bench {
     pub device: wgpu::Device,
     /// Its queue.
     pub queue: wgpu::Queue,
-    timestamps: Option<Timestamps>,
+    timer: Option<GpuTimer>,
     adapter: String,
-}
-
-#[derive(Debug)]
-struct Timestamps {
-    set: wgpu::QuerySet,
-    resolve: wgpu::Buffer,
-    read: wgpu::Buffer,
-    period_ns: f64,
 }
 
 /// A scene uploaded once and drawn many times: a renderer, its buffers and a target.
@@ -60,51 +53,25 @@ pub struct Measured {
 }
 
 impl Bench {
-    /// A device on `gpu`'s adapter, with timestamp queries when the adapter has them.
+    /// Times frames on `gpu`'s device, GPU times included when it has timestamp queries
+    /// ([`HeadlessGpu::with_timestamps`]).
     ///
     /// # Errors
-    /// [`ReportError::Render`] if the device cannot be created.
+    /// None at present; the `Result` leaves room for devices that must be configured.
     pub fn new(gpu: &HeadlessGpu) -> Result<Bench, ReportError> {
         let info = gpu.adapter.get_info();
-        let adapter = format!("{} ({:?}, {})", info.name, info.backend, info.driver_info);
-        if !gpu
-            .adapter
-            .features()
-            .contains(wgpu::Features::TIMESTAMP_QUERY)
-        {
-            return Ok(Bench {
-                device: gpu.device.clone(),
-                queue: gpu.queue.clone(),
-                timestamps: None,
-                adapter,
-            });
-        }
-        let (device, queue) =
-            pollster::block_on(gpu.adapter.request_device(&wgpu::DeviceDescriptor {
-                label: Some("shade report device"),
-                required_features: wgpu::Features::TIMESTAMP_QUERY,
-                required_limits: gpu.adapter.limits(),
-                ..Default::default()
-            }))
-            .map_err(|source| {
-                ReportError::Render(RenderError::RequestDevice {
-                    adapter: info.name.clone(),
-                    source,
-                })
-            })?;
-        let timestamps = Some(Timestamps::new(&device, &queue));
         Ok(Bench {
-            device,
-            queue,
-            timestamps,
-            adapter,
+            timer: GpuTimer::new(&gpu.device, &gpu.queue),
+            device: gpu.device.clone(),
+            queue: gpu.queue.clone(),
+            adapter: format!("{} ({:?}, {})", info.name, info.backend, info.driver_info),
         })
     }
 
     /// Whether GPU times come from timestamp queries.
     #[must_use]
     pub fn has_timestamps(&self) -> bool {
-        self.timestamps.is_some()
+        self.timer.is_some()
     }
 
     /// The adapter's name, backend and driver.
@@ -194,26 +161,20 @@ impl Bench {
                 label: Some("shade report frame"),
             });
         {
-            let writes = self
-                .timestamps
-                .as_ref()
-                .map(|t| wgpu::RenderPassTimestampWrites {
-                    query_set: &t.set,
-                    beginning_of_pass_write_index: Some(0),
-                    end_of_pass_write_index: Some(1),
-                });
-            let mut pass = begin_timed_pass(&mut encoder, &p.target, p.scene.background, writes);
+            let writes = self.timer.as_ref().map(GpuTimer::pass_writes);
+            let mut pass = p
+                .target
+                .begin_timed_pass(&mut encoder, p.scene.background, writes);
             p.renderer.render(&mut pass, &p.scene);
         }
-        if let Some(t) = &self.timestamps {
-            encoder.resolve_query_set(&t.set, 0..2, &t.resolve, 0);
-            encoder.copy_buffer_to_buffer(&t.resolve, 0, &t.read, 0, 16);
+        if let Some(t) = &self.timer {
+            t.resolve(&mut encoder);
         }
         let pending = copy_to_buffer(&self.device, &mut encoder, &p.target);
         self.queue.submit([encoder.finish()]);
         let bytes = pending.wait(&self.device)?;
         let wall = start.elapsed().as_secs_f64() * 1e3;
-        let gpu = match &self.timestamps {
+        let gpu = match &self.timer {
             Some(t) => Some(t.read_ms(&self.device)?),
             None => None,
         };
@@ -225,89 +186,6 @@ impl Bench {
         })?;
         Ok((image, wall, gpu))
     }
-}
-
-impl Timestamps {
-    fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Timestamps {
-        let buffer = |label, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: 16,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        Timestamps {
-            set: device.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("shade report timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            }),
-            resolve: buffer(
-                "shade report timestamp resolve",
-                wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-            ),
-            read: buffer(
-                "shade report timestamp read",
-                wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            ),
-            period_ns: f64::from(queue.get_timestamp_period()),
-        }
-    }
-
-    /// The two timestamps of the last frame (already finished), as milliseconds between them.
-    fn read_ms(&self, device: &wgpu::Device) -> Result<f64, ReportError> {
-        let slice = self.read.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        let fail = |message: String| ReportError::Render(RenderError::Readback { message });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| fail(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| fail(e.to_string()))?
-            .map_err(|e| fail(e.to_string()))?;
-        let ticks: [u64; 2] = {
-            let data = slice.get_mapped_range().map_err(|e| fail(e.to_string()))?;
-            bytemuck::pod_read_unaligned(&data[..16])
-        };
-        self.read.unmap();
-        Ok(ticks[1].saturating_sub(ticks[0]) as f64 * self.period_ns * 1e-6)
-    }
-}
-
-/// [`begin_pass`](crate::gpu::begin_pass) with timestamp writes.
-fn begin_timed_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    target: &OffscreenTarget,
-    background: wgpu::Color,
-    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
-) -> wgpu::RenderPass<'e> {
-    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("shade report pass"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &target.color_view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(background),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &target.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(0.0),
-                store: wgpu::StoreOp::Discard,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    })
 }
 
 /// The smallest value; infinite when empty.

@@ -65,7 +65,7 @@ fn measure(args: &ReportArgs) -> Result<(Vec<shade::report::Row>, String)> {
     if let Some(frames) = args.frames {
         spec.warm_frames = frames.max(1);
     }
-    let gpu = HeadlessGpu::new()?;
+    let gpu = HeadlessGpu::with_timestamps()?;
     let bench = Bench::new(&gpu).context("creating the timing device")?;
     eprintln!(
         "measuring on {} ({}): {} configurations",
