@@ -7,8 +7,8 @@
 use std::time::Instant;
 
 use super::ReportError;
-use crate::gpu::{copy_to_buffer, format_for, OffscreenTarget};
 use crate::gpu::timer::GpuTimer;
+use crate::gpu::{copy_to_buffer, format_for, OffscreenTarget};
 use crate::scene::Scene;
 use crate::{HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
 

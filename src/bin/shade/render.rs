@@ -157,7 +157,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
         scene.image.height
     );
     if args.stats {
-        stats.print(scene_path, &scene);
+        stats.print(scene_path, (scene.image.width, scene.image.height));
     }
     Ok(())
 }
@@ -239,24 +239,43 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
     let gpu = HeadlessGpu::new()?;
     log::info!("rendering on {}", gpu.describe());
     let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
-    for (path, scene, out) in &jobs {
-        let mut stats = stats::Stats::new(Instant::now());
-        let options = options_for(scene);
-        let images = renderers.entry(options).or_insert_with(|| {
-            let renderer = Renderer::new(&gpu.device, options).general_shader(args.uber);
-            ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
-        });
-        let image = images.render(&gpu.device, &gpu.queue, scene)?;
-        stats.lap("render_ms");
-        let png =
-            shade::output::encode_png(&image).map_err(|e| write_error(out, &e.to_string()))?;
-        stats.lap("encode_ms");
-        shade::output::write_atomically(out, &png)?;
-        stats.lap("write_ms");
-        if args.stats {
-            stats.print(Some(path), scene);
+    // PNG encoding and writing run on a second thread while the next scene renders; at most two
+    // finished images wait for it.
+    let (send, receive) = std::sync::mpsc::sync_channel::<Encode>(2);
+    let rendered = std::thread::scope(|s| -> Result<()> {
+        let writer = s.spawn(move || write_all(receive, args.stats));
+        let mut result = Ok(());
+        for (path, scene, out) in &jobs {
+            let mut stats = stats::Stats::new(Instant::now());
+            let options = options_for(scene);
+            let images = renderers.entry(options).or_insert_with(|| {
+                let renderer = Renderer::new(&gpu.device, options).general_shader(args.uber);
+                ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+            });
+            match images.render(&gpu.device, &gpu.queue, scene) {
+                Ok(image) => {
+                    stats.lap("render_ms");
+                    let job = Encode {
+                        image,
+                        out,
+                        scene: path,
+                        stats,
+                    };
+                    if send.send(job).is_err() {
+                        break; // the writer failed: its error is reported below
+                    }
+                }
+                Err(e) => {
+                    result = Err(e.into());
+                    break;
+                }
+            }
         }
-    }
+        drop(send);
+        let written = writer.join().expect("the PNG writer thread panicked");
+        result.and(written)
+    });
+    rendered?;
     let seconds = start.elapsed().as_secs_f64();
     let pipelines: usize = renderers
         .values()
@@ -268,6 +287,31 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
         dir.display(),
         jobs.len() as f64 / seconds
     );
+    Ok(())
+}
+
+/// A rendered image on its way to disk.
+struct Encode<'a> {
+    image: image::RgbaImage,
+    out: &'a Path,
+    scene: &'a Path,
+    stats: stats::Stats,
+}
+
+/// Encodes and writes every image received, stopping at the first failure.
+fn write_all(jobs: std::sync::mpsc::Receiver<Encode<'_>>, print_stats: bool) -> Result<()> {
+    for mut job in jobs {
+        job.stats.lap("queued_ms");
+        let png = shade::output::encode_png(&job.image)
+            .map_err(|e| write_error(job.out, &e.to_string()))?;
+        job.stats.lap("encode_ms");
+        shade::output::write_atomically(job.out, &png)?;
+        job.stats.lap("write_ms");
+        if print_stats {
+            job.stats
+                .print(Some(job.scene), (job.image.width(), job.image.height()));
+        }
+    }
     Ok(())
 }
 

@@ -4,8 +4,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use shade::Scene;
-
 /// Laps of one render.
 pub struct Stats {
     start: Instant,
@@ -32,12 +30,12 @@ impl Stats {
     }
 
     /// Prints the laps, the total and the peak memory as one JSON line on stderr.
-    pub fn print(&self, scene_path: Option<&Path>, scene: &Scene) {
+    pub fn print(&self, scene_path: Option<&Path>, (width, height): (u32, u32)) {
         let mut object = serde_json::Map::new();
         let name = scene_path.map_or_else(|| "demo".to_owned(), |p| p.display().to_string());
         object.insert("scene".into(), name.into());
-        object.insert("width".into(), scene.image.width.into());
-        object.insert("height".into(), scene.image.height.into());
+        object.insert("width".into(), width.into());
+        object.insert("height".into(), height.into());
         for (name, ms) in &self.laps {
             object.insert((*name).into(), round(*ms).into());
         }

@@ -296,13 +296,14 @@ fn print_tables(report: &Report, timestamps: bool) {
     }
     for sweep in &report.scaling {
         println!(
-            "\nscaling with {}: exponent {} (upper half {}, floor {}), {} ms per unit + {} ms",
+            "\nscaling with {}: exponent {} (upper half {}, floor {}); line {} ms per unit + {} ms, R² {}",
             sweep.sweep,
             opt(sweep.exponent, 1.0, 2),
             opt(sweep.exponent_upper, 1.0, 2),
             opt(sweep.floor_exponent, 1.0, 2),
-            opt(sweep.ms_per_unit, 1.0, 6),
+            opt(sweep.ms_per_unit, 1.0, 7),
             opt(sweep.fixed_ms, 1.0, 2),
+            opt(sweep.linear_r2, 1.0, 3),
         );
         println!(
             "{:>12} {:>11} {:>10} {:>10} {:>10} {:>9}",

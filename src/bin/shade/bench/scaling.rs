@@ -6,7 +6,7 @@ use serde::Serialize;
 use shade::{HeadlessGpu, Scene};
 
 use super::measure;
-use super::summary::{line_fit, power_fit};
+use super::summary::{line_fit, power_fit, r_squared};
 
 /// One point of a sweep.
 #[derive(Debug, Clone, Serialize)]
@@ -44,6 +44,8 @@ pub struct Sweep {
     pub ms_per_unit: Option<f64>,
     /// Its intercept: the fixed cost, ms.
     pub fixed_ms: Option<f64>,
+    /// How well that line fits (1: every point on it): "linear in x" with a fixed cost.
+    pub linear_r2: Option<f64>,
 }
 
 /// The swept scene: the benchmark sphere (sphere-720p) at `width`×`height` with `segments`
@@ -167,6 +169,7 @@ fn fit(sweep: &'static str, points: Vec<Point>) -> Sweep {
         floor_exponent: power_fit(&floor).map(|f| f.1),
         ms_per_unit: line.map(|l| l.0),
         fixed_ms: line.map(|l| l.1),
+        linear_r2: line.map(|l| r_squared(&warm, l)),
         points,
     }
 }

@@ -81,6 +81,23 @@ pub fn line_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     Some((slope, my - slope * mx))
 }
 
+/// The coefficient of determination of the line `y = slope·x + intercept` through `points`:
+/// 1 when every point lies on it.
+pub fn r_squared(points: &[(f64, f64)], (slope, intercept): (f64, f64)) -> f64 {
+    let n = points.len() as f64;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let total: f64 = points.iter().map(|p| (p.1 - my).powi(2)).sum();
+    let residual: f64 = points
+        .iter()
+        .map(|p| (p.1 - (slope * p.0 + intercept)).powi(2))
+        .sum();
+    if total > 0.0 {
+        1.0 - residual / total
+    } else {
+        1.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -111,5 +128,15 @@ mod tests {
         assert!((b - 1.0).abs() < 1e-9, "{b}");
         assert!(power_fit(&[(1.0, 1.0)]).is_none());
         assert!(power_fit(&[(2.0, 1.0), (2.0, 3.0)]).is_none());
+        let line: Vec<(f64, f64)> = (0..5)
+            .map(|i| (f64::from(i), 2.0 * f64::from(i) + 1.0))
+            .collect();
+        let fit = line_fit(&line).unwrap();
+        assert!((fit.0 - 2.0).abs() < 1e-12 && (fit.1 - 1.0).abs() < 1e-12);
+        assert!((r_squared(&line, fit) - 1.0).abs() < 1e-12);
+        let bent: Vec<(f64, f64)> = (0..5)
+            .map(|i| (f64::from(i), f64::from(i * i * i)))
+            .collect();
+        assert!(r_squared(&bent, line_fit(&bent).unwrap()) < 0.95);
     }
 }
