@@ -68,16 +68,45 @@ impl MeshInfo {
 }
 
 /// Whether every undirected edge of `mesh` belongs to exactly two polygons.
+///
+/// Edges are bucketed by their smaller vertex (a counting sort, linear in the mesh) and only
+/// each vertex's few neighbours are sorted: for the million-triangle benchmark sphere, a hash map
+/// of edges had been 29 % of the whole cold render.
 #[must_use]
 pub fn is_closed(mesh: &Mesh) -> bool {
-    let mut edges: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
-    for p in mesh.polygons() {
-        for (i, &a) in p.iter().enumerate() {
-            let b = p[(i + 1) % p.len()];
-            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+    let edges = || {
+        mesh.polygons().flat_map(|p| {
+            (0..p.len()).map(move |i| {
+                let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                (a.min(b) as usize, a.max(b))
+            })
+        })
+    };
+    let vertices = mesh.positions.len();
+    let mut start = vec![0usize; vertices + 1];
+    for (a, _) in edges() {
+        match start.get_mut(a + 1) {
+            Some(n) => *n += 1,
+            None => return false, // an index past the vertices: not a valid closed mesh
         }
     }
-    !edges.is_empty() && edges.values().all(|&n| n == 2)
+    for i in 0..vertices {
+        start[i + 1] += start[i];
+    }
+    if start[vertices] == 0 {
+        return false;
+    }
+    let mut fill = start.clone();
+    let mut others = vec![0u32; start[vertices]];
+    for (a, b) in edges() {
+        others[fill[a]] = b;
+        fill[a] += 1;
+    }
+    start.windows(2).all(|w| {
+        let bucket = &mut others[w[0]..w[1]];
+        bucket.sort_unstable();
+        bucket.chunk_by(|x, y| x == y).all(|run| run.len() == 2)
+    })
 }
 
 /// A mesh uploaded in the forms the scene needs.
@@ -264,5 +293,32 @@ impl GpuMesh {
             }),
             info: MeshInfo::of(mesh),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::BuiltinMesh;
+    use glam::Vec3;
+
+    #[test]
+    fn closed_means_every_edge_in_exactly_two_polygons() {
+        // The cube's faces share no vertices (its edges are creases): open by topology.
+        assert!(!is_closed(&Mesh::builtin(BuiltinMesh::Cube, 2)));
+        for shape in [BuiltinMesh::Sphere, BuiltinMesh::Torus] {
+            assert!(is_closed(&Mesh::builtin(shape, 12)), "{shape:?}");
+        }
+        assert!(!is_closed(&Mesh::builtin(BuiltinMesh::Plane, 4)));
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+        assert!(!is_closed(&Mesh::new(p.clone(), [[0u32, 1, 2]])));
+        let tetrahedron = [[0u32, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]];
+        assert!(is_closed(&Mesh::new(p.clone(), tetrahedron)));
+        // A fin: edge (0, 1) in three triangles.
+        let fin = [[0u32, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2], [0, 1, 2]];
+        assert!(!is_closed(&Mesh::new(p.clone(), fin)));
+        assert!(!is_closed(&Mesh::new(p.clone(), Vec::<[u32; 3]>::new())));
+        // An index past the vertices (an unvalidated mesh) is not closed, and does not panic.
+        assert!(!is_closed(&Mesh::new(p, [[0u32, 1, 9]])));
     }
 }
