@@ -9,8 +9,9 @@
 // fs_floor          | FLOOR_COLOR, no lighting                             | —
 // FLOOR_COLOR       | mid grey, linear                                     | linear RGB
 //
-// Vertex inputs: the smooth buffers of mesh.wgsl (position and normal interleaved, as the Phong and
-// Gouraud pipelines read them); only @location(0) position is used.
+// Vertex inputs: the buffers the object's shading mode draws — the smooth ones (position and
+// normal interleaved) for Gouraud and Phong, the faceted ones (position, polygon normal and
+// centroid per corner) for flat; both start with @location(0) position, the only input used.
 
 const FLOOR_COLOR: vec4<f32> = vec4<f32>(0.5, 0.5, 0.5, 1.0);
 

@@ -114,9 +114,10 @@ fn bgra_targets_come_back_as_rgba() {
 #[test]
 fn the_floor_covers_the_same_pixels_with_one_colour() {
     let gpu = common::gpu();
-    // Two overlapping objects: depth testing and culling decide the coverage, as when lit.
+    // Two overlapping objects, one of them flat (drawn from its faceted buffers): depth testing
+    // and culling decide the coverage, as when lit.
     let s = scene(&format!(
-        "{SPHERE}[[object]]\nmesh = \"cube\"\nmaterial = \"m\"\nscale = 0.6\ntranslate = [0.9, 0.3, 0.5]\n{POINT}"
+        "{SPHERE}[[object]]\nmesh = \"cube\"\nmaterial = \"m\"\nscale = 0.6\ntranslate = [0.9, 0.3, 0.5]\nshading = \"flat\"\n{POINT}"
     ));
     let lit = fresh(&s);
     let mut floor = ImageRenderer::new(
@@ -279,4 +280,29 @@ fn reordering_a_scattered_mesh_keeps_the_picture() {
         let (a, b) = (render(&rows), render(&scattered));
         assert!(a == b, "{mode}: the reordered mesh draws another picture");
     }
+}
+
+/// Adding lights to a kind that already has several is a buffer write: the prepared scene draws
+/// the new light without being prepared again.
+#[test]
+fn adding_lights_of_a_kind_with_several_needs_no_new_pipelines() {
+    let gpu = common::gpu();
+    let dim = POINT.replace("[2, 3, 4]", "[-2, 3, 4]");
+    let mut s = with_lights(&format!("{POINT}{dim}"));
+    let mut images = images(RendererOptions::default());
+    let prepared = images.prepare(&gpu.device, &s).unwrap();
+    let before = images
+        .render_prepared(&gpu.device, &gpu.queue, &prepared, &s)
+        .unwrap();
+    let pipelines = images.renderer().pipeline_count();
+    s.lights.push(s.lights[0]);
+    if let shade::scene::Light::Point { position, .. } = &mut s.lights[2] {
+        *position = glam::DVec3::new(0.0, -3.0, 3.0);
+    }
+    let after = images
+        .render_prepared(&gpu.device, &gpu.queue, &prepared, &s)
+        .unwrap();
+    assert_eq!(images.renderer().pipeline_count(), pipelines);
+    assert_ne!(before, after, "the added light changed nothing");
+    assert_eq!(after, fresh(&s));
 }

@@ -9,9 +9,10 @@
 //! uniform: constant loop bounds per count bucket (as `override` constants) let LLVM unroll the
 //! loops, which made first draws up to 40 % slower with no gain in warm frames, and every bucket
 //! boundary a scene crossed cost one more pipeline. A scene keeps its pipelines while lights
-//! move, change colour or intensity, or are added or removed within the buckets it has; a new
-//! kind of light, a second light of a kind, the first non-trivial attenuation or soft spot edge,
-//! ambient appearing, or a material gaining k_s builds new ones.
+//! move, change colour or intensity, or are added to or removed from a kind that keeps several;
+//! a new kind of light, a second light of a kind (or going back to one), crossing 256 lights in
+//! all, the first non-trivial attenuation or soft spot edge, ambient appearing, or a material
+//! gaining k_s needs other ones.
 
 use std::collections::BTreeSet;
 use std::fmt;
@@ -143,8 +144,9 @@ impl FeatureKey {
         // shader gets them too.
         let cull_back = !two_sided;
         let mirrored = cull_back && object.transform.matrix().determinant() < 0.0;
-        if kind == PipelineKind::Floor {
+        if let PipelineKind::Floor { .. } = kind {
             return Self {
+                kind,
                 vertex_color,
                 cull_back,
                 mirrored,
@@ -203,12 +205,12 @@ impl FeatureKey {
         }
     }
 
-    /// The benchmark floor's key: no lighting feature at all (its culling and vertex layout
-    /// follow the mesh, as for every key).
+    /// The benchmark floor's key over the smooth buffers: no lighting feature at all (its
+    /// culling and vertex layout follow the mesh, as for every key).
     #[must_use]
     pub fn floor() -> Self {
         Self {
-            kind: PipelineKind::Floor,
+            kind: PipelineKind::Floor { faceted: false },
             specular: None,
             directional: LightBucket(0),
             point: LightBucket(0),
@@ -280,7 +282,7 @@ impl FeatureKey {
                 add(true, "mode_phong");
             }
             // Bindings and transforms only; the vertex-colour input is not read.
-            PipelineKind::Floor => return BTreeSet::new(),
+            PipelineKind::Floor { .. } => return BTreeSet::new(),
         }
         if self.uber {
             let mut all: BTreeSet<&'static str> =
@@ -311,7 +313,8 @@ impl fmt::Display for FeatureKey {
             PipelineKind::Mode(m) => m.name(),
             PipelineKind::Custom => "custom",
             PipelineKind::Fullscreen => "fullscreen",
-            PipelineKind::Floor => "floor",
+            PipelineKind::Floor { faceted: false } => "floor",
+            PipelineKind::Floor { faceted: true } => "floor faceted",
         };
         if self.uber {
             return write!(f, "{kind} general (every feature)");
@@ -362,7 +365,14 @@ pub(crate) fn keys_of<'a>(
 ) -> impl Iterator<Item = FeatureKey> + 'a {
     let features = SceneFeatures::of(scene);
     scene.objects.iter().zip(infos).map(move |(o, info)| {
-        let kind = drawn_as.unwrap_or(PipelineKind::Mode(scene.mode_of(o)));
+        let mode = scene.mode_of(o);
+        let kind = match drawn_as {
+            Some(PipelineKind::Floor { .. }) => PipelineKind::Floor {
+                faceted: mode == ShadingMode::Flat,
+            },
+            Some(kind) => kind,
+            None => PipelineKind::Mode(mode),
+        };
         FeatureKey::new(scene, features, o, kind, info, uber)
     })
 }

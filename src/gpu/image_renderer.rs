@@ -35,6 +35,7 @@ pub struct ImageRenderer {
     renderer: Renderer,
     target: Option<(OffscreenTarget, wgpu::Buffer, RowLayout)>,
     timer: Option<GpuTimer>,
+    timing: bool,
     last_gpu_ms: Option<f64>,
     fullscreen: bool,
 }
@@ -47,6 +48,7 @@ impl ImageRenderer {
             renderer,
             target: None,
             timer: GpuTimer::new(device, queue),
+            timing: true,
             last_gpu_ms: None,
             fullscreen: false,
         }
@@ -142,7 +144,17 @@ impl ImageRenderer {
     /// Whether frames are timed on the GPU.
     #[must_use]
     pub fn has_gpu_timer(&self) -> bool {
-        self.timer.is_some()
+        self.timer.is_some() && self.timing
+    }
+
+    /// Turns GPU timing of later frames on (the default, where the device has timestamp
+    /// queries) or off. Timing adds a query resolve and a second small readback to every frame;
+    /// benchmarks time wall-clock frames with it off.
+    pub fn time_on_gpu(&mut self, on: bool) {
+        self.timing = on;
+        if !on {
+            self.last_gpu_ms = None;
+        }
     }
 
     /// Prepares and draws `scene` inside validation and out-of-memory error scopes; returns the
@@ -206,7 +218,8 @@ impl ImageRenderer {
             label: Some("shade frame"),
         });
         {
-            let writes = self.timer.as_ref().map(GpuTimer::pass_writes);
+            let timer = self.timer.as_ref().filter(|_| self.timing);
+            let writes = timer.map(GpuTimer::pass_writes);
             let mut pass = target.begin_timed_pass(&mut encoder, prepared.background, writes);
             if self.fullscreen {
                 self.renderer.render_fullscreen(&mut pass, prepared);
@@ -214,13 +227,14 @@ impl ImageRenderer {
                 self.renderer.render(&mut pass, prepared);
             }
         }
-        if let Some(timer) = &self.timer {
+        let timer = self.timer.as_ref().filter(|_| self.timing);
+        if let Some(timer) = timer {
             timer.resolve(&mut encoder);
         }
         record_copy(&mut encoder, &target.color, buffer, *layout);
         queue.submit([encoder.finish()]);
         read_rows(device, buffer, *layout, texels)?;
-        self.last_gpu_ms = match &self.timer {
+        self.last_gpu_ms = match timer {
             Some(timer) => Some(timer.read_ms(device)?),
             None => None,
         };

@@ -23,8 +23,12 @@ pub enum PipelineKind {
     /// A user's `user_shade` function over one triangle covering the image.
     Fullscreen,
     /// The benchmark floor: the scene's geometry, transform and depth test with a constant-colour
-    /// fragment stage (`shaders/floor.wgsl`).
-    Floor,
+    /// fragment stage (`shaders/floor.wgsl`), over the buffers the object's shading mode draws:
+    /// the faceted ones (one vertex per polygon corner) for a flat object, else the smooth ones.
+    Floor {
+        /// Drawn from the faceted buffers (the object is shaded flat).
+        faceted: bool,
+    },
 }
 
 impl PipelineKind {
@@ -48,7 +52,12 @@ impl PipelineKind {
             }
             PipelineKind::Custom => ("vs_phong", "fs_custom", Some(SmoothVertex::LAYOUT)),
             PipelineKind::Fullscreen => ("vs_fullscreen", "fs_fullscreen", None),
-            PipelineKind::Floor => ("vs_floor", "fs_floor", Some(SmoothVertex::LAYOUT)),
+            PipelineKind::Floor { faceted: false } => {
+                ("vs_floor", "fs_floor", Some(SmoothVertex::LAYOUT))
+            }
+            PipelineKind::Floor { faceted: true } => {
+                ("vs_floor", "fs_floor", Some(FacetVertex::LAYOUT))
+            }
         }
     }
 }

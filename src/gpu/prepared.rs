@@ -57,7 +57,9 @@ impl<'a> Sources<'a> {
                     list.len() - 1
                 }
             };
-            let flat = drawn_as.is_none() && scene.mode_of(o) == ShadingMode::Flat;
+            // The floor draws each object from the buffers its shading mode uses.
+            let follows_mode = matches!(drawn_as, None | Some(PipelineKind::Floor { .. }));
+            let flat = follows_mode && scene.mode_of(o) == ShadingMode::Flat;
             list[i].1 |= !flat;
             list[i].2 |= flat;
             of_object.push(i);
@@ -160,9 +162,11 @@ impl PreparedScene {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let light_capacity = scene.lights.len();
         let light_size = std::mem::size_of::<LightRaw>();
         let in_uniform = UNIFORM_LIGHTS as usize;
+        // The uniform array always holds UNIFORM_LIGHTS: lights can be added up to that without
+        // new buffers; past it, the storage array is sized for the scene's count.
+        let light_capacity = scene.lights.len().max(in_uniform);
         let light_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shade lights"),
             size: (in_uniform * light_size) as u64,
@@ -331,7 +335,9 @@ impl PreparedScene {
         for draw in &self.draws {
             let mesh = &self.meshes[draw.mesh];
             let buffers = match draw.key.kind {
-                PipelineKind::Mode(ShadingMode::Flat) => mesh.faceted.as_ref(),
+                PipelineKind::Mode(ShadingMode::Flat) | PipelineKind::Floor { faceted: true } => {
+                    mesh.faceted.as_ref()
+                }
                 _ => mesh.smooth.as_ref(),
             };
             let (Some(buffers), Some(pipeline)) = (buffers, renderer.pipeline(&draw.key)) else {

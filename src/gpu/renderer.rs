@@ -147,7 +147,7 @@ impl Renderer {
         if self.user_wgsl.is_some() {
             Some(PipelineKind::Custom)
         } else if self.floor {
-            Some(PipelineKind::Floor)
+            Some(PipelineKind::Floor { faceted: false })
         } else {
             None
         }

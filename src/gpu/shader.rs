@@ -35,7 +35,7 @@ pub fn variant_source(key: &super::features::FeatureKey) -> String {
         source.push('\n');
         source.push_str(CUSTOM_WGSL);
     }
-    if key.kind == PipelineKind::Floor {
+    if let PipelineKind::Floor { .. } = key.kind {
         source.push('\n');
         source.push_str(FLOOR_WGSL);
     }

@@ -266,7 +266,8 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                     }
                 }
                 Err(e) => {
-                    result = Err(e.into());
+                    result = Err(anyhow::Error::new(e)
+                        .context(format!("{}: cannot render the scene", path.display())));
                     break;
                 }
             }

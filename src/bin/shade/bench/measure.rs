@@ -45,8 +45,24 @@ fn ms(since: Instant) -> f64 {
 }
 
 /// Prepares `scene` with a fresh renderer and with the floor, then times `frames` warm frames of
-/// each, alternating, and `frames` PNG encodes of the last image.
+/// each, alternating, with GPU timing off (it adds a query resolve and a readback per frame),
+/// then up to 10 more of each with GPU timing on for the GPU times, and PNG encodes of the last
+/// image. GPU validation and out-of-memory errors of all of it are returned.
 pub fn warm(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm> {
+    let device = &gpu.device;
+    let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let measured = warm_unscoped(gpu, scene, frames);
+    if let Some(e) = pollster::block_on(validation.pop()) {
+        bail!("GPU validation error while timing: {e}");
+    }
+    if let Some(e) = pollster::block_on(memory.pop()) {
+        bail!("out of GPU memory while timing (try a smaller scene): {e}");
+    }
+    measured
+}
+
+fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm> {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let options = options_for(scene);
     let start = Instant::now();
@@ -61,14 +77,22 @@ pub fn warm(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm> {
     floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
 
     let (mut walls, mut floors, mut gpus, mut floor_gpus) = (vec![], vec![], vec![], vec![]);
+    lit.time_on_gpu(false);
+    floor.time_on_gpu(false);
     for _ in 0..frames {
         let t = Instant::now();
         lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
         walls.push(ms(t));
-        gpus.extend(lit.last_gpu_ms());
         let t = Instant::now();
         floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
         floors.push(ms(t));
+    }
+    lit.time_on_gpu(true);
+    floor.time_on_gpu(true);
+    for _ in 0..frames.min(10) {
+        lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
+        gpus.extend(lit.last_gpu_ms());
+        floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
         floor_gpus.extend(floor.last_gpu_ms());
     }
     let mut encodes = Vec::with_capacity(frames);

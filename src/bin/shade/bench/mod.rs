@@ -139,7 +139,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     };
     let scenes: Vec<(PathBuf, Scene)> = paths
         .iter()
-        .map(|p| Ok((p.clone(), Scene::load(p)?)))
+        .map(|p| Ok((p.clone(), crate::render::load(Some(p), (None, None))?)))
         .collect::<Result<_>>()?;
     let gpu = HeadlessGpu::with_timestamps()?;
     let progress = |what: &str| {
@@ -156,14 +156,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let batch = if args.cold_runs > 0 && scenes.len() > 1 {
         progress("the batch");
         let list: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
-        let (together, apart) = measure::batch(&list, tmp.path(), args.cold_runs.min(3))?;
-        Some(Batch {
-            scenes: list.len(),
-            scenes_per_s: list.len() as f64 / together.median,
-            speedup: apart.median / together.median,
-            together_s: together,
-            apart_s: apart,
-        })
+        // A failed batch (e.g. two scenes with the same file name, which a batch refuses) is
+        // reported and left out; the per-scene results stand.
+        match measure::batch(&list, tmp.path(), args.cold_runs.min(3)) {
+            Ok((together, apart)) => Some(Batch {
+                scenes: list.len(),
+                scenes_per_s: list.len() as f64 / together.median,
+                speedup: apart.median / together.median,
+                together_s: together,
+                apart_s: apart,
+            }),
+            Err(e) => {
+                eprintln!("warning: the batch was not timed: {e:#}");
+                None
+            }
+        }
     } else {
         None
     };
