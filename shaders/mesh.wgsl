@@ -246,21 +246,27 @@ fn vs_phong(
 
 // The unit normal to light a Phong fragment with: the interpolated normal, flipped on back faces,
 // or the geometric normal facing the eye where the interpolated one vanishes.
+// Without `geometric_normal` (a closed mesh seen from outside whose vertex normals all agree
+// with their faces, src/gpu/mesh_buffers.rs) only front faces are drawn and the interpolated
+// normal can neither vanish nor turn away from them: the fallback is left out.
 fn phong_normal(world: vec3<f32>, normal: vec3<f32>, front_facing: bool) -> vec3<f32> {
+    let len = length(normal);
+    var n = normal / max(len, 1e-30);
+    //#if geometric_normal
     var geometric = safe_normalize(cross(dpdx(world), dpdy(world)));
     if (dot(geometric, -world) < 0.0) {
         geometric = -geometric;
     }
-    let len = length(normal);
     if (len <= 1e-6) {
         return geometric;
     }
-    let n = select(-normal, normal, shows_front(front_facing)) / len;
+    n = select(-n, n, shows_front(front_facing));
     // An interpolated normal turned away from the visible side (bad input normals, or a sliver at
     // a silhouette) would light the surface from behind: use the geometric normal instead.
     if (dot(n, geometric) < 0.0) {
         return geometric;
     }
+    //#endif
     return n;
 }
 

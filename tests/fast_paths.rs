@@ -306,3 +306,41 @@ fn adding_lights_of_a_kind_with_several_needs_no_new_pipelines() {
     assert_ne!(before, after, "the added light changed nothing");
     assert_eq!(after, fresh(&s));
 }
+
+/// The geometric-normal fallback is left out only where it can never be taken: a closed mesh
+/// seen from outside whose vertex normals agree with its faces.
+#[test]
+fn the_geometric_normal_fallback_stays_where_it_can_be_needed() {
+    let key = |s: &Scene| shade::gpu::shader::scene_variants(s, false).unwrap()[0].0;
+    let outside = with_lights(POINT);
+    assert!(!key(&outside).geometric_normal, "{}", key(&outside));
+    let mut inside = outside.clone();
+    inside.camera.eye = glam::DVec3::new(0.0, 0.0, 0.5);
+    assert!(
+        key(&inside).geometric_normal,
+        "the eye inside sees back faces"
+    );
+    let mut flipped = outside.clone();
+    let mut mesh = shade::mesh::Mesh::builtin(shade::scene::BuiltinMesh::Sphere, 32);
+    let mut normals = mesh.smooth_normals(shade::scene::NormalWeighting::Average);
+    normals[40] = -normals[40];
+    mesh.normals = Some(normals);
+    flipped.objects[0].mesh = shade::scene::MeshSource::Shared(shade::scene::SharedMesh::new(mesh));
+    assert!(
+        key(&flipped).geometric_normal,
+        "a flipped vertex normal needs the fallback"
+    );
+    // And the lean variant draws what the general shader draws (silhouettes included).
+    let gpu = common::gpu();
+    let renderer = Renderer::new(&gpu.device, RendererOptions::default()).general_shader(true);
+    let general =
+        shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &outside, renderer).unwrap();
+    let tolerance = Tolerance {
+        per_channel: 1,
+        max_bad_fraction: 0.0005,
+        hard_max: 255,
+        flip: None,
+    };
+    let report = compare(&general, &fresh(&outside), &tolerance);
+    assert!(report.passed, "{report}");
+}

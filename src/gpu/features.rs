@@ -89,6 +89,11 @@ pub struct FeatureKey {
     /// The model matrix flips winding (negative determinant): its outward faces are clockwise on
     /// screen, so culling removes the counter-clockwise ones.
     pub mirrored: bool,
+    /// Phong fragments compute the geometric normal (from screen-space derivatives) as the
+    /// fallback for vanishing or back-turned interpolated normals. Left out for a closed mesh
+    /// seen from outside (back faces culled) whose vertex normals all agree with their faces
+    /// ([`MeshInfo::normals_face_out`]): there the fallback can never be taken.
+    pub geometric_normal: bool,
     /// The mesh has vertex colours (a second vertex buffer).
     pub vertex_color: bool,
     /// The tone map compiled in.
@@ -176,6 +181,8 @@ impl FeatureKey {
             two_sided: two_sided && kind == PipelineKind::Mode(ShadingMode::Gouraud),
             cull_back,
             mirrored,
+            geometric_normal: kind == PipelineKind::Mode(ShadingMode::Phong)
+                && !(cull_back && mesh.normals_face_out),
             vertex_color,
             tone: scene.image.tone_map,
             uber: false,
@@ -199,6 +206,7 @@ impl FeatureKey {
             two_sided: true,
             cull_back: false,
             mirrored: false,
+            geometric_normal: true,
             vertex_color: false,
             tone: ToneMap::Clamp,
             uber: true,
@@ -222,6 +230,7 @@ impl FeatureKey {
             two_sided: false,
             cull_back: false,
             mirrored: false,
+            geometric_normal: false,
             vertex_color: false,
             tone: ToneMap::None,
             uber: false,
@@ -259,6 +268,7 @@ impl FeatureKey {
         add(self.spot_smooth && self.spot.0 > 0, "spot_smooth");
         add(self.ambient, "ambient");
         add(self.two_sided, "two_sided");
+        add(self.geometric_normal, "geometric_normal");
         add(self.vertex_color, "vertex_color");
         add(self.tone == ToneMap::Clamp, "tone_clamp");
         add(self.tone == ToneMap::Reinhard, "tone_reinhard");
@@ -322,10 +332,10 @@ impl fmt::Display for FeatureKey {
         let spec = self.specular.map_or("none", SpecularForm::name);
         write!(
             f,
-            "{kind} specular={spec} directional={} point={} spot={}{} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} vertex_color={} tone_map={}",
+            "{kind} specular={spec} directional={} point={} spot={}{} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} geometric_normal={} vertex_color={} tone_map={}",
             self.directional, self.point, self.spot,
             if self.lights_overflow { " lights_overflow" } else { "" },
-            self.attenuation, self.spot_smooth, self.ambient, self.two_sided, self.cull_back, self.vertex_color, self.tone.name()
+            self.attenuation, self.spot_smooth, self.ambient, self.two_sided, self.cull_back, self.geometric_normal, self.vertex_color, self.tone.name()
         )
     }
 }
@@ -426,6 +436,7 @@ mod tests {
                         two_sided: on(6),
                         cull_back: on(1),
                         mirrored: on(2),
+                        geometric_normal: bits % 4 != 3,
                         vertex_color: on(7),
                         tone: [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None]
                             [(bits % 3) as usize],

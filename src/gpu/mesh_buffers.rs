@@ -34,10 +34,27 @@ pub struct MeshInfo {
     pub triangles: u32,
     /// It has vertex colours.
     pub has_colors: bool,
+    /// Every triangle's three smooth (vertex) normals point to the side its winding faces
+    /// (a positive dot product with its geometric normal, with margin): an interpolated normal
+    /// then never vanishes nor turns away from a front face, so a Phong fragment of a front face
+    /// needs no geometric-normal fallback. Measured by [`MeshInfo::of_smooth`] and when the
+    /// smooth form is uploaded; `false` from [`MeshInfo::of`].
+    pub normals_face_out: bool,
 }
 
 impl MeshInfo {
-    /// Measures `mesh`.
+    /// [`MeshInfo::of`] with [`normals_face_out`](Self::normals_face_out) measured on the
+    /// smooth normals averaged with `weighting`, as the renderer uploads them.
+    #[must_use]
+    pub fn of_smooth(mesh: &Mesh, weighting: NormalWeighting) -> Self {
+        let (v, i) = smooth_vertices(mesh, weighting);
+        Self {
+            normals_face_out: normals_agree(&v, &i),
+            ..Self::of(mesh)
+        }
+    }
+
+    /// Measures `mesh`'s shape (not its normals).
     #[must_use]
     pub fn of(mesh: &Mesh) -> Self {
         let (lo, hi) = mesh.positions.iter().fold(
@@ -63,6 +80,7 @@ impl MeshInfo {
             radius,
             triangles: mesh.triangle_count() as u32,
             has_colors: mesh.colors.is_some(),
+            normals_face_out: false,
         }
     }
 }
@@ -276,9 +294,11 @@ impl GpuMesh {
         faceted: bool,
     ) -> Result<Self, super::RenderError> {
         check_limits(device, mesh, smooth, faceted)?;
-        Ok(Self {
+        let mut normals_face_out = false;
+        let mut gpu = Self {
             smooth: smooth.then(|| {
                 let (v, i) = smooth_vertices(mesh, weighting);
+                normals_face_out = normals_agree(&v, &i);
                 let colors = mesh
                     .colors
                     .as_ref()
@@ -292,8 +312,32 @@ impl GpuMesh {
                 upload(device, "shade faceted mesh", &v, &i, colors)
             }),
             info: MeshInfo::of(mesh),
-        })
+        };
+        gpu.info.normals_face_out = normals_face_out;
+        Ok(gpu)
     }
+}
+
+/// Whether every triangle's vertex normals have a positive dot product (at least 1e-3 between
+/// unit vectors) with its geometric normal; false for a degenerate triangle or a zero normal.
+fn normals_agree(vertices: &[SmoothVertex], indices: &[u32]) -> bool {
+    let at = |i: u32| {
+        vertices
+            .get(i as usize)
+            .map(|v| (glam::Vec3::from(v.position), glam::Vec3::from(v.normal)))
+    };
+    indices.chunks_exact(3).all(|t| {
+        let (Some((p0, n0)), Some((p1, n1)), Some((p2, n2))) = (at(t[0]), at(t[1]), at(t[2]))
+        else {
+            return false;
+        };
+        let Some(g) = (p1 - p0).cross(p2 - p0).try_normalize() else {
+            return false;
+        };
+        [n0, n1, n2]
+            .iter()
+            .all(|n| n.try_normalize().is_some_and(|n| n.dot(g) > 1e-3))
+    })
 }
 
 #[cfg(test)]
@@ -320,5 +364,26 @@ mod tests {
         assert!(!is_closed(&Mesh::new(p.clone(), Vec::<[u32; 3]>::new())));
         // An index past the vertices (an unvalidated mesh) is not closed, and does not panic.
         assert!(!is_closed(&Mesh::new(p, [[0u32, 1, 9]])));
+    }
+
+    #[test]
+    fn normals_face_out_only_when_every_vertex_normal_agrees_with_its_faces() {
+        let w = NormalWeighting::Average;
+        for shape in [BuiltinMesh::Sphere, BuiltinMesh::Torus, BuiltinMesh::Plane] {
+            assert!(
+                MeshInfo::of_smooth(&Mesh::builtin(shape, 16), w).normals_face_out,
+                "{shape:?}"
+            );
+        }
+        assert!(!MeshInfo::of(&Mesh::builtin(BuiltinMesh::Sphere, 16)).normals_face_out);
+        // One vertex normal flipped: the fallback stays.
+        let sphere = Mesh::builtin(BuiltinMesh::Sphere, 16);
+        let mut normals = sphere.smooth_normals(w);
+        normals[5] = -normals[5];
+        let flipped = sphere.clone().with_normals(normals);
+        assert!(!MeshInfo::of_smooth(&flipped, w).normals_face_out);
+        // A degenerate triangle has no face to agree with.
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0];
+        assert!(!MeshInfo::of_smooth(&Mesh::new(p, [[0u32, 1, 2]]), w).normals_face_out);
     }
 }

@@ -32,6 +32,7 @@ pub const KNOWN_FEATURES: &[&str] = &[
     "specular_phong",
     "specular_blinn",
     "two_sided",
+    "geometric_normal",
     "vertex_color",
     "tone_clamp",
     "tone_reinhard",

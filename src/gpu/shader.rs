@@ -105,7 +105,10 @@ pub fn scene_variants(
     let infos = scene
         .objects
         .iter()
-        .map(|o| super::prepared::load_mesh(&o.mesh).map(|m| super::MeshInfo::of(&m)))
+        .map(|o| {
+            super::prepared::load_mesh(&o.mesh)
+                .map(|m| super::MeshInfo::of_smooth(&m, scene.shading.normals))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let mut out: Vec<(super::features::FeatureKey, String)> = Vec::new();
     for key in super::features::object_keys(scene, &infos, None, general) {
