@@ -344,3 +344,20 @@ fn the_geometric_normal_fallback_stays_where_it_can_be_needed() {
     let report = compare(&general, &fresh(&outside), &tolerance);
     assert!(report.passed, "{report}");
 }
+
+/// More image sizes than the renderer keeps targets for: each size still renders right after
+/// its target was dropped and rebuilt.
+#[test]
+fn more_sizes_than_kept_targets_render_right() {
+    let gpu = common::gpu();
+    let mut images = images(RendererOptions::default());
+    let sizes: Vec<(u32, u32)> = (0..shade::gpu::KEPT_TARGETS as u32 + 2)
+        .map(|i| (40 + 7 * i, 30 + 5 * i))
+        .collect();
+    for &(w, h) in sizes.iter().chain(sizes.iter().rev()) {
+        let mut s = with_lights(POINT);
+        (s.image.width, s.image.height) = (w, h);
+        let image = images.render(&gpu.device, &gpu.queue, &s).unwrap();
+        assert_eq!(image, fresh(&s), "{w}x{h}");
+    }
+}

@@ -7,11 +7,15 @@ use super::timer::GpuTimer;
 use super::{OffscreenTarget, PreparedScene, RenderError, Renderer};
 use crate::scene::Scene;
 
+/// Image sizes whose target and readback buffer an [`ImageRenderer`] keeps (the most recently
+/// used): a batch of scenes of a few sizes allocates each once.
+pub const KEPT_TARGETS: usize = 4;
+
 /// Renders scenes into images one after another on the caller's device.
 ///
 /// Kept between renders: the renderer's pipelines (cached by feature key, so scenes with the same
-/// features share them), the offscreen target (rebuilt only when the image size changes) and one
-/// mappable readback buffer. A warm frame ([`ImageRenderer::render_prepared`]) writes the
+/// features share them), and an offscreen target with one mappable readback buffer for each of
+/// the last [`KEPT_TARGETS`] image sizes. A warm frame ([`ImageRenderer::render_prepared`]) writes the
 /// scene's uniforms, records one pass and one copy, waits, and copies the mapped rows once into
 /// the returned image; nothing else is allocated by shade.
 ///
@@ -33,7 +37,8 @@ use crate::scene::Scene;
 #[derive(Debug)]
 pub struct ImageRenderer {
     renderer: Renderer,
-    target: Option<(OffscreenTarget, wgpu::Buffer, RowLayout)>,
+    /// Targets with their readback buffers, the most recently used first.
+    targets: Vec<(OffscreenTarget, wgpu::Buffer, RowLayout)>,
     timer: Option<GpuTimer>,
     timing: bool,
     last_gpu_ms: Option<f64>,
@@ -46,7 +51,7 @@ impl ImageRenderer {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, renderer: Renderer) -> Self {
         Self {
             renderer,
-            target: None,
+            targets: Vec::new(),
             timer: GpuTimer::new(device, queue),
             timing: true,
             last_gpu_ms: None,
@@ -187,6 +192,23 @@ impl ImageRenderer {
         Ok((texels, drawn?))
     }
 
+    /// Makes a target (and readback buffer) of `size` the first of the kept ones, dropping the
+    /// least recently used beyond [`KEPT_TARGETS`] first.
+    fn new_target(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), RenderError> {
+        let options = self.renderer.options();
+        self.targets.truncate(KEPT_TARGETS - 1);
+        let target = OffscreenTarget::with_options(device, size.0, size.1, options)?;
+        let layout = RowLayout::of(size.0, size.1, options.color_format);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shade readback"),
+            size: layout.buffer_size(),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        self.targets.insert(0, (target, buffer, layout));
+        Ok(())
+    }
+
     /// Updates, records, submits and reads back one frame into `texels`.
     fn draw(
         &mut self,
@@ -199,21 +221,16 @@ impl ImageRenderer {
         let size = (scene.image.width, scene.image.height);
         prepared.update(queue, scene, size)?;
         let options = self.renderer.options();
-        if !matches!(&self.target, Some((t, _, _)) if t.fits(options, size)) {
-            self.target = None; // free the old target before allocating the new one
-            let target = OffscreenTarget::with_options(device, size.0, size.1, options)?;
-            let layout = RowLayout::of(size.0, size.1, options.color_format);
-            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("shade readback"),
-                size: layout.buffer_size(),
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            self.target = Some((target, buffer, layout));
+        match self
+            .targets
+            .iter()
+            .position(|(t, _, _)| t.fits(options, size))
+        {
+            Some(0) => {}
+            Some(i) => self.targets[..=i].rotate_right(1),
+            None => self.new_target(device, size)?,
         }
-        let Some((target, buffer, layout)) = &self.target else {
-            unreachable!("the target was made above");
-        };
+        let (target, buffer, layout) = &self.targets[0];
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("shade frame"),
         });

@@ -24,7 +24,7 @@ pub use headless::{
     render_custom_image, render_fullscreen_image, render_image, render_image_f32,
     render_image_with, render_with_renderer,
 };
-pub use image_renderer::ImageRenderer;
+pub use image_renderer::{ImageRenderer, KEPT_TARGETS};
 pub use mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};
 pub use pipelines::PipelineKind;
 pub use prepared::PreparedScene;
