@@ -6,7 +6,8 @@ use serde::Serialize;
 use shade::{HeadlessGpu, Scene};
 
 use super::measure;
-use super::summary::{line_fit, power_fit, r_squared};
+use super::summary::{power_fit, r_squared};
+use shade::report::analysis::least_squares;
 
 /// One point of a sweep.
 #[derive(Debug, Clone, Serialize)]
@@ -161,7 +162,7 @@ fn fit(sweep: &'static str, points: Vec<Point>) -> Sweep {
     let warm: Vec<(f64, f64)> = points.iter().map(|p| (p.x, p.warm_ms)).collect();
     let floor: Vec<(f64, f64)> = points.iter().map(|p| (p.x, p.floor_ms)).collect();
     let upper = &warm[warm.len() / 2..];
-    let line = line_fit(&warm);
+    let line = least_squares(&warm);
     Sweep {
         sweep,
         exponent: power_fit(&warm).map(|f| f.1),

@@ -1,6 +1,7 @@
 //! Samples summarised (median and spread) and straight-line fits on log-log axes.
 
 use serde::Serialize;
+use shade::report::analysis::least_squares;
 
 /// Median and spread of repeated measurements.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -60,25 +61,8 @@ pub fn power_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
         .filter(|(x, y)| *x > 0.0 && *y > 0.0)
         .map(|(x, y)| (x.ln(), y.ln()))
         .collect();
-    let (slope, intercept) = line_fit(&logs)?;
+    let (slope, intercept) = least_squares(&logs)?;
     Some((intercept.exp(), slope))
-}
-
-/// The least-squares line `y = slope·x + intercept` through `points`.
-pub fn line_fit(points: &[(f64, f64)]) -> Option<(f64, f64)> {
-    if points.len() < 2 {
-        return None;
-    }
-    let n = points.len() as f64;
-    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    if sxx <= 0.0 {
-        return None;
-    }
-    let slope = sxy / sxx;
-    Some((slope, my - slope * mx))
 }
 
 /// The coefficient of determination of the line `y = slope·x + intercept` through `points`:
@@ -131,12 +115,12 @@ mod tests {
         let line: Vec<(f64, f64)> = (0..5)
             .map(|i| (f64::from(i), 2.0 * f64::from(i) + 1.0))
             .collect();
-        let fit = line_fit(&line).unwrap();
+        let fit = least_squares(&line).unwrap();
         assert!((fit.0 - 2.0).abs() < 1e-12 && (fit.1 - 1.0).abs() < 1e-12);
         assert!((r_squared(&line, fit) - 1.0).abs() < 1e-12);
         let bent: Vec<(f64, f64)> = (0..5)
             .map(|i| (f64::from(i), f64::from(i * i * i)))
             .collect();
-        assert!(r_squared(&bent, line_fit(&bent).unwrap()) < 0.95);
+        assert!(r_squared(&bent, least_squares(&bent).unwrap()) < 0.95);
     }
 }
