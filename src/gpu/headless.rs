@@ -1,7 +1,7 @@
 //! The headless path: render into an offscreen target and read it back as an image.
 
-use super::{format_for, ImageRenderer, RenderError, Renderer, RendererOptions};
-use crate::scene::{Encoding, Scene};
+use super::{ImageRenderer, RenderError, Renderer, RendererOptions};
+use crate::scene::Scene;
 
 /// Renders `scene` at its image size into an RGBA8 image, encoded as the scene asks.
 ///
@@ -20,7 +20,12 @@ pub fn render_image(
     queue: &wgpu::Queue,
     scene: &Scene,
 ) -> Result<image::RgbaImage, RenderError> {
-    render_image_with(device, queue, scene, options(scene.image.encoding))
+    render_image_with(
+        device,
+        queue,
+        scene,
+        RendererOptions::for_encoding(scene.image.encoding),
+    )
 }
 
 /// Renders `scene` at its image size as [`render_image`] does, into a target of
@@ -76,7 +81,11 @@ pub fn render_custom_image(
     scene: &Scene,
     user_wgsl: &str,
 ) -> Result<image::RgbaImage, RenderError> {
-    let renderer = Renderer::with_custom_shader(device, options(scene.image.encoding), user_wgsl)?;
+    let renderer = Renderer::with_custom_shader(
+        device,
+        RendererOptions::for_encoding(scene.image.encoding),
+        user_wgsl,
+    )?;
     render_with(device, queue, scene, renderer, false)
 }
 
@@ -101,15 +110,12 @@ pub fn render_fullscreen_image(
     scene: &Scene,
     user_wgsl: &str,
 ) -> Result<image::RgbaImage, RenderError> {
-    let renderer = Renderer::with_custom_shader(device, options(scene.image.encoding), user_wgsl)?;
+    let renderer = Renderer::with_custom_shader(
+        device,
+        RendererOptions::for_encoding(scene.image.encoding),
+        user_wgsl,
+    )?;
     render_with(device, queue, scene, renderer, true)
-}
-
-fn options(encoding: Encoding) -> RendererOptions {
-    RendererOptions {
-        color_format: format_for(encoding),
-        sample_count: 1,
-    }
 }
 
 /// Renders `scene` with a renderer the caller configured (e.g. `.general_shader(true)`), at the

@@ -20,6 +20,18 @@ pub struct RendererOptions {
     pub sample_count: u32,
 }
 
+impl RendererOptions {
+    /// What the headless path renders `encoding` into: [`format_for`](super::format_for)`(encoding)`,
+    /// one sample per pixel.
+    #[must_use]
+    pub fn for_encoding(encoding: crate::scene::Encoding) -> Self {
+        Self {
+            color_format: super::format_for(encoding),
+            sample_count: 1,
+        }
+    }
+}
+
 impl Default for RendererOptions {
     fn default() -> Self {
         Self {

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::ReportError;
 use crate::gpu::timer::GpuTimer;
-use crate::gpu::{copy_to_buffer, format_for, OffscreenTarget};
+use crate::gpu::{copy_to_buffer, OffscreenTarget};
 use crate::scene::Scene;
 use crate::{HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
 
@@ -88,10 +88,7 @@ impl Bench {
     pub fn prepare(&self, scene: &Scene) -> Result<Prepared, ReportError> {
         let start = Instant::now();
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let options = RendererOptions {
-            color_format: format_for(scene.image.encoding),
-            sample_count: 1,
-        };
+        let options = RendererOptions::for_encoding(scene.image.encoding);
         let mut renderer = Renderer::new(&self.device, options);
         let (w, h) = (scene.image.width, scene.image.height);
         let target = OffscreenTarget::new(&self.device, w, h, options.color_format)?;

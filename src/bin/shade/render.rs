@@ -140,7 +140,11 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
         shade::output::write_exr(&image, output)?;
         stats.lap("write_ms");
     } else {
-        let renderer = Renderer::new(&gpu.device, options_for(&scene)).general_shader(args.uber);
+        let renderer = Renderer::new(
+            &gpu.device,
+            RendererOptions::for_encoding(scene.image.encoding),
+        )
+        .general_shader(args.uber);
         let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
         let image = images.render(&gpu.device, &gpu.queue, &scene)?;
         stats.lap("render_ms");
@@ -166,13 +170,6 @@ fn write_error(path: &Path, message: &str) -> shade::RenderError {
     shade::RenderError::Write {
         path: path.to_path_buf(),
         message: message.to_owned(),
-    }
-}
-
-fn options_for(scene: &Scene) -> RendererOptions {
-    RendererOptions {
-        color_format: shade::gpu::format_for(scene.image.encoding),
-        sample_count: 1,
     }
 }
 
@@ -247,7 +244,7 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
         let mut result = Ok(());
         for (path, scene, out) in &jobs {
             let mut stats = stats::Stats::new(Instant::now());
-            let options = options_for(scene);
+            let options = RendererOptions::for_encoding(scene.image.encoding);
             let images = renderers.entry(options).or_insert_with(|| {
                 let renderer = Renderer::new(&gpu.device, options).general_shader(args.uber);
                 ImageRenderer::new(&gpu.device, &gpu.queue, renderer)

@@ -33,13 +33,6 @@ pub struct Warm {
     pub png_bytes: usize,
 }
 
-fn options_for(scene: &Scene) -> RendererOptions {
-    RendererOptions {
-        color_format: shade::gpu::format_for(scene.image.encoding),
-        sample_count: 1,
-    }
-}
-
 fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
 }
@@ -64,7 +57,7 @@ pub fn warm(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm> {
 
 fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm> {
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let options = options_for(scene);
+    let options = RendererOptions::for_encoding(scene.image.encoding);
     let start = Instant::now();
     let mut lit = ImageRenderer::new(device, queue, Renderer::new(device, options));
     let lit_scene = lit.prepare(device, scene)?;
