@@ -1,19 +1,12 @@
 //! `shade render` over many scenes in one process, `--stats`, and `shade bench`, as a user runs
 //! them (correctness only: what they write and report, not how fast).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn shade() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_shade"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("shade-batch-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{shade, temp_dir};
 
 fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes")

@@ -1,18 +1,10 @@
 //! The `shade` binary, as a user runs it.
 
+mod common;
+
 use std::path::PathBuf;
-use std::process::Command;
 
-fn shade() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_shade"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("shade-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{shade, temp_dir};
 
 #[test]
 fn render_without_a_scene_writes_the_demo() {

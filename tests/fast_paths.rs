@@ -174,14 +174,7 @@ fn one_light_and_several_light_variants_match_the_general_shader() {
         let renderer = Renderer::new(&gpu.device, RendererOptions::default()).general_shader(true);
         let general =
             shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &s, renderer).unwrap();
-        // Within 1/255 (the same tolerance as the scene-file comparison in specialisation.rs).
-        let tolerance = Tolerance {
-            per_channel: 1,
-            max_bad_fraction: 0.0005,
-            hard_max: 255,
-            flip: None,
-        };
-        let report = compare(&general, &special, &tolerance);
+        let report = compare(&general, &special, &common::SAME_PICTURE);
         assert!(report.passed, "{lights}: {report}");
         assert_ne!(
             special,
@@ -335,13 +328,7 @@ fn the_geometric_normal_fallback_stays_where_it_can_be_needed() {
     let renderer = Renderer::new(&gpu.device, RendererOptions::default()).general_shader(true);
     let general =
         shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &outside, renderer).unwrap();
-    let tolerance = Tolerance {
-        per_channel: 1,
-        max_bad_fraction: 0.0005,
-        hard_max: 255,
-        flip: None,
-    };
-    let report = compare(&general, &fresh(&outside), &tolerance);
+    let report = compare(&general, &fresh(&outside), &common::SAME_PICTURE);
     assert!(report.passed, "{report}");
 }
 

@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-use shade::golden::{compare, Tolerance};
+use shade::golden::compare;
 use shade::gpu::features::FeatureKey;
 use shade::gpu::shader::scene_variants;
 use shade::scene::{Attenuation, Light};
@@ -109,14 +109,6 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
 
 #[test]
 fn specialised_and_general_shaders_render_every_scene_alike() {
-    // Within 1/255; a closed mesh's back faces, which the specialised Gouraud variant does not
-    // colour separately, may win a rare silhouette pixel: at most 0.05 % of pixels.
-    let tolerance = Tolerance {
-        per_channel: 1,
-        max_bad_fraction: 0.0005,
-        hard_max: 255,
-        flip: None,
-    };
     let gpu = common::gpu();
     for (path, scene) in scenes() {
         let render = |renderer: Renderer| {
@@ -124,7 +116,7 @@ fn specialised_and_general_shaders_render_every_scene_alike() {
         };
         let a = render(Renderer::new(&gpu.device, options()).general_shader(true));
         let b = render(Renderer::new(&gpu.device, options()));
-        let report = compare(&a, &b, &tolerance);
+        let report = compare(&a, &b, &common::SAME_PICTURE);
         assert!(report.passed, "{}: {report}", path.display());
     }
 }

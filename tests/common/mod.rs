@@ -173,6 +173,21 @@ pub fn material(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
     }
 }
 
+/// The `shade` binary, to run as a user would.
+pub fn shade() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_shade"))
+}
+
+/// Two renders of the same scene by different shader variants (specialised and general): within
+/// 1/255, where a closed mesh's back faces, which the specialised Gouraud variant does not colour
+/// separately, may win a rare silhouette pixel (at most 0.05 % of pixels).
+pub const SAME_PICTURE: shade::golden::Tolerance = shade::golden::Tolerance {
+    per_channel: 1,
+    max_bad_fraction: 0.0005,
+    hard_max: 255,
+    flip: None,
+};
+
 /// A fresh, empty scratch folder for this test binary.
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("shade-test-{name}-{}", std::process::id()));
