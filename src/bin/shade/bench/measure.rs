@@ -2,6 +2,7 @@
 //! same machine), GPU time from timestamp queries, PNG encoding, and cold runs of `shade render`
 //! as separate processes.
 
+use std::ffi::OsStr;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -119,50 +120,54 @@ pub struct Cold {
     pub peak_mb: Option<Summary>,
 }
 
+/// Runs `shade render ARGS` as a new process (`MESA_SHADER_CACHE_DISABLE` set when
+/// `disable_cache`): the seconds from spawn to exit, and what it printed on stderr.
+fn render_process(args: &[&OsStr], disable_cache: bool) -> Result<(f64, String)> {
+    let exe = std::env::current_exe().context("cannot find the shade executable")?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("render")
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    if disable_cache {
+        cmd.env("MESA_SHADER_CACHE_DISABLE", "true");
+    }
+    let t = Instant::now();
+    let done = cmd.output().context("cannot start shade render")?;
+    let wall = t.elapsed().as_secs_f64();
+    let stderr = String::from_utf8_lossy(&done.stderr).into_owned();
+    if !done.status.success() {
+        let what: Vec<String> = args
+            .iter()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
+        bail!("shade render {} failed: {}", what.join(" "), stderr.trim());
+    }
+    Ok((wall, stderr))
+}
+
 /// Runs `shade render scene` `runs` times (after one untimed run that fills the shader cache),
 /// then `runs` times with the shader cache disabled when `no_cache_runs` is set.
 pub fn cold(scene: &Path, out_dir: &Path, runs: usize, no_cache_runs: bool) -> Result<Cold> {
-    let exe = std::env::current_exe().context("cannot find the shade executable")?;
     let output = out_dir.join("cold.png");
-    let run = |disable_cache: bool| -> Result<(f64, Option<f64>)> {
-        let mut cmd = Command::new(&exe);
-        cmd.arg("render")
-            .arg(scene)
-            .arg("-o")
-            .arg(&output)
-            .arg("--stats")
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped());
-        if disable_cache {
-            cmd.env("MESA_SHADER_CACHE_DISABLE", "true");
-        }
-        let t = Instant::now();
-        let done = cmd.output().context("cannot start shade render")?;
-        let wall = t.elapsed().as_secs_f64();
-        if !done.status.success() {
-            bail!(
-                "shade render {} failed: {}",
-                scene.display(),
-                String::from_utf8_lossy(&done.stderr).trim()
-            );
-        }
-        Ok((
-            wall,
-            peak_from_stats(&String::from_utf8_lossy(&done.stderr)),
-        ))
-    };
-    run(false)?;
+    let args = [
+        scene.as_os_str(),
+        "-o".as_ref(),
+        output.as_os_str(),
+        "--stats".as_ref(),
+    ];
+    render_process(&args, false)?;
     let mut walls = Vec::new();
     let mut peaks = Vec::new();
     for _ in 0..runs {
-        let (wall, peak) = run(false)?;
+        let (wall, stderr) = render_process(&args, false)?;
         walls.push(wall);
-        peaks.extend(peak);
+        peaks.extend(peak_from_stats(&stderr));
     }
     let mut no_cache = Vec::new();
     if no_cache_runs {
         for _ in 0..runs {
-            no_cache.push(run(true)?.0);
+            no_cache.push(render_process(&args, true)?.0);
         }
     }
     Ok(Cold {
@@ -183,30 +188,13 @@ fn peak_from_stats(stderr: &str) -> Option<f64> {
 /// Seconds to render all `scenes` in one `shade render` process, and the sum of rendering each
 /// in its own process (the median of `runs` each).
 pub fn batch(scenes: &[&Path], out_dir: &Path, runs: usize) -> Result<(Summary, Summary)> {
-    let exe = std::env::current_exe().context("cannot find the shade executable")?;
-    let time = |args: &[&std::ffi::OsStr]| -> Result<f64> {
-        let t = Instant::now();
-        let done = Command::new(&exe)
-            .arg("render")
-            .args(args)
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .output()
-            .context("cannot start shade render")?;
-        if !done.status.success() {
-            bail!(
-                "shade render failed: {}",
-                String::from_utf8_lossy(&done.stderr).trim()
-            );
-        }
-        Ok(t.elapsed().as_secs_f64())
-    };
+    let time = |args: &[&OsStr]| render_process(args, false).map(|(wall, _)| wall);
     let dir = out_dir.join("batch");
     let mut together = Vec::new();
     let mut apart = Vec::new();
     for _ in 0..runs {
-        let mut args: Vec<&std::ffi::OsStr> = scenes.iter().map(|p| p.as_os_str()).collect();
-        args.extend([std::ffi::OsStr::new("-o"), dir.as_os_str()]);
+        let mut args: Vec<&OsStr> = scenes.iter().map(|p| p.as_os_str()).collect();
+        args.extend([OsStr::new("-o"), dir.as_os_str()]);
         together.push(time(&args)?);
         let one = out_dir.join("one.png");
         let mut sum = 0.0;
