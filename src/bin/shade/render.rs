@@ -148,11 +148,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
         let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
         let image = images.render(&gpu.device, &gpu.queue, &scene)?;
         stats.lap("render_ms");
-        let png =
-            shade::output::encode_png(&image).map_err(|e| write_error(output, &e.to_string()))?;
-        stats.lap("encode_ms");
-        shade::output::write_atomically(output, &png)?;
-        stats.lap("write_ms");
+        encode_and_write(&image, output, &mut stats)?;
     }
     println!(
         "wrote {} ({}x{})",
@@ -163,6 +159,15 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
     if args.stats {
         stats.print(scene_path, (scene.image.width, scene.image.height));
     }
+    Ok(())
+}
+
+/// Encodes `image` as PNG and writes it to `out` atomically, timing both.
+fn encode_and_write(image: &image::RgbaImage, out: &Path, stats: &mut stats::Stats) -> Result<()> {
+    let png = shade::output::encode_png(image).map_err(|e| write_error(out, &e.to_string()))?;
+    stats.lap("encode_ms");
+    shade::output::write_atomically(out, &png)?;
+    stats.lap("write_ms");
     Ok(())
 }
 
@@ -300,11 +305,7 @@ struct Encode<'a> {
 fn write_all(jobs: std::sync::mpsc::Receiver<Encode<'_>>, print_stats: bool) -> Result<()> {
     for mut job in jobs {
         job.stats.lap("queued_ms");
-        let png = shade::output::encode_png(&job.image)
-            .map_err(|e| write_error(job.out, &e.to_string()))?;
-        job.stats.lap("encode_ms");
-        shade::output::write_atomically(job.out, &png)?;
-        job.stats.lap("write_ms");
+        encode_and_write(&job.image, job.out, &mut job.stats)?;
         if print_stats {
             job.stats
                 .print(Some(job.scene), (job.image.width(), job.image.height()));
