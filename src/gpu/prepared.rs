@@ -111,16 +111,6 @@ fn check_materials(scene: &Scene) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// The keys of `scene`'s objects, with the shapes of their meshes, as `renderer` draws them.
-pub(crate) fn keys_for(
-    scene: &Scene,
-    infos: &[MeshInfo],
-    drawn_as: Option<PipelineKind>,
-    uber: bool,
-) -> Vec<FeatureKey> {
-    object_keys(scene, infos, drawn_as, uber)
-}
-
 impl PreparedScene {
     pub(crate) fn new(
         renderer: &mut Renderer,
@@ -139,7 +129,7 @@ impl PreparedScene {
             })
             .collect::<Result<Vec<_>, RenderError>>()?;
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
-        let keys = keys_for(scene, &infos, drawn_as, uber);
+        let keys = object_keys(scene, &infos, drawn_as, uber);
         let draws: Vec<Draw> = keys
             .iter()
             .enumerate()
