@@ -9,6 +9,10 @@
 //! `R` to reset the view, `Esc` to quit. The orbit turns about the world's +y axis. Without a
 //! display (no `DISPLAY` or `WAYLAND_DISPLAY`) the viewer says so and exits; use
 //! `--example embed` or `shade render` there.
+//!
+//! `--frames N` turns the camera by itself for N frames, then prints the process's resident
+//! memory after the first and the last frame and exits: the soak of a long viewing session
+//! (docs/performance.md, "Memory over long runs"), e.g. under `xvfb-run`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -72,10 +76,25 @@ struct Viewer {
     cursor: Option<PhysicalPosition<f64>>,
     gpu: Option<Gpu>,
     error: Option<anyhow::Error>,
+    /// `--frames N`: frames left to draw by themselves, and the memory after the first.
+    soak: Option<Soak>,
+}
+
+struct Soak {
+    left: usize,
+    frames: usize,
+    first_rss_kib: Option<u64>,
+}
+
+/// Resident memory of this process in KiB (Linux).
+fn rss_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find_map(|l| l.strip_prefix("VmRSS:"))?;
+    line.split_whitespace().next()?.parse().ok()
 }
 
 impl Viewer {
-    fn new(scene: Scene, title: String) -> Self {
+    fn new(scene: Scene, title: String, frames: Option<usize>) -> Self {
         let home = Orbit::of(&scene.camera);
         Self {
             scene,
@@ -86,7 +105,35 @@ impl Viewer {
             cursor: None,
             gpu: None,
             error: None,
+            soak: frames.map(|frames| Soak {
+                left: frames,
+                frames,
+                first_rss_kib: None,
+            }),
         }
+    }
+
+    /// After a frame of `--frames N`: turns the camera and asks for the next frame, or reports
+    /// the memory and quits after the last.
+    fn soak_step(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(soak) = &mut self.soak else {
+            return;
+        };
+        soak.first_rss_kib = soak.first_rss_kib.or_else(rss_kib);
+        soak.left = soak.left.saturating_sub(1);
+        if soak.left == 0 {
+            let (first, last) = (soak.first_rss_kib, rss_kib());
+            println!(
+                "viewer: {} frames, resident memory {} KiB after the first, {} KiB after the last",
+                soak.frames,
+                first.map_or("?".into(), |k| k.to_string()),
+                last.map_or("?".into(), |k| k.to_string()),
+            );
+            event_loop.exit();
+            return;
+        }
+        self.orbit.yaw += 0.02;
+        self.changed_view();
     }
 
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
@@ -250,7 +297,13 @@ impl ApplicationHandler for Viewer {
                 Ok(())
             }
             WindowEvent::Resized(size) => self.resize(size.width, size.height),
-            WindowEvent::RedrawRequested => self.redraw(),
+            WindowEvent::RedrawRequested => {
+                let drawn = self.redraw();
+                if drawn.is_ok() {
+                    self.soak_step(event_loop);
+                }
+                drawn
+            }
             WindowEvent::MouseInput {
                 state,
                 button: MouseButton::Left,
@@ -299,12 +352,26 @@ impl ApplicationHandler for Viewer {
 }
 
 fn run() -> Result<()> {
-    let path = std::env::args_os().nth(1).map(PathBuf::from);
-    let (scene, title) = match &path {
-        Some(p) if p.to_str() == Some("--help") || p.to_str() == Some("-h") => {
-            println!("usage: viewer [SCENE.toml]   (default: the built-in demo)");
-            return Ok(());
+    let mut path = None;
+    let mut frames = None;
+    let mut args = std::env::args_os().skip(1);
+    while let Some(arg) = args.next() {
+        match arg.to_str() {
+            Some("--help" | "-h") => {
+                println!("usage: viewer [SCENE.toml] [--frames N]   (default: the built-in demo)");
+                return Ok(());
+            }
+            Some("--frames") => {
+                let n = args.next().and_then(|n| n.to_str()?.parse::<usize>().ok());
+                frames = Some(
+                    n.filter(|&n| n > 0)
+                        .context("--frames takes a count over 0")?,
+                );
+            }
+            _ => path = Some(PathBuf::from(arg)),
         }
+    }
+    let (scene, title) = match &path {
         Some(p) => (Scene::load(p)?, p.display().to_string()),
         None => (Scene::demo(), "built-in demo".to_owned()),
     };
@@ -315,7 +382,7 @@ fn run() -> Result<()> {
              embed` or images with `shade render`"
         )
     })?;
-    let mut viewer = Viewer::new(scene, title);
+    let mut viewer = Viewer::new(scene, title, frames);
     event_loop.run_app(&mut viewer)?;
     viewer.error.map_or(Ok(()), Err)
 }

@@ -14,6 +14,7 @@
 // Surface.uv                   | pixel position / image size, (0,0) top left      | image
 // fs_custom                    | user_shade per pixel over a scene's meshes       | (vertex stage: vs_phong)
 // vs_fullscreen/fs_fullscreen  | user_shade over one triangle covering the image  | NDC
+// fs_custom_bits/...           | the same into a Rgba32Uint target (target_bits)  | mesh.wgsl
 
 struct Surface {
     position: vec3<f32>,
@@ -22,15 +23,26 @@ struct Surface {
     uv: vec2<f32>,
 }
 
-@fragment
-fn fs_custom(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+fn custom_color(in: PhongOut, front_facing: bool) -> vec3<f32> {
     var s: Surface;
     s.position = in.world;
     s.normal = phong_normal(in.world, in.normal, front_facing);
     s.view = safe_normalize(-in.world);
     s.uv = in.clip.xy / vec2<f32>(f32(frame.viewport_width), f32(frame.viewport_height));
-    return vec4<f32>(clamp(user_shade(s), vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return clamp(user_shade(s), vec3<f32>(0.0), vec3<f32>(1.0));
 }
+
+@fragment
+fn fs_custom(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return target_value(custom_color(in, front_facing));
+}
+
+//#if target_bits
+@fragment
+fn fs_custom_bits(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<u32> {
+    return target_bits(custom_color(in, front_facing));
+}
+//#endif
 
 struct FullscreenOut {
     @builtin(position) clip: vec4<f32>,
@@ -47,12 +59,23 @@ fn vs_fullscreen(@builtin(vertex_index) index: u32) -> FullscreenOut {
     return out;
 }
 
-@fragment
-fn fs_fullscreen(in: FullscreenOut) -> @location(0) vec4<f32> {
+fn fullscreen_color(in: FullscreenOut) -> vec3<f32> {
     var s: Surface;
     s.position = vec3<f32>(in.uv.x * 2.0 - 1.0, 1.0 - in.uv.y * 2.0, 0.0);
     s.normal = vec3<f32>(0.0, 0.0, 1.0);
     s.view = vec3<f32>(0.0, 0.0, 1.0);
     s.uv = in.uv;
-    return vec4<f32>(clamp(user_shade(s), vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return clamp(user_shade(s), vec3<f32>(0.0), vec3<f32>(1.0));
 }
+
+@fragment
+fn fs_fullscreen(in: FullscreenOut) -> @location(0) vec4<f32> {
+    return target_value(fullscreen_color(in));
+}
+
+//#if target_bits
+@fragment
+fn fs_fullscreen_bits(in: FullscreenOut) -> @location(0) vec4<u32> {
+    return target_bits(fullscreen_color(in));
+}
+//#endif

@@ -6,7 +6,7 @@
 // Symbols           | meaning                                              | space
 // ------------------|------------------------------------------------------|----------------------
 // vs_floor          | position only: model → camera-relative world → clip  | inputs: model space
-// fs_floor          | FLOOR_COLOR, no lighting                             | —
+// fs_floor          | FLOOR_COLOR, no lighting (fs_floor_bits: its bits)   | —
 // FLOOR_COLOR       | mid grey, linear                                     | linear RGB
 //
 // Vertex inputs: the buffers the object's shading mode draws — the smooth ones (position and
@@ -24,3 +24,10 @@ fn vs_floor(@location(0) position: vec3<f32>) -> @builtin(position) vec4<f32> {
 fn fs_floor() -> @location(0) vec4<f32> {
     return FLOOR_COLOR;
 }
+
+//#if target_bits
+@fragment
+fn fs_floor_bits() -> @location(0) vec4<u32> {
+    return bitcast<vec4<u32>>(FLOOR_COLOR);
+}
+//#endif

@@ -4,8 +4,8 @@
 //
 // Symbols                         | meaning                                   | space
 // --------------------------------|-------------------------------------------|----------------------
-// Frame                           | per-render uniform (view_proj, I_a, light | camera-relative world
-//                                 | counts per kind, specular form, size)     |
+// Frame                           | per-render uniform (view_proj, I_a,       | camera-relative world
+//                                 | specular form, size, tone map)            |
 // Light                           | one light, 64 bytes (src/gpu/uniforms.rs) | camera-relative world
 // Object                          | per-object uniform: model, normal matrix, | model → cam-rel world
 //                                 | material k_a k_d k_s n, facing sign       |
@@ -51,15 +51,13 @@ const UNIFORM_LIGHTS: u32 = 256u;
 struct Frame {
     view_proj: mat4x4<f32>,   // camera-relative world → clip (reversed depth)
     ambient: vec4<f32>,       // rgb: I_a = color · intensity; a: unused (0)
-    directional_count: u32,   // lights[0 .. directional_count] are directional
-    point_count: u32,         // then point_count point lights
-    spot_count: u32,          // then spot_count spotlights
     specular_form: u32,       // SPECULAR_PHONG or SPECULAR_BLINN_PHONG
     viewport_width: u32,      // size of the target in pixels
     viewport_height: u32,
     tone_map: u32,            // TONE_CLAMP, TONE_REINHARD or TONE_NONE
-    reserved: u32,
 }
+// The light counts per kind are not in Frame but in the storage light table (mesh.wgsl), and
+// no branch here tests a uniform value: see "Uniform values never decide a branch" there.
 
 struct Light {
     position: vec3<f32>,      // camera-relative position (point, spot)
@@ -108,19 +106,18 @@ fn spot_factor(cos_outer: f32, cos_inner: f32, cos_angle: f32) -> f32 {
 
 //#if specular
 fn specular_term(form: u32, l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, shininess: f32) -> f32 {
+    // Selects, not branches, on the uniform `form` (mesh.wgsl: uniform values never decide a
+    // branch).
     var base = 0.0;
     //#if specular_phong
-    if (form == SPECULAR_PHONG) {
-        let r = 2.0 * dot(l, n) * n - l;
-        base = dot(r, v);
-    }
+    let r = 2.0 * dot(l, n) * n - l;
+    base = select(base, dot(r, v), form == SPECULAR_PHONG);
     //#endif
     //#if specular_blinn
-    if (form == SPECULAR_BLINN_PHONG) {
-        let h = l + v;
-        let len = length(h);
-        base = select(0.0, dot(n, h / max(len, 1e-6)), len > 1e-6);
-    }
+    let h = l + v;
+    let len = length(h);
+    let blinn = select(0.0, dot(n, h / max(len, 1e-6)), len > 1e-6);
+    base = select(base, blinn, form == SPECULAR_BLINN_PHONG);
     //#endif
     // pow(x, n) = exp2(n log2 x): exact 0 and 1 at the ends, so huge n never meets inf · 0.
     // Straight-line code with selects (no early returns): a SIMD rasteriser runs every branch
@@ -159,9 +156,8 @@ fn positional_contribution(light: Light, obj: Object, form: u32, p: vec3<f32>, n
     factor = attenuation_factor(light.attenuation, d);
     //#endif
     //#if spot
-    if (light.kind == LIGHT_SPOT) {
-        factor = factor * spot_factor(light.cos_outer, light.cos_inner, dot(-l, light.direction));
-    }
+    let cone = spot_factor(light.cos_outer, light.cos_inner, dot(-l, light.direction));
+    factor = select(factor, factor * cone, light.kind == LIGHT_SPOT);
     //#endif
     // Zero where the light sits on the point or the factor vanishes (so 0 · inf never happens).
     let lit = light.radiance * factor * surface_term(obj, form, l, n, v);

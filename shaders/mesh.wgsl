@@ -5,7 +5,10 @@
 // ------------------------|--------------------------------------------------|----------------------
 // frame    @group(0) @b(0)| Frame uniform                                    | camera-relative world
 // lights   @group(0) @b(1)| uniform array<Light, 256>: directional, point,  | camera-relative world
-//                         | spot (sorted); more_lights @b(2): the rest       |
+//                         | spot (sorted)                                    |
+// light_table @g(0) @b(2) | storage: counts per kind, then the lights past   | camera-relative world
+//                         | the uniform array                                |
+// light_counts()          | (directional, point, spot) light counts          | —
 // light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
@@ -16,14 +19,22 @@
 //                         | front and back colours, chosen by front_facing   |
 // vs_phong / fs_phong     | Phong: normal interpolated, model per pixel       | inputs: model space
 // phong_normal(w, n, ff)  | interpolated normal, or the geometric one if zero | camera-relative world
+// target_value(c)         | what a fragment writes: c (and alpha 1), within   | —
+//                         | half's range on a half-float target (target_half) |
+// target_bits(c)          | the f32 bit pattern of target_value(c), for a     | —
+//                         | Rgba32Uint target (fs_*_bits, target_bits)        |
 //
 // Vertex inputs: smooth meshes (Gouraud, Phong) give @location(0) position, @location(1) averaged
 // normal; faceted meshes (flat) give @location(0) position, @location(1) polygon normal,
 // @location(2) polygon centroid — each polygon's vertices carry the same normal and centroid.
 // With vertex colours, a second buffer gives @location(3) colour (flat: the polygon's mean).
 //
+// Fragment entry points come in two forms: `fs_*` writes the colour, `fs_*_bits` (target_bits)
+// its f32 bit pattern into a Rgba32Uint target. That is the float target where the adapter cannot
+// render to Rgba32Float (wgpu's GL backend): the bits are read back as f32, exactly.
+//
 // Specialisation features used here (see lighting.wgsl): lights, lights_overflow, ambient,
-// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong.
+// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 //#if lights
@@ -31,16 +42,29 @@
 // one: lavapipe reads an element of a uniform array with one load per component for the whole
 // SIMD group, where a storage array costs a gather per lane (16 lights at 720p: 30 % faster).
 @group(0) @binding(1) var<uniform> lights: array<Light, UNIFORM_LIGHTS>;
-//#if lights_overflow
-// Lights beyond the first UNIFORM_LIGHTS (scenes with that many lights only).
-@group(0) @binding(2) var<storage, read> more_lights: array<Light>;
-//#endif
+
+// Uniform values never decide a branch. lavapipe (Mesa 22.3) "inlines" a uniform that decides an
+// `if` or a loop: on every draw it compiles the stage again with the value as a constant, and it
+// never frees the copy. Measured with a vertex-lit (Gouraud or flat) cube: 145 KB leaked a draw,
+// 0.75 MB a frame for the demo scene, for as long as the scene is drawn. Values in a storage
+// buffer are never inlined, so the light counts live here, and the other uniform choices
+// (tone map, specular form, spot or point) are selects. tests/soak.rs holds memory to this.
+struct LightTable {
+    counts: vec4<u32>,        // x: directional, y: point, z: spot lights; w: unused (0)
+    more: array<Light>,       // lights UNIFORM_LIGHTS.. of the sorted list (lights_overflow)
+}
+@group(0) @binding(2) var<storage, read> light_table: LightTable;
+
+// How many lights of each kind: directional (first in the sorted list), point, spot.
+fn light_counts() -> vec3<u32> {
+    return light_table.counts.xyz;
+}
 
 // Light `i` of the sorted list.
 fn light_at(i: u32) -> Light {
     //#if lights_overflow
     if (i >= UNIFORM_LIGHTS) {
-        return more_lights[i - UNIFORM_LIGHTS];
+        return light_table.more[i - UNIFORM_LIGHTS];
     }
     //#endif
     return lights[i];
@@ -65,6 +89,9 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     obj.ka = vec4<f32>(obj.ka.rgb * tint, obj.ka.a);
     obj.kd = vec4<f32>(obj.kd.rgb * tint, obj.kd.a);
     var color = vec3<f32>(0.0);
+    //#if lights
+    let counts = light_counts();
+    //#endif
     //#if ambient
     color = frame.ambient.rgb * obj.ka.rgb;
     //#endif
@@ -75,43 +102,43 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     //#if directional
     var next_directional = 0u;
     //#if directional_single
-    if (frame.directional_count > 0u) {
+    if (counts.x > 0u) {
         color = color + directional_contribution(light_at(0u), obj, form, n, v);
         next_directional = 1u;
     }
     //#endif
     //#if directional_many
-    for (var i = next_directional; i < frame.directional_count; i = i + 1u) {
+    for (var i = next_directional; i < counts.x; i = i + 1u) {
         color = color + directional_contribution(light_at(i), obj, form, n, v);
     }
     //#endif
     //#endif
     //#if point
-    let first_point = frame.directional_count;
+    let first_point = counts.x;
     var next_point = 0u;
     //#if point_single
-    if (frame.point_count > 0u) {
+    if (counts.y > 0u) {
         color = color + positional_contribution(light_at(first_point), obj, form, p, n, v);
         next_point = 1u;
     }
     //#endif
     //#if point_many
-    for (var i = next_point; i < frame.point_count; i = i + 1u) {
+    for (var i = next_point; i < counts.y; i = i + 1u) {
         color = color + positional_contribution(light_at(first_point + i), obj, form, p, n, v);
     }
     //#endif
     //#endif
     //#if spot
-    let first_spot = frame.directional_count + frame.point_count;
+    let first_spot = counts.x + counts.y;
     var next_spot = 0u;
     //#if spot_single
-    if (frame.spot_count > 0u) {
+    if (counts.z > 0u) {
         color = color + positional_contribution(light_at(first_spot), obj, form, p, n, v);
         next_spot = 1u;
     }
     //#endif
     //#if spot_many
-    for (var i = next_spot; i < frame.spot_count; i = i + 1u) {
+    for (var i = next_spot; i < counts.z; i = i + 1u) {
         color = color + positional_contribution(light_at(first_spot + i), obj, form, p, n, v);
     }
     //#endif
@@ -123,17 +150,30 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
 fn tone_map(c: vec3<f32>) -> vec3<f32> {
     var out = c;
     //#if tone_reinhard
-    if (frame.tone_map == TONE_REINHARD) {
-        out = c / (vec3<f32>(1.0) + c);
-    }
+    out = select(out, c / (vec3<f32>(1.0) + c), frame.tone_map == TONE_REINHARD);
     //#endif
     //#if tone_clamp
-    if (frame.tone_map == TONE_CLAMP) {
-        out = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    }
+    out = select(out, clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), frame.tone_map == TONE_CLAMP);
     //#endif
     return out;
 }
+
+// The value a fragment writes for colour `c`. A half-float target holds at most 65504: larger
+// values (HDR with tone_map = "none") are clamped to it instead of becoming infinity.
+fn target_value(c: vec3<f32>) -> vec4<f32> {
+    var v = c;
+    //#if target_half
+    v = clamp(v, vec3<f32>(-65504.0), vec3<f32>(65504.0));
+    //#endif
+    return vec4<f32>(v, 1.0);
+}
+
+//#if target_bits
+// target_value(c) as its f32 bit pattern, for a Rgba32Uint target.
+fn target_bits(c: vec3<f32>) -> vec4<u32> {
+    return bitcast<vec4<u32>>(target_value(c));
+}
+//#endif
 
 // Whether the fragment shows the side the normals point to (the model matrix may flip winding).
 fn shows_front(front_facing: bool) -> bool {
@@ -174,8 +214,15 @@ fn vs_flat(
 
 @fragment
 fn fs_flat(in: FlatOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(in.color, 1.0);
+    return target_value(in.color);
 }
+
+//#if target_bits
+@fragment
+fn fs_flat_bits(in: FlatOut) -> @location(0) vec4<u32> {
+    return target_bits(in.color);
+}
+//#endif
 //#endif
 
 //#if mode_gouraud
@@ -209,10 +256,21 @@ fn vs_gouraud(
     return out;
 }
 
+fn gouraud_color(in: GouraudOut, front_facing: bool) -> vec3<f32> {
+    return select(in.back, in.front, shows_front(front_facing));
+}
+
 @fragment
 fn fs_gouraud(in: GouraudOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    return vec4<f32>(select(in.back, in.front, shows_front(front_facing)), 1.0);
+    return target_value(gouraud_color(in, front_facing));
 }
+
+//#if target_bits
+@fragment
+fn fs_gouraud_bits(in: GouraudOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<u32> {
+    return target_bits(gouraud_color(in, front_facing));
+}
+//#endif
 //#endif
 
 //#if mode_phong
@@ -270,12 +328,23 @@ fn phong_normal(world: vec3<f32>, normal: vec3<f32>, front_facing: bool) -> vec3
     return n;
 }
 
-@fragment
-fn fs_phong(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+fn phong_color(in: PhongOut, front_facing: bool) -> vec3<f32> {
     var tint = vec3<f32>(1.0);
     //#if vertex_color
     tint = in.tint;
     //#endif
-    return vec4<f32>(illuminate(in.world, phong_normal(in.world, in.normal, front_facing), tint), 1.0);
+    return illuminate(in.world, phong_normal(in.world, in.normal, front_facing), tint);
 }
+
+@fragment
+fn fs_phong(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return target_value(phong_color(in, front_facing));
+}
+
+//#if target_bits
+@fragment
+fn fs_phong_bits(in: PhongOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<u32> {
+    return target_bits(phong_color(in, front_facing));
+}
+//#endif
 //#endif

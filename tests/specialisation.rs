@@ -64,7 +64,7 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
         "attenuation_factor",
         "positional_contribution",
         "LIGHT_SPOT)",
-        "frame.point_count",
+        "counts.y",
         "fs_flat",
         "vs_gouraud",
     ] {

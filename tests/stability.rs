@@ -1,13 +1,17 @@
-//! The stability matrix: stiff and extreme cases, one named row each, rendered to a 32-bit float
-//! target. Every pixel must be finite and in range, and where the geometry makes the value
-//! computable it must match the f64 reference within the row's stated bound. `docs/stability.md`
-//! lists the rows with the rule that protects each and the measured worst error (run with
-//! `--nocapture` to print them).
+//! The stability matrix: stiff and extreme cases, one named row each, rendered to every float
+//! target the device renders into (`Rgba32Float` on Vulkan, the f32 bit patterns in `Rgba32Uint`
+//! on GL, and `Rgba16Float` on both). Every pixel must be finite and in range, and where the
+//! geometry makes the value computable it must match the f64 reference within the row's stated
+//! bound, widened by what the target keeps ([`FloatTarget::precision`]: nothing for the 32-bit
+//! ones, 2⁻¹¹ relative and values clamped to 65504 for half floats). `docs/stability.md` lists the
+//! rows with the rule that protects each and the measured worst error (run with `--nocapture` to
+//! print them).
 
 mod common;
 
 use common::{material, plane_hit, plane_scene, point};
 use glam::DVec3;
+use shade::gpu::FloatTarget;
 use shade::lighting::{shade as shade_f64, tone_map};
 use shade::scene::{
     Ambient, Attenuation, BuiltinMesh, Light, Material, MeshSource, Object, Scene, ShadingMode,
@@ -27,9 +31,33 @@ const ORDINARY: Bound = Bound {
     abs: 2e-6,
 };
 
-fn render_f32(scene: &Scene) -> image::Rgba32FImage {
+/// The float targets the device renders into: every row runs on each.
+fn targets() -> &'static [FloatTarget] {
+    static TARGETS: std::sync::OnceLock<Vec<FloatTarget>> = std::sync::OnceLock::new();
+    TARGETS.get_or_init(|| {
+        let targets = FloatTarget::supported(&common::gpu().device);
+        // Every device renders f32 exactly, into one target or the other.
+        assert!(
+            targets.contains(&FloatTarget::Rgba32Float) || targets.contains(&FloatTarget::F32Bits),
+            "{targets:?}"
+        );
+        targets
+    })
+}
+
+fn render_f32(scene: &Scene, target: FloatTarget) -> image::Rgba32FImage {
     let gpu = common::gpu();
-    shade::gpu::render_image_f32(&gpu.device, &gpu.queue, scene).unwrap_or_else(|e| panic!("{e}"))
+    shade::gpu::render_image_f32_with(&gpu.device, &gpu.queue, scene, target)
+        .unwrap_or_else(|e| panic!("{}: {e}", target.name()))
+}
+
+/// `bound` widened by what `target` keeps of a value.
+fn on_target(bound: Bound, target: FloatTarget) -> Bound {
+    let p = target.precision();
+    Bound {
+        rel: bound.rel + p.rel,
+        abs: bound.abs + p.abs,
+    }
 }
 
 /// Every value finite; with a clamping or Reinhard tone map also within [0, 1].
@@ -114,19 +142,27 @@ fn worst(
 
 /// Renders a plane-probe row, checks range and the reference, prints the measured worst error.
 fn plane_row(name: &str, scene: &Scene, bound: Bound, skip: &[(u32, u32)]) {
-    let image = render_f32(scene);
-    assert_finite_and_in_range(name, &image, scene.image.tone_map);
-    let (ratio, abs, at) = worst(&image, &plane_reference(scene), bound, skip);
-    println!(
-        "row {name:40} worst |err| {abs:.3e} ({:.0} % of bound) at {at:?}",
-        ratio * 100.0
-    );
-    assert!(
-        ratio <= 1.0,
-        "{name}: error {abs:e} exceeds the bound (rel {}, abs {}) at {at:?}",
-        bound.rel,
-        bound.abs
-    );
+    let reference = plane_reference(scene);
+    for &target in targets() {
+        let image = render_f32(scene, target);
+        let name = format!("{name} [{}]", target.name());
+        assert_finite_and_in_range(&name, &image, scene.image.tone_map);
+        // A target stores at most its largest value: the reference saturates with it.
+        let max = target.precision().max;
+        let reference: Vec<DVec3> = reference.iter().map(|r| r.min(DVec3::splat(max))).collect();
+        let bound = on_target(bound, target);
+        let (ratio, abs, at) = worst(&image, &reference, bound, skip);
+        println!(
+            "row {name:54} worst |err| {abs:.3e} ({:.0} % of bound) at {at:?}",
+            ratio * 100.0
+        );
+        assert!(
+            ratio <= 1.0,
+            "{name}: error {abs:e} exceeds the bound (rel {}, abs {}) at {at:?}",
+            bound.rel,
+            bound.abs
+        );
+    }
 }
 
 fn probe(lights: Vec<Light>, m: Material) -> Scene {
@@ -292,20 +328,27 @@ fn spot_cones_hard_soft_full_and_empty() {
         &[],
     );
     // 180° is exactly the point light; 0° exactly nothing.
-    let full = render_f32(&probe(vec![spot(180.0, 180.0)], m));
-    let as_point = render_f32(&probe(
-        vec![point(
-            DVec3::new(0.0, 2.0, 0.0),
-            DVec3::new(0.1, 1.0, 0.4),
-            [1.0, 0.0, 0.0],
-        )],
-        m,
-    ));
-    assert_eq!(full, as_point);
-    assert_eq!(
-        render_f32(&probe(vec![spot(0.0, 0.0)], m)),
-        render_f32(&probe(vec![], m))
-    );
+    for &target in targets() {
+        let full = render_f32(&probe(vec![spot(180.0, 180.0)], m), target);
+        let as_point = render_f32(
+            &probe(
+                vec![point(
+                    DVec3::new(0.0, 2.0, 0.0),
+                    DVec3::new(0.1, 1.0, 0.4),
+                    [1.0, 0.0, 0.0],
+                )],
+                m,
+            ),
+            target,
+        );
+        assert_eq!(full, as_point, "{}", target.name());
+        assert_eq!(
+            render_f32(&probe(vec![spot(0.0, 0.0)], m), target),
+            render_f32(&probe(vec![], m), target),
+            "{}",
+            target.name()
+        );
+    }
 }
 
 #[test]
@@ -490,13 +533,27 @@ fn sphere_scene() -> Scene {
 fn light_inside_a_closed_mesh_only_ambient_outside() {
     let mut s = sphere_scene();
     s.lights = vec![point(DVec3::ZERO, DVec3::ONE, [1.0, 0.0, 0.0])];
-    for mode in ShadingMode::ALL {
+    for (mode, &target) in ShadingMode::ALL
+        .into_iter()
+        .flat_map(|m| targets().iter().map(move |t| (m, t)))
+    {
         s.shading.mode = mode;
-        let image = render_f32(&s);
+        let image = render_f32(&s, target);
         assert_finite_and_in_range("light inside a mesh", &image, ToneMap::Clamp);
         // Outside faces turn away from the light: ambient (0.05) or background (0) only.
         let max = image.pixels().map(|p| p.0[0]).fold(0.0, f32::max);
-        assert!((max - 0.05).abs() < 1e-6, "{mode:?}: {max}");
+        let bound = on_target(
+            Bound {
+                rel: 0.0,
+                abs: 1e-6,
+            },
+            target,
+        );
+        assert!(
+            f64::from((max - 0.05).abs()) <= bound.rel * 0.05 + bound.abs,
+            "{mode:?} [{}]: {max}",
+            target.name()
+        );
     }
 }
 
@@ -510,9 +567,12 @@ fn camera_inside_a_mesh_sees_its_lit_inside() {
         DVec3::ONE,
         [1.0, 0.0, 0.0],
     )];
-    for mode in ShadingMode::ALL {
+    for (mode, &target) in ShadingMode::ALL
+        .into_iter()
+        .flat_map(|m| targets().iter().map(move |t| (m, t)))
+    {
         s.shading.mode = mode;
-        let image = render_f32(&s);
+        let image = render_f32(&s, target);
         assert_finite_and_in_range("camera inside a mesh", &image, ToneMap::Clamp);
         let lit = image.pixels().filter(|p| p.0[0] > 0.1).count();
         assert!(
@@ -530,7 +590,10 @@ fn view_parallel_to_the_surface_at_silhouettes() {
         for form in SpecularForm::ALL {
             s.shading.mode = mode;
             s.shading.specular = form;
-            assert_finite_and_in_range("V ⟂ N at the silhouette", &render_f32(&s), ToneMap::Clamp);
+            for &target in targets() {
+                let image = render_f32(&s, target);
+                assert_finite_and_in_range("V ⟂ N at the silhouette", &image, ToneMap::Clamp);
+            }
         }
     }
 }
@@ -555,9 +618,12 @@ fn degenerate_and_sliver_triangles() {
         mesh: MeshSource::Shared(SharedMesh::new(mesh)),
         ..sphere(1.0, DVec3::ZERO)
     }];
-    for mode in ShadingMode::ALL {
+    for (mode, &target) in ShadingMode::ALL
+        .into_iter()
+        .flat_map(|m| targets().iter().map(move |t| (m, t)))
+    {
         s.shading.mode = mode;
-        let image = render_f32(&s);
+        let image = render_f32(&s, target);
         assert_finite_and_in_range("degenerate triangles", &image, ToneMap::Clamp);
         assert!(
             image.pixels().any(|p| p.0[0] > 0.1),

@@ -75,6 +75,22 @@ pub enum RenderError {
         /// What changed.
         what: String,
     },
+    /// The scene's meshes are over its budget ([`Scene::limits`](crate::Scene::limits)): the
+    /// triangles drawn or vertices built over all objects, checked before anything is built.
+    #[error("the scene is over its mesh budget: {message}")]
+    OverBudget {
+        /// The budget, what the scene asks for, and the largest objects.
+        message: String,
+    },
+    /// The device was lost (a driver reset, out of memory, or `Device::destroy`): nothing more
+    /// can be drawn on it. Make a new device (and renderer) and go on.
+    #[error("the GPU device was lost while {during}: {message}")]
+    DeviceLost {
+        /// What was being done.
+        during: &'static str,
+        /// What the driver said.
+        message: String,
+    },
     /// A mesh could not be built or read.
     #[error("mesh {source_name}: {message}")]
     Mesh {

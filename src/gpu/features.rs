@@ -57,6 +57,32 @@ impl fmt::Display for LightBucket {
     }
 }
 
+/// How fragments are written into the renderer's colour target (decided by its format).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TargetWrite {
+    /// The colour as computed (8-bit and `Rgba32Float` targets).
+    #[default]
+    Value,
+    /// Clamped to ±65504, the largest half float, so HDR values never become infinity
+    /// (`Rgba16Float` targets).
+    HalfClamped,
+    /// The f32 bit pattern of the colour, into a `Rgba32Uint` target: the float target where the
+    /// adapter cannot render to `Rgba32Float` (fragment entry points `fs_*_bits`).
+    F32Bits,
+}
+
+impl TargetWrite {
+    /// How a target of `format` is written.
+    #[must_use]
+    pub fn of(format: wgpu::TextureFormat) -> Self {
+        match format {
+            wgpu::TextureFormat::Rgba16Float => Self::HalfClamped,
+            wgpu::TextureFormat::Rgba32Uint => Self::F32Bits,
+            _ => Self::Value,
+        }
+    }
+}
+
 /// Everything that selects a shader variant and its pipeline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct FeatureKey {
@@ -98,6 +124,8 @@ pub struct FeatureKey {
     pub vertex_color: bool,
     /// The tone map compiled in.
     pub tone: ToneMap,
+    /// How fragments are written into the target (the renderer's colour format decides).
+    pub target: TargetWrite,
     /// The general shader with every feature, chosen at run time (`--uber`).
     pub uber: bool,
 }
@@ -133,15 +161,15 @@ impl SceneFeatures {
 }
 
 impl FeatureKey {
-    /// The key of `object` drawn as `kind` in a scene with `features`; `two_sided` says whether its
-    /// back faces can be seen.
+    /// The key of `object` drawn as `kind` in a scene with `features`, into a target written as
+    /// `target`.
     pub(crate) fn new(
         scene: &Scene,
         features: SceneFeatures,
         object: &Object,
         kind: PipelineKind,
         mesh: &MeshInfo,
-        uber: bool,
+        (uber, target): (bool, TargetWrite),
     ) -> Self {
         let vertex_color = mesh.has_colors;
         let two_sided = back_faces_visible(scene, object, mesh);
@@ -155,6 +183,7 @@ impl FeatureKey {
                 vertex_color,
                 cull_back,
                 mirrored,
+                target,
                 ..Self::floor()
             };
         }
@@ -163,6 +192,7 @@ impl FeatureKey {
                 vertex_color,
                 cull_back,
                 mirrored,
+                target,
                 ..Self::general(kind)
             };
         }
@@ -185,6 +215,7 @@ impl FeatureKey {
                 && !(cull_back && mesh.normals_face_out),
             vertex_color,
             tone: scene.image.tone_map,
+            target,
             uber: false,
         }
     }
@@ -209,6 +240,7 @@ impl FeatureKey {
             geometric_normal: true,
             vertex_color: false,
             tone: ToneMap::Clamp,
+            target: TargetWrite::Value,
             uber: true,
         }
     }
@@ -233,6 +265,7 @@ impl FeatureKey {
             geometric_normal: false,
             vertex_color: false,
             tone: ToneMap::None,
+            target: TargetWrite::Value,
             uber: false,
         }
     }
@@ -270,6 +303,8 @@ impl FeatureKey {
         add(self.two_sided, "two_sided");
         add(self.geometric_normal, "geometric_normal");
         add(self.vertex_color, "vertex_color");
+        add(self.target == TargetWrite::HalfClamped, "target_half");
+        add(self.target == TargetWrite::F32Bits, "target_bits");
         add(self.tone == ToneMap::Clamp, "tone_clamp");
         add(self.tone == ToneMap::Reinhard, "tone_reinhard");
         add(self.uber || self.specular.is_some(), "specular");
@@ -292,14 +327,25 @@ impl FeatureKey {
                 add(true, "mode_phong");
             }
             // Bindings and transforms only; the vertex-colour input is not read.
-            PipelineKind::Floor { .. } => return BTreeSet::new(),
+            PipelineKind::Floor { .. } => {
+                return BTreeSet::from_iter(
+                    (self.target == TargetWrite::F32Bits).then_some("target_bits"),
+                );
+            }
         }
         if self.uber {
             let mut all: BTreeSet<&'static str> =
                 super::preprocess::KNOWN_FEATURES.iter().copied().collect();
-            // The vertex layout is the mesh's, not a choice of the shader.
+            // The vertex layout and the target are the mesh's and the renderer's, not choices of
+            // the shader.
             if !self.vertex_color {
                 all.remove("vertex_color");
+            }
+            if self.target != TargetWrite::HalfClamped {
+                all.remove("target_half");
+            }
+            if self.target != TargetWrite::F32Bits {
+                all.remove("target_bits");
             }
             return all;
         }
@@ -332,10 +378,15 @@ impl fmt::Display for FeatureKey {
         let spec = self.specular.map_or("none", SpecularForm::name);
         write!(
             f,
-            "{kind} specular={spec} directional={} point={} spot={}{} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} geometric_normal={} vertex_color={} tone_map={}",
+            "{kind} specular={spec} directional={} point={} spot={}{} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} geometric_normal={} vertex_color={} tone_map={}{}",
             self.directional, self.point, self.spot,
             if self.lights_overflow { " lights_overflow" } else { "" },
-            self.attenuation, self.spot_smooth, self.ambient, self.two_sided, self.cull_back, self.geometric_normal, self.vertex_color, self.tone.name()
+            self.attenuation, self.spot_smooth, self.ambient, self.two_sided, self.cull_back, self.geometric_normal, self.vertex_color, self.tone.name(),
+            match self.target {
+                TargetWrite::Value => "",
+                TargetWrite::HalfClamped => " target=half",
+                TargetWrite::F32Bits => " target=f32-bits",
+            }
         )
     }
 }
@@ -352,17 +403,22 @@ pub(crate) fn back_faces_visible(scene: &Scene, object: &Object, info: &MeshInfo
     scene.camera.eye.distance(center) <= radius * 1.001
 }
 
-/// The key of every object of `scene`; `infos[i]` describes object `i`'s mesh. `drawn_as`: every
-/// object is drawn as this kind (a user's shader, the floor) instead of its shading mode; `uber`:
-/// the general shader everywhere.
+/// How a renderer draws every object: as its shading mode or as another kind (a user's shader,
+/// the floor), specialised or with the general shader, into a target written how.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct Drawing {
+    /// Every object is drawn as this kind instead of its shading mode.
+    pub drawn_as: Option<PipelineKind>,
+    /// The general shader everywhere.
+    pub uber: bool,
+    /// How fragments are written.
+    pub target: TargetWrite,
+}
+
+/// The key of every object of `scene`; `infos[i]` describes object `i`'s mesh.
 #[must_use]
-pub(crate) fn object_keys(
-    scene: &Scene,
-    infos: &[MeshInfo],
-    drawn_as: Option<PipelineKind>,
-    uber: bool,
-) -> Vec<FeatureKey> {
-    keys_of(scene, infos.iter(), drawn_as, uber).collect()
+pub(crate) fn object_keys(scene: &Scene, infos: &[MeshInfo], drawing: Drawing) -> Vec<FeatureKey> {
+    keys_of(scene, infos.iter(), drawing).collect()
 }
 
 /// [`object_keys`] as an iterator (no allocation: [`PreparedScene::update`](super::PreparedScene::update)
@@ -370,20 +426,26 @@ pub(crate) fn object_keys(
 pub(crate) fn keys_of<'a>(
     scene: &'a Scene,
     infos: impl Iterator<Item = &'a MeshInfo> + 'a,
-    drawn_as: Option<PipelineKind>,
-    uber: bool,
+    drawing: Drawing,
 ) -> impl Iterator<Item = FeatureKey> + 'a {
     let features = SceneFeatures::of(scene);
     scene.objects.iter().zip(infos).map(move |(o, info)| {
         let mode = scene.mode_of(o);
-        let kind = match drawn_as {
+        let kind = match drawing.drawn_as {
             Some(PipelineKind::Floor { .. }) => PipelineKind::Floor {
                 faceted: mode == ShadingMode::Flat,
             },
             Some(kind) => kind,
             None => PipelineKind::Mode(mode),
         };
-        FeatureKey::new(scene, features, o, kind, info, uber)
+        FeatureKey::new(
+            scene,
+            features,
+            o,
+            kind,
+            info,
+            (drawing.uber, drawing.target),
+        )
     })
 }
 
@@ -440,6 +502,11 @@ mod tests {
                         vertex_color: on(7),
                         tone: [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None]
                             [(bits % 3) as usize],
+                        target: [
+                            TargetWrite::Value,
+                            TargetWrite::HalfClamped,
+                            TargetWrite::F32Bits,
+                        ][(bits / 3 % 3) as usize],
                         uber: false,
                     };
                     validate_wgsl(&key.to_string(), &variant_source(&key))
@@ -449,7 +516,13 @@ mod tests {
             }
         }
         for kind in ShadingMode::ALL.map(PipelineKind::Mode) {
-            validate_wgsl("general", &variant_source(&FeatureKey::general(kind))).unwrap();
+            for target in [TargetWrite::Value, TargetWrite::F32Bits] {
+                let key = FeatureKey {
+                    target,
+                    ..FeatureKey::general(kind)
+                };
+                validate_wgsl("general", &variant_source(&key)).unwrap();
+            }
         }
         assert_eq!(checked, 3 * 3 * 256);
     }

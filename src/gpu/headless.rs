@@ -1,6 +1,6 @@
 //! The headless path: render into an offscreen target and read it back as an image.
 
-use super::{ImageRenderer, RenderError, Renderer, RendererOptions};
+use super::{FloatTarget, ImageRenderer, RenderError, Renderer, RendererOptions};
 use crate::scene::Scene;
 
 /// Renders `scene` at its image size into an RGBA8 image, encoded as the scene asks.
@@ -132,9 +132,10 @@ pub fn render_with_renderer(
     render_with(device, queue, scene, renderer, false)
 }
 
-/// Renders `scene` into a 32-bit float target and returns the linear values as computed, after
-/// the scene's tone map (`tone_map = "none"` keeps values above 1: HDR). For tests that must see
-/// NaN or infinity (an 8-bit target turns them into 0 or 255) and for float image output.
+/// Renders `scene` into a float target and returns the linear values as computed, after the
+/// scene's tone map (`tone_map = "none"` keeps values above 1: HDR). For tests that must see NaN
+/// or infinity (an 8-bit target turns them into 0 or 255) and for float image output. The target
+/// is [`FloatTarget::best`] for the device: f32 exactly on Vulkan and on GL (see [`FloatTarget`]).
 ///
 /// ```no_run
 /// let gpu = shade::HeadlessGpu::new()?;
@@ -152,21 +153,33 @@ pub fn render_image_f32(
     queue: &wgpu::Queue,
     scene: &Scene,
 ) -> Result<image::Rgba32FImage, RenderError> {
+    render_image_f32_with(device, queue, scene, FloatTarget::best(device)?)
+}
+
+/// [`render_image_f32`] into the float target the caller chose (one the device renders into:
+/// [`FloatTarget::supported`]).
+///
+/// # Errors
+/// As [`render_image`].
+pub fn render_image_f32_with(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    scene: &Scene,
+    target: FloatTarget,
+) -> Result<image::Rgba32FImage, RenderError> {
     let renderer = Renderer::new(
         device,
         RendererOptions {
-            color_format: wgpu::TextureFormat::Rgba32Float,
+            color_format: target.format(),
             sample_count: 1,
         },
     );
     let (w, h) = (scene.image.width, scene.image.height);
     let (bytes, _) = render_raw(device, queue, scene, renderer, false)?;
-    let floats: Vec<f32> = bytes
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect();
-    image::Rgba32FImage::from_raw(w, h, floats).ok_or_else(|| RenderError::Readback {
-        message: "readback size does not match the image".into(),
+    image::Rgba32FImage::from_raw(w, h, target.decode(&bytes)).ok_or_else(|| {
+        RenderError::Readback {
+            message: "readback size does not match the image".into(),
+        }
     })
 }
 

@@ -1,9 +1,11 @@
 //! The GPU side: a [`Renderer`] built on the caller's device, and a headless path that renders a
 //! [`Scene`](crate::Scene) into an image.
 
+mod budget;
 mod device;
 mod error;
 pub mod features;
+mod float_target;
 mod frame;
 mod headless;
 mod image_renderer;
@@ -19,10 +21,11 @@ pub mod uniforms;
 
 pub use device::HeadlessGpu;
 pub use error::RenderError;
+pub use float_target::{FloatTarget, Precision};
 pub use frame::{encode_frame, read_texture, render_to_image, FrameAttachments};
 pub use headless::{
     render_custom_image, render_fullscreen_image, render_image, render_image_f32,
-    render_image_with, render_with_renderer,
+    render_image_f32_with, render_image_with, render_with_renderer,
 };
 pub use image_renderer::{ImageRenderer, KEPT_TARGETS};
 pub use mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};

@@ -71,6 +71,11 @@ pub(crate) fn create(
     key: FeatureKey,
 ) -> wgpu::RenderPipeline {
     let (vs, fs, buffers) = key.kind.stages();
+    let fs = if key.target == super::features::TargetWrite::F32Bits {
+        format!("{fs}_bits")
+    } else {
+        fs.to_owned()
+    };
     let compilation_options = wgpu::PipelineCompilationOptions::default();
     let mut buffers: Vec<Option<wgpu::VertexBufferLayout<'static>>> =
         buffers.into_iter().map(Some).collect();
@@ -78,7 +83,7 @@ pub(crate) fn create(
         buffers.push(Some(COLOR_LAYOUT));
     }
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(fs),
+        label: Some(&fs),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module,
@@ -112,7 +117,7 @@ pub(crate) fn create(
         },
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some(fs),
+            entry_point: Some(&fs),
             compilation_options: compilation_options.clone(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: options.color_format,

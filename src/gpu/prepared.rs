@@ -3,12 +3,14 @@
 
 use wgpu::util::DeviceExt;
 
-use super::features::{keys_of, object_keys, FeatureKey};
+use super::features::{keys_of, object_keys, Drawing, FeatureKey};
 use super::mesh_buffers::{GpuMesh, MeshInfo};
 use super::pipelines::PipelineKind;
 use super::renderer::Renderer;
-use super::uniforms::{sorted_lights, FrameRaw, LightRaw, ObjectRaw, UNIFORM_LIGHTS};
-use super::RenderError;
+use super::uniforms::{
+    sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, UNIFORM_LIGHTS,
+};
+use super::{budget, RenderError};
 use crate::mesh::Mesh;
 use crate::scene::{MeshSource, Scene, ShadingMode};
 
@@ -17,7 +19,8 @@ use crate::scene::{MeshSource, Scene, ShadingMode};
 pub struct PreparedScene {
     frame_buffer: wgpu::Buffer,
     light_buffer: wgpu::Buffer,
-    more_light_buffer: wgpu::Buffer,
+    /// WGSL `LightTable`: the counts per kind, then the lights past the uniform array.
+    light_table: wgpu::Buffer,
     light_capacity: usize,
     frame_group: wgpu::BindGroup,
     object_buffer: wgpu::Buffer,
@@ -25,8 +28,7 @@ pub struct PreparedScene {
     object_stride: u64,
     meshes: Vec<GpuMesh>,
     draws: Vec<Draw>,
-    drawn_as: Option<PipelineKind>,
-    uber: bool,
+    drawing: Drawing,
     scratch: std::sync::Mutex<Vec<u8>>,
     /// Clear colour (linear RGB) of the scene's background.
     pub background: wgpu::Color,
@@ -68,7 +70,11 @@ impl<'a> Sources<'a> {
     }
 }
 
-pub(crate) fn load_mesh(source: &MeshSource) -> Result<std::borrow::Cow<'_, Mesh>, RenderError> {
+/// The mesh of `source`; model files are read within `scene`'s limits and root.
+pub(crate) fn load_mesh<'a>(
+    source: &'a MeshSource,
+    scene: &Scene,
+) -> Result<std::borrow::Cow<'a, Mesh>, RenderError> {
     use std::borrow::Cow;
     match source {
         MeshSource::Builtin { shape, segments } => Ok(Cow::Owned(Mesh::builtin(*shape, *segments))),
@@ -86,7 +92,12 @@ pub(crate) fn load_mesh(source: &MeshSource) -> Result<std::borrow::Cow<'_, Mesh
             Ok(Cow::Borrowed(&*mesh.0))
         }
         MeshSource::File(path) => {
-            crate::import::load_file(path)
+            let options = crate::import::ImportOptions {
+                limits: scene.limits,
+                root: scene.root.clone(),
+                ..Default::default()
+            };
+            crate::import::load_file_with(path, &options)
                 .map(Cow::Owned)
                 .map_err(|e| RenderError::Mesh {
                     source_name: path.display().to_string(),
@@ -118,18 +129,33 @@ impl PreparedScene {
         scene: &Scene,
     ) -> Result<Self, RenderError> {
         check_materials(scene)?;
-        let (drawn_as, uber) = (renderer.drawn_as(), renderer.is_general());
-        let sources = Sources::of(scene, drawn_as);
-        let meshes = sources
+        let drawing = renderer.drawing();
+        let sources = Sources::of(scene, drawing.drawn_as);
+        // Built-in and in-memory meshes are counted against the budget before anything is
+        // built; model files as they are read, before each upload.
+        let mut counts: Vec<budget::Counts> = sources
             .list
             .iter()
-            .map(|(source, smooth, faceted)| {
-                let mesh = load_mesh(source)?;
-                GpuMesh::new(device, &mesh, scene.shading.normals, *smooth, *faceted)
-            })
-            .collect::<Result<Vec<_>, RenderError>>()?;
+            .map(|(s, _, _)| budget::known(s))
+            .collect();
+        budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
+        let mut meshes = Vec::with_capacity(sources.list.len());
+        for (i, (source, smooth, faceted)) in sources.list.iter().enumerate() {
+            let mesh = load_mesh(source, scene)?;
+            if counts[i].is_none() {
+                counts[i] = Some((mesh.vertex_count() as u64, mesh.triangle_count() as u64));
+                budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
+            }
+            meshes.push(GpuMesh::new(
+                device,
+                &mesh,
+                scene.shading.normals,
+                *smooth,
+                *faceted,
+            )?);
+        }
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
-        let keys = object_keys(scene, &infos, drawn_as, uber);
+        let keys = object_keys(scene, &infos, drawing);
         let draws: Vec<Draw> = keys
             .iter()
             .enumerate()
@@ -142,8 +168,8 @@ impl PreparedScene {
         for d in &draws {
             renderer.ensure_pipeline(device, d.key);
         }
-        if drawn_as == Some(PipelineKind::Custom) {
-            renderer.ensure_pipeline(device, FeatureKey::general(PipelineKind::Fullscreen));
+        if drawing.drawn_as == Some(PipelineKind::Custom) {
+            renderer.ensure_pipeline(device, renderer.fullscreen_key());
         }
 
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -163,9 +189,11 @@ impl PreparedScene {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let more_light_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("shade lights beyond the uniform array"),
-            size: (light_capacity.saturating_sub(in_uniform).max(1) * light_size) as u64,
+        let light_table = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shade light table"),
+            size: (std::mem::size_of::<LightCountsRaw>()
+                + light_capacity.saturating_sub(in_uniform).max(1) * light_size)
+                as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -184,7 +212,7 @@ impl PreparedScene {
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: more_light_buffer.as_entire_binding(),
+                    resource: light_table.as_entire_binding(),
                 },
             ],
         });
@@ -211,7 +239,7 @@ impl PreparedScene {
         Ok(Self {
             frame_buffer,
             light_buffer,
-            more_light_buffer,
+            light_table,
             light_capacity,
             frame_group,
             object_buffer,
@@ -219,8 +247,7 @@ impl PreparedScene {
             object_stride,
             meshes,
             draws,
-            drawn_as,
-            uber,
+            drawing,
             scratch: std::sync::Mutex::new(Vec::new()),
             background: wgpu::Color {
                 r: bg.x,
@@ -260,7 +287,7 @@ impl PreparedScene {
         }
         check_materials(scene)?;
         let infos = self.draws.iter().map(|d| &self.meshes[d.mesh].info);
-        let keys = keys_of(scene, infos, self.drawn_as, self.uber);
+        let keys = keys_of(scene, infos, self.drawing);
         if let Some((d, k)) = self.draws.iter().zip(keys).find(|(d, k)| d.key != *k) {
             return Err(RenderError::FeaturesChanged {
                 what: format!(
@@ -288,8 +315,11 @@ impl PreparedScene {
         if !first.is_empty() {
             queue.write_buffer(&self.light_buffer, 0, first);
         }
+        let counts = LightCountsRaw::new(&scene.lights);
+        queue.write_buffer(&self.light_table, 0, bytemuck::bytes_of(&counts));
         if !rest.is_empty() {
-            queue.write_buffer(&self.more_light_buffer, 0, rest);
+            let at = std::mem::size_of::<LightCountsRaw>() as u64;
+            queue.write_buffer(&self.light_table, at, rest);
         }
         scratch.clear();
         let stride = self.object_stride as usize;

@@ -39,6 +39,8 @@ pub const KNOWN_FEATURES: &[&str] = &[
     "mode_flat",
     "mode_gouraud",
     "mode_phong",
+    "target_half",
+    "target_bits",
 ];
 
 /// A malformed directive.

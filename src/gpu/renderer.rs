@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use super::features::FeatureKey;
+use super::features::{Drawing, FeatureKey, TargetWrite};
 use super::pipelines::{self, PipelineKind};
 use super::prepared::PreparedScene;
 use super::shader::{custom_shader_source, user_variant_source, validate_wgsl, variant_source};
@@ -165,6 +165,23 @@ impl Renderer {
         }
     }
 
+    /// How this renderer draws every object (the kind, specialisation, target write).
+    pub(crate) fn drawing(&self) -> Drawing {
+        Drawing {
+            drawn_as: self.drawn_as(),
+            uber: self.uber,
+            target: TargetWrite::of(self.options.color_format),
+        }
+    }
+
+    /// The key of the full-image pipeline of a custom-shader renderer.
+    pub(crate) fn fullscreen_key(&self) -> FeatureKey {
+        FeatureKey {
+            target: TargetWrite::of(self.options.color_format),
+            ..FeatureKey::general(PipelineKind::Fullscreen)
+        }
+    }
+
     /// With `true`, every object is drawn with the general shader that holds every feature and
     /// chooses at run time (for comparison with the specialised variants).
     #[must_use]
@@ -250,10 +267,7 @@ impl Renderer {
     /// [`Renderer::with_custom_shader`]; otherwise nothing is drawn). `prepared` supplies the
     /// frame, lights and material (its first object's, if any).
     pub fn render_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedScene) {
-        if let Some(pipeline) = self
-            .pipelines
-            .get(&FeatureKey::general(PipelineKind::Fullscreen))
-        {
+        if let Some(pipeline) = self.pipelines.get(&self.fullscreen_key()) {
             prepared.record_fullscreen(pipeline, pass);
         }
     }

@@ -106,12 +106,16 @@ pub fn scene_variants(
         .objects
         .iter()
         .map(|o| {
-            super::prepared::load_mesh(&o.mesh)
+            super::prepared::load_mesh(&o.mesh, scene)
                 .map(|m| super::MeshInfo::of_smooth(&m, scene.shading.normals))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut out: Vec<(super::features::FeatureKey, String)> = Vec::new();
-    for key in super::features::object_keys(scene, &infos, None, general) {
+    let drawing = super::features::Drawing {
+        uber: general,
+        ..Default::default()
+    };
+    for key in super::features::object_keys(scene, &infos, drawing) {
         if !out.iter().any(|(k, _)| *k == key) {
             out.push((key, variant_source(&key.source_key())));
         }

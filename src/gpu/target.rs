@@ -439,7 +439,7 @@ fn to_byte(v: f32) -> u8 {
 }
 
 /// IEEE 754 binary16 to f32, exactly (subnormals, infinities and NaN included).
-fn f16_to_f32(h: u16) -> f32 {
+pub(crate) fn f16_to_f32(h: u16) -> f32 {
     let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
     let exponent = i32::from((h >> 10) & 0x1f);
     let mantissa = f32::from(h & 0x3ff);

@@ -50,12 +50,6 @@ pub struct FrameRaw {
     pub view_proj: [[f32; 4]; 4],
     /// rgb: I_a.
     pub ambient: [f32; 4],
-    /// Directional lights, first in the light buffer.
-    pub directional_count: u32,
-    /// Point lights, next.
-    pub point_count: u32,
-    /// Spotlights, last.
-    pub spot_count: u32,
     /// `SPECULAR_*`.
     pub specular_form: u32,
     /// Target width in pixels.
@@ -64,8 +58,34 @@ pub struct FrameRaw {
     pub viewport_height: u32,
     /// `TONE_*`.
     pub tone_map: u32,
-    /// Unused.
-    pub reserved: u32,
+}
+
+/// The head of WGSL `LightTable` (a storage buffer, `shaders/mesh.wgsl`): how many lights of
+/// each kind the sorted list holds. The lights past the uniform array follow it. The counts are
+/// in storage, not in [`FrameRaw`], because lavapipe recompiles (and leaks) a stage on every
+/// draw when a uniform value decides one of its branches.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
+pub struct LightCountsRaw {
+    /// Directional lights, first in the sorted list; then point lights, then spotlights; the
+    /// fourth is unused (0).
+    pub counts: [u32; 4],
+}
+
+impl LightCountsRaw {
+    /// The counts of `lights` by kind.
+    #[must_use]
+    pub fn new(lights: &[Light]) -> Self {
+        let count = |f: fn(&Light) -> bool| lights.iter().filter(|l| f(l)).count() as u32;
+        Self {
+            counts: [
+                count(|l| matches!(l, Light::Directional { .. })),
+                count(|l| matches!(l, Light::Point { .. })),
+                count(|l| matches!(l, Light::Spot { .. })),
+                0,
+            ],
+        }
+    }
 }
 
 /// The lights in the order the shaders read them: directional, then point, then spot (each kind
@@ -139,13 +159,9 @@ impl FrameRaw {
         form: SpecularForm,
     ) -> Self {
         let aspect = f64::from(width) / f64::from(height.max(1));
-        let count = |f: fn(&Light) -> bool| scene.lights.iter().filter(|l| f(l)).count() as u32;
         Self {
             view_proj: camera.view_projection(aspect).as_mat4().to_cols_array_2d(),
             ambient: v4(scene.ambient.radiance()),
-            directional_count: count(|l| matches!(l, Light::Directional { .. })),
-            point_count: count(|l| matches!(l, Light::Point { .. })),
-            spot_count: count(|l| matches!(l, Light::Spot { .. })),
             specular_form: match form {
                 SpecularForm::Phong => SPECULAR_PHONG,
                 SpecularForm::BlinnPhong => SPECULAR_BLINN_PHONG,
@@ -157,7 +173,6 @@ impl FrameRaw {
                 ToneMap::Reinhard => TONE_REINHARD,
                 ToneMap::None => TONE_NONE,
             },
-            reserved: 0,
         }
     }
 }

@@ -17,6 +17,7 @@
 
 mod accessor;
 mod buffers;
+mod confine;
 mod framing;
 mod glb;
 mod gltf_file;
@@ -32,6 +33,7 @@ use std::path::{Path, PathBuf};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 
+pub use confine::{confine, Outside};
 pub use framing::{default_light_rig, frame_camera, DEFAULT_AMBIENT, FILE_LIGHTS_AMBIENT};
 pub use materials::{exponent_from_roughness, phong_from_metallic_roughness, phong_from_mtl};
 pub use merge::merge_scene;
@@ -81,6 +83,15 @@ pub enum ImportError {
         /// Which limit, its value and what the file asks for.
         message: String,
     },
+    /// A file the model names (or the model itself) lies outside the root reads are confined
+    /// to ([`ImportOptions::root`]).
+    #[error("{}: {outside}", path.display())]
+    OutsideRoot {
+        /// The model file.
+        path: PathBuf,
+        /// The file, where it resolves, and the root.
+        outside: Outside,
+    },
     /// A reader panicked on the file; the panic was caught.
     #[error("{}: the model reader failed on this file (a bug in it, caught): {message}", path.display())]
     Panicked {
@@ -101,6 +112,7 @@ impl ImportError {
             | ImportError::Parse { path, .. }
             | ImportError::Invalid { path, .. }
             | ImportError::TooLarge { path, .. }
+            | ImportError::OutsideRoot { path, .. }
             | ImportError::Panicked { path, .. } => path,
         }
     }
@@ -133,10 +145,15 @@ impl Default for Limits {
 }
 
 /// Options of [`load_scene_with`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ImportOptions {
     /// Size bounds.
     pub limits: Limits,
+    /// With a root, every file the import reads (the model, its buffers, material libraries
+    /// and images) must resolve inside this folder once `..` and symbolic links are followed,
+    /// or the import fails with [`ImportError::OutsideRoot`]. Without one (the default), files
+    /// are read wherever the model names them: relative to it, and `..` may leave its folder.
+    pub root: Option<PathBuf>,
     /// Image width to frame the camera for; `None`: 640, or from the file camera's aspect ratio
     /// and the height.
     pub width: Option<u32>,
@@ -173,7 +190,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, ImportError> {
 pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, ImportError> {
     let format = Format::of(path)?;
     guarded(path, || {
-        let mut reader = Reader::new(path, options.limits);
+        let mut reader = Reader::new(path, options.limits, options.root.clone());
         let imported = match format {
             Format::Obj => obj::load(&mut reader)?,
             Format::Gltf => gltf_file::load(&mut reader)?,
@@ -189,7 +206,15 @@ pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, Im
 /// # Errors
 /// [`ImportError`] naming the file and the problem.
 pub fn load_file(path: &Path) -> Result<Mesh, ImportError> {
-    let scene = load_scene(path)?;
+    load_file_with(path, &ImportOptions::default())
+}
+
+/// [`load_file`] within `options`' limits and root.
+///
+/// # Errors
+/// [`ImportError`] naming the file and the problem.
+pub fn load_file_with(path: &Path, options: &ImportOptions) -> Result<Mesh, ImportError> {
+    let scene = load_scene_with(path, options)?;
     guarded(path, || {
         let mesh = merge_scene(&scene).map_err(|message| ImportError::Invalid {
             path: path.to_path_buf(),
@@ -242,6 +267,7 @@ pub(crate) struct Imported {
 pub(crate) struct Reader {
     pub path: PathBuf,
     pub limits: Limits,
+    pub root: Option<PathBuf>,
     bytes: u64,
     vertices: usize,
     triangles: usize,
@@ -249,10 +275,11 @@ pub(crate) struct Reader {
 }
 
 impl Reader {
-    fn new(path: &Path, limits: Limits) -> Self {
+    fn new(path: &Path, limits: Limits, root: Option<PathBuf>) -> Self {
         Self {
             path: path.to_path_buf(),
             limits,
+            root,
             bytes: 0,
             vertices: 0,
             triangles: 0,
@@ -293,6 +320,7 @@ impl Reader {
     /// bytes against [`Limits::max_bytes`]; never reads more than the limit allows, even from a
     /// file that grows or a device that never ends.
     pub fn read(&mut self, file: &Path, what: &str) -> Result<Vec<u8>, ImportError> {
+        self.confined(file)?;
         let io = |source| ImportError::Io {
             path: self.path.clone(),
             what: if file == self.path {
@@ -327,6 +355,21 @@ impl Reader {
         }
         self.bytes += data.len() as u64;
         Ok(data)
+    }
+
+    /// `Err` if there is a root and `file` does not lie in it.
+    pub fn confined(&self, file: &Path) -> Result<(), ImportError> {
+        match &self.root {
+            Some(root) => {
+                confine(root, file)
+                    .map(|_| ())
+                    .map_err(|outside| ImportError::OutsideRoot {
+                        path: self.path.clone(),
+                        outside,
+                    })
+            }
+            None => Ok(()),
+        }
     }
 
     /// Counts `n` bytes read elsewhere against [`Limits::max_bytes`].

@@ -29,8 +29,16 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
     // borrow the reader mutably, so the libraries' bytes are counted afterwards.
     let mtl_bytes = std::cell::Cell::new(0u64);
     let mtl_budget = reader.limits.max_bytes.saturating_sub(bytes.len() as u64);
+    let root = reader.root.clone();
+    let escaped = std::cell::RefCell::new(None);
     let load_mtl = |name: &Path| -> tobj::MTLLoadResult {
         let file = base.join(name);
+        if let Some(root) = &root {
+            if let Err(outside) = super::confine(root, &file) {
+                *escaped.borrow_mut() = Some(outside);
+                return Err(tobj::LoadError::OpenFileFailed);
+            }
+        }
         let data = read_bounded(&file, mtl_budget.saturating_sub(mtl_bytes.get()))
             .map_err(|_| tobj::LoadError::OpenFileFailed)?;
         mtl_bytes.set(mtl_bytes.get() + data.len() as u64);
@@ -41,6 +49,12 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
         tobj::load_obj_buf(&mut BufReader::new(Cursor::new(&bytes)), &options, load_mtl)
             .map_err(|e| reader.parse_error(format!("not a valid OBJ file: {e}")))?;
     drop(bytes);
+    if let Some(outside) = escaped.into_inner() {
+        return Err(ImportError::OutsideRoot {
+            path: reader.path.clone(),
+            outside,
+        });
+    }
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {

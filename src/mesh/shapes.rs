@@ -242,6 +242,19 @@ mod tests {
             assert!(t.polygons().all(|p| p.len() == 4));
             assert_eq!(t.triangle_count(), 2 * n * m, "torus({s})");
         }
+        use crate::scene::BuiltinMesh;
+        for s in [0u32, 1, 2, 3, 4, 5, 7, 8, 9, 32, 33] {
+            for shape in [
+                BuiltinMesh::Cube,
+                BuiltinMesh::Plane,
+                BuiltinMesh::Sphere,
+                BuiltinMesh::Torus,
+            ] {
+                let m = crate::mesh::Mesh::builtin(shape, s);
+                let counted = (m.vertex_count() as u64, m.triangle_count() as u64);
+                assert_eq!(shape.counts(s), counted, "{shape:?}({s})");
+            }
+        }
         assert_eq!(sphere(0), sphere(3));
         assert_eq!(torus(0), torus(3));
         assert_eq!(cube(0), cube(1));

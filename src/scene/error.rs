@@ -41,6 +41,14 @@ pub enum SceneError {
         /// The rule it breaks, with the allowed range.
         message: String,
     },
+    /// The scene file lies outside the root reads are confined to ([`super::Scene::load_within`]).
+    #[error("{}: {outside}", path.display())]
+    OutsideRoot {
+        /// The scene file.
+        path: PathBuf,
+        /// Where it resolves, and the root.
+        outside: crate::import::Outside,
+    },
 }
 
 /// Finds 1-based line and column of a byte offset.

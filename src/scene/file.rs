@@ -178,6 +178,15 @@ struct ObjectFile {
 /// key, a wrong type, a value out of range or an inconsistent combination, naming line, column
 /// and key.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    parse_scene_within(text, path, None)
+}
+
+/// [`parse_scene`] with the mesh files it names confined to `root`.
+pub(crate) fn parse_scene_within(
+    text: &str,
+    path: &Path,
+    root: Option<&Path>,
+) -> Result<Scene, SceneError> {
     if let Err(e) = text.parse::<toml::Table>() {
         let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
         return Err(SceneError::Syntax {
@@ -195,12 +204,13 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
             with_suggestion(e.message().trim()),
         )
     })?;
-    Builder { text, path }.scene(file)
+    Builder { text, path, root }.scene(file)
 }
 
 struct Builder<'a> {
     text: &'a str,
     path: &'a Path,
+    root: Option<&'a Path>,
 }
 
 impl Builder<'_> {
@@ -249,6 +259,8 @@ impl Builder<'_> {
             lights,
             materials,
             objects,
+            limits: crate::import::Limits::default(),
+            root: self.root.map(Path::to_path_buf),
         })
     }
 
@@ -458,6 +470,11 @@ impl Builder<'_> {
             );
         }
         let full = self.path.parent().unwrap_or(Path::new("")).join(rel);
+        if let Some(root) = self.root {
+            if let Err(outside) = crate::import::confine(root, &full) {
+                return self.err(name.span(), outside.to_string());
+            }
+        }
         if !full.is_file() {
             return self.err(
                 name.span(),

@@ -208,6 +208,15 @@ pub struct Scene {
     pub materials: Vec<(String, Material)>,
     /// The objects.
     pub objects: Vec<Object>,
+    /// Bounds on the meshes the scene builds and reads, over all objects: built-in meshes count
+    /// their triangles and vertices against them before anything is built, model files are read
+    /// within them.
+    pub limits: crate::import::Limits,
+    /// With a root, every file the scene reads (model files and whatever they name) must
+    /// resolve inside this folder once `..` and symbolic links are followed
+    /// ([`crate::import::confine`]). Without one (the default) files are read where they are
+    /// named.
+    pub root: Option<std::path::PathBuf>,
 }
 
 impl Default for Scene {
@@ -220,6 +229,8 @@ impl Default for Scene {
             lights: Vec::new(),
             materials: vec![(file::DEFAULT_MATERIAL.to_string(), Material::default())],
             objects: Vec::new(),
+            limits: crate::import::Limits::default(),
+            root: None,
         }
     }
 }
@@ -230,11 +241,27 @@ impl Scene {
     /// # Errors
     /// [`SceneError`] naming the file, line, column and key of the first problem.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        Self::load_within(path, None)
+    }
+
+    /// [`Scene::load`] with file reads confined to `root` (see [`Scene::root`]): the scene file
+    /// itself and every mesh file it names must lie inside it; the scene keeps the root for the
+    /// reads of its model files.
+    ///
+    /// # Errors
+    /// As [`Scene::load`]; [`SceneError::OutsideRoot`] for a file outside the root.
+    pub fn load_within(path: &Path, root: Option<&Path>) -> Result<Scene, SceneError> {
+        if let Some(root) = root {
+            crate::import::confine(root, path).map_err(|outside| SceneError::OutsideRoot {
+                path: path.to_path_buf(),
+                outside,
+            })?;
+        }
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        parse_scene(&text, path)
+        file::parse_scene_within(&text, path, root)
     }
 
     /// The built-in demo scene: a grey cube under a white point light and a green spotlight,

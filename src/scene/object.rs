@@ -39,6 +39,25 @@ impl BuiltinMesh {
         }
     }
 
+    /// The vertices and triangles of this mesh at `segments` (exactly what
+    /// [`Mesh::builtin`](crate::mesh::Mesh::builtin) builds), without building it.
+    #[must_use]
+    pub fn counts(self, segments: u32) -> (u64, u64) {
+        let s = u64::from(segments.max(self.min_segments()));
+        match self {
+            BuiltinMesh::Cube => (6 * (s + 1) * (s + 1), 12 * s * s),
+            BuiltinMesh::Plane => ((s + 1) * (s + 1), 2 * s * s),
+            BuiltinMesh::Sphere => {
+                let rings = (s / 2).max(2);
+                (s * (rings - 1) + 2, 2 * s * (rings - 1))
+            }
+            BuiltinMesh::Torus => {
+                let tube = (s / 2).max(3);
+                (s * tube, 2 * s * tube)
+            }
+        }
+    }
+
     /// The name used in scene files.
     #[must_use]
     pub fn name(self) -> &'static str {

@@ -40,6 +40,7 @@ fn code(e: &anyhow::Error) -> u8 {
     if let Some(e) = e.downcast_ref::<RenderError>() {
         return match e {
             RenderError::Mesh { .. }
+            | RenderError::OverBudget { .. }
             | RenderError::InvalidScene { .. }
             | RenderError::Shader { .. } => BAD_INPUT,
             RenderError::Write { .. } => IO_FAILURE,

@@ -41,7 +41,21 @@ fn frame_matches_wgsl() {
     check(
         "Frame",
         size_of::<FrameRaw>(),
-        fields!(FrameRaw: view_proj, ambient, directional_count, point_count, spot_count, specular_form, viewport_width, viewport_height, tone_map, reserved),
+        fields!(FrameRaw: view_proj, ambient, specular_form, viewport_width, viewport_height, tone_map),
+    );
+}
+
+#[test]
+fn light_table_head_matches_wgsl() {
+    let (module, _) = validate_wgsl("composed", &mesh_shader_source()).unwrap();
+    let (_, members) = wgsl_struct(&module, "LightTable");
+    let names: Vec<&str> = members.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["counts", "more"]);
+    assert_eq!(members[0].1, 0, "LightTable.counts");
+    assert_eq!(
+        members[1].1 as usize,
+        size_of::<LightCountsRaw>(),
+        "LightTable.more follows the counts"
     );
 }
 

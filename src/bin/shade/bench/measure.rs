@@ -122,7 +122,7 @@ pub struct Cold {
 
 /// Runs `shade render ARGS` as a new process (`MESA_SHADER_CACHE_DISABLE` set when
 /// `disable_cache`): the seconds from spawn to exit, and what it printed on stderr.
-fn render_process(args: &[&OsStr], disable_cache: bool) -> Result<(f64, String)> {
+pub(super) fn render_process(args: &[&OsStr], disable_cache: bool) -> Result<(f64, String)> {
     let exe = std::env::current_exe().context("cannot find the shade executable")?;
     let mut cmd = Command::new(exe);
     cmd.arg("render")

@@ -3,6 +3,7 @@
 
 mod measure;
 mod scaling;
+mod soak;
 mod summary;
 
 use std::path::{Path, PathBuf};
@@ -16,6 +17,8 @@ use summary::Summary;
 
 /// The shipped benchmark scenes.
 const BENCH_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/bench");
+/// The shipped example scenes (soaked with the benchmark scenes).
+const SCENES_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes");
 
 /// Options of `shade bench`.
 #[derive(clap::Args)]
@@ -44,6 +47,19 @@ pub struct BenchArgs {
     /// Also write the JSON results to this file.
     #[arg(long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Instead of timing, measure whether memory holds steady: N warm frames of each scene in
+    /// every shading mode and N prepare/render/drop cycles (without scenes: every shipped
+    /// benchmark and example scene), then the batch renderer (see --soak-batch).
+    #[arg(long, value_name = "N")]
+    pub soak: Option<usize>,
+    /// Scene counts of the two batches --soak compares (0,0 leaves the batch out).
+    #[arg(
+        long,
+        value_name = "SMALL,LARGE",
+        default_value = "10,1000",
+        value_delimiter = ','
+    )]
+    pub soak_batch: Vec<usize>,
 }
 
 /// The results of one scene (the `--json` object).
@@ -109,13 +125,21 @@ struct Report {
     scaling: Vec<scaling::Sweep>,
 }
 
+#[derive(Debug, Serialize)]
+struct SoakReport {
+    adapter: String,
+    frames: usize,
+    soak: soak::Soak,
+}
+
 fn default_scenes() -> Result<Vec<PathBuf>> {
-    let dir = Path::new(BENCH_DIR);
+    scenes_in(BENCH_DIR)
+}
+
+fn scenes_in(dir: &str) -> Result<Vec<PathBuf>> {
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| {
-            format!(
-                "cannot read the shipped benchmark scenes in {BENCH_DIR}: name scene files instead"
-            )
+            format!("cannot read the shipped scenes in {dir}: name scene files instead")
         })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
@@ -131,6 +155,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "--frames {} is out of range: must be at least 3",
             args.frames
         )));
+    }
+    if let Some(n) = args.soak {
+        return run_soak(args, n);
     }
     let paths = if args.scenes.is_empty() {
         default_scenes()?
@@ -194,6 +221,64 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         println!("{json}");
     } else {
         print_tables(&report, gpu.has_timestamps());
+    }
+    Ok(())
+}
+
+/// `shade bench --soak N`.
+fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
+    if n < 10 {
+        bail!(exit::BadInput(format!(
+            "--soak {n} is out of range: must be at least 10"
+        )));
+    }
+    let paths = if args.scenes.is_empty() {
+        let mut all = default_scenes()?;
+        all.extend(scenes_in(SCENES_DIR)?);
+        all
+    } else {
+        args.scenes.clone()
+    };
+    let gpu = HeadlessGpu::new()?;
+    let mut runs = Vec::new();
+    for path in &paths {
+        if !args.json {
+            eprintln!("  soaking {}", path.display());
+        }
+        let scene = crate::render::load(Some(path), (None, None))?;
+        let name = path.file_stem().unwrap_or_default().to_string_lossy();
+        runs.extend(
+            soak::scene(&gpu, &name, &scene, n)
+                .with_context(|| format!("soaking {}", path.display()))?,
+        );
+    }
+    let batch = match args.soak_batch[..] {
+        [small, large] if small > 0 && large > 0 => {
+            if !args.json {
+                eprintln!("  soaking the batch: {small} scenes, then {large}");
+            }
+            let tmp = TempDir::new()?;
+            Some(soak::batch(&paths, tmp.path(), small, large)?)
+        }
+        [_, _] => None,
+        _ => bail!(exit::BadInput(
+            "--soak-batch takes two scene counts: SMALL,LARGE".into()
+        )),
+    };
+    let report = SoakReport {
+        adapter: gpu.describe(),
+        frames: n,
+        soak: soak::Soak { runs, batch },
+    };
+    let json = serde_json::to_string_pretty(&report)?;
+    if let Some(out) = &args.output {
+        shade::output::write_atomically(out, json.as_bytes())?;
+    }
+    if args.json {
+        println!("{json}");
+    } else {
+        println!("adapter: {}", report.adapter);
+        soak::print(&report.soak);
     }
     Ok(())
 }

@@ -1,0 +1,123 @@
+//! The mesh budget of a scene: triangles drawn and vertices built over all its objects, against
+//! [`Scene::limits`](crate::Scene::limits) — the same limits imported models are read within. Built-in
+//! and in-memory meshes are counted before anything is built; model files as they are read.
+
+use super::RenderError;
+use crate::import::Limits;
+use crate::scene::{MeshSource, Scene};
+
+/// What each mesh source costs: `(vertices, triangles)` once built, `None` until a file is read.
+pub(crate) type Counts = Option<(u64, u64)>;
+
+/// The counts of `source` known without reading a file.
+pub(crate) fn known(source: &MeshSource) -> Counts {
+    match source {
+        MeshSource::Builtin { shape, segments } => Some(shape.counts(*segments)),
+        MeshSource::Shared(mesh) => {
+            Some((mesh.0.vertex_count() as u64, mesh.0.triangle_count() as u64))
+        }
+        MeshSource::File(_) => None,
+    }
+}
+
+/// Checks the sources' counts (vertices once per source, triangles once per object drawing it;
+/// sources not yet read count nothing) against `limits`.
+///
+/// # Errors
+/// [`RenderError::OverBudget`] naming the budget, the totals and the largest objects.
+pub(crate) fn check(
+    scene: &Scene,
+    counts: &[Counts],
+    of_object: &[usize],
+    limits: &Limits,
+) -> Result<(), RenderError> {
+    let vertices: u64 = counts.iter().flatten().map(|c| c.0).sum();
+    let triangles: u64 = of_object
+        .iter()
+        .map(|&m| counts[m].map_or(0, |c| c.1))
+        .sum();
+    let over = if triangles > limits.max_triangles as u64 {
+        Some((
+            "triangles drawn",
+            triangles,
+            limits.max_triangles as u64,
+            "max_triangles",
+        ))
+    } else if vertices > limits.max_vertices as u64 {
+        Some((
+            "vertices built",
+            vertices,
+            limits.max_vertices as u64,
+            "max_vertices",
+        ))
+    } else {
+        None
+    };
+    let Some((what, total, limit, field)) = over else {
+        return Ok(());
+    };
+    let mut largest: Vec<(usize, u64)> = of_object
+        .iter()
+        .enumerate()
+        .map(|(o, &m)| (o, counts[m].map_or(0, |c| c.1)))
+        .collect();
+    largest.sort_by_key(|&(_, t)| std::cmp::Reverse(t));
+    let named: Vec<String> = largest
+        .iter()
+        .take(3)
+        .map(|&(o, t)| {
+            format!(
+                "object {o} ({}) {t} triangles",
+                describe(&scene.objects[o].mesh)
+            )
+        })
+        .collect();
+    Err(RenderError::OverBudget {
+        message: format!(
+            "{} objects, {total} {what}, over the limit of {limit} (Scene::limits.{field}); largest: {}",
+            scene.objects.len(),
+            named.join(", ")
+        ),
+    })
+}
+
+fn describe(source: &MeshSource) -> String {
+    match source {
+        MeshSource::Builtin { shape, segments } => {
+            format!("{} with {segments} segments", shape.name())
+        }
+        MeshSource::File(path) => path.display().to_string(),
+        MeshSource::Shared(_) => "in-memory mesh".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::BuiltinMesh;
+
+    #[test]
+    fn twenty_huge_spheres_are_refused_before_anything_is_built() {
+        let mut scene = Scene::default();
+        let sphere = MeshSource::Builtin {
+            shape: BuiltinMesh::Sphere,
+            segments: 4095,
+        };
+        for _ in 0..20 {
+            scene.objects.push(crate::scene::Object {
+                mesh: sphere.clone(),
+                material: 0,
+                transform: crate::scene::Transform::default(),
+                shading: None,
+            });
+        }
+        let counts = [known(&sphere)];
+        let err = check(&scene, &counts, &[0; 20], &Limits::default()).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("max_triangles"), "{text}");
+        assert!(text.contains("sphere with 4095 segments"), "{text}");
+        assert!(text.contains("20 objects"), "{text}");
+        // One of them fits.
+        assert!(check(&scene, &counts, &[0], &Limits::default()).is_ok());
+    }
+}

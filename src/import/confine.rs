@@ -1,0 +1,100 @@
+//! Confinement of file reads: with a root, every file a scene or model reads must resolve inside
+//! it once `..` and symbolic links are followed. Without one, files are read where they are named.
+
+use std::path::{Path, PathBuf};
+
+/// Why a file may not be read under a root.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Outside {
+    /// The file as it was named.
+    pub file: PathBuf,
+    /// Where it resolves to, if it exists.
+    pub resolved: Option<PathBuf>,
+    /// The root it must lie in.
+    pub root: PathBuf,
+}
+
+impl std::fmt::Display for Outside {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.resolved {
+            Some(r) if r.as_path() != self.file.as_path() => write!(
+                f,
+                "{} resolves to {}, outside the root {}",
+                self.file.display(),
+                r.display(),
+                self.root.display()
+            ),
+            _ => write!(
+                f,
+                "{} is outside the root {}",
+                self.file.display(),
+                self.root.display()
+            ),
+        }
+    }
+}
+
+/// `file` resolved (symbolic links and `..` followed) if it lies inside `root`, which is
+/// resolved the same way. A file that does not exist is returned as named when its folder
+/// resolves inside the root, so that reading it reports the missing file itself.
+///
+/// ```
+/// use shade::import::confine;
+/// let root = std::env::current_dir().unwrap();
+/// assert!(confine(&root, &root.join("Cargo.toml")).is_ok());
+/// assert!(confine(&root, &root.join("../x.obj")).is_err());
+/// ```
+///
+/// # Errors
+/// [`Outside`] naming the file, where it resolves and the root.
+pub fn confine(root: &Path, file: &Path) -> Result<PathBuf, Outside> {
+    let outside = |resolved: Option<PathBuf>| Outside {
+        file: file.to_path_buf(),
+        resolved,
+        root: root.to_path_buf(),
+    };
+    let root = root.canonicalize().map_err(|_| outside(None))?;
+    let resolved = match file.canonicalize() {
+        Ok(r) => r,
+        Err(_) => {
+            // Not there (yet): its folder decides.
+            let parent = file.parent().filter(|p| !p.as_os_str().is_empty());
+            let folder = parent
+                .unwrap_or(Path::new("."))
+                .canonicalize()
+                .map_err(|_| outside(None))?;
+            match file.file_name() {
+                Some(name) if name != ".." => folder.join(name),
+                _ => return Err(outside(None)),
+            }
+        }
+    };
+    if resolved.starts_with(&root) {
+        Ok(resolved)
+    } else {
+        Err(outside(Some(resolved)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dot_dot_and_absolute_paths_are_caught_and_files_inside_pass() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+        let inside = root.join("scenes/demo.toml");
+        assert_eq!(
+            confine(&root, &inside).unwrap(),
+            inside.canonicalize().unwrap()
+        );
+        let escape = root.join("scenes/../../Cargo.toml");
+        let err = confine(&root, &escape).unwrap_err();
+        assert!(err.to_string().contains("outside the root"), "{err}");
+        assert!(err.to_string().contains("Cargo.toml"), "{err}");
+        assert!(confine(&root, Path::new("/etc/passwd")).is_err());
+        // A missing file inside is allowed through (reading it reports it missing).
+        assert!(confine(&root, &root.join("scenes/missing.obj")).is_ok());
+        assert!(confine(&root, &root.join("../missing.obj")).is_err());
+    }
+}

@@ -1,0 +1,262 @@
+//! Long runs hold steady: hundreds of frames of one prepared scene, scenes prepared and dropped
+//! again and again, and the paths no shipped scene reaches (a user's shader, a float target,
+//! MSAA, re-preparing after a feature change) must not grow the process.
+//!
+//! The count is the process's resident memory (`VmRSS`, Linux), read after warm-up frames and
+//! again at the end. It catches what happens inside the driver, where wgpu's own counters cannot
+//! see: lavapipe 22.3 compiled a vertex shader again on every draw whose branches a uniform
+//! decided, and never freed it (0.75 MB a frame for the demo scene in flat mode, about 225 MB
+//! over the 300 frames below). Where the backend has an allocator report (Vulkan), its total of
+//! allocated GPU memory must not grow either.
+//!
+//! The tests hold one lock, so no other test of this binary allocates while one measures.
+
+mod common;
+
+use std::sync::Mutex;
+
+use shade::gpu::{FrameAttachments, ImageRenderer};
+use shade::scene::ShadingMode;
+use shade::{Renderer, RendererOptions, Scene};
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+/// Frames before the first reading: pipelines built, caches filled, allocator settled.
+const WARM_UP: usize = 40;
+/// Frames (or prepare/drop cycles) between the two readings.
+const SOAKED: usize = 300;
+/// Growth allowed over [`SOAKED`] frames: 4 MiB, about 14 KB a frame. The leak this was written
+/// for grew these runs by 48 KB to 1.3 MB a frame (14 to 372 MiB); without it the largest growth
+/// measured was 127 KiB (423 bytes a frame).
+const ALLOWED_GROWTH: u64 = 4 << 20;
+
+/// Resident memory of this process in bytes.
+fn rss() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
+    let kb: u64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .expect("VmRSS in /proc/self/status");
+    kb * 1024
+}
+
+/// GPU memory the device's allocator holds, where the backend reports it.
+fn gpu_allocated(device: &wgpu::Device) -> Option<u64> {
+    device
+        .generate_allocator_report()
+        .map(|r| r.total_allocated_bytes)
+}
+
+/// Runs `frame` [`WARM_UP`] times, reads the counts, runs it [`SOAKED`] times more and fails if
+/// either count grew beyond what is allowed.
+fn holds_steady(what: &str, mut frame: impl FnMut(usize)) {
+    let device = &common::gpu().device;
+    for i in 0..WARM_UP {
+        frame(i);
+    }
+    let (rss0, gpu0) = (rss(), gpu_allocated(device));
+    for i in WARM_UP..WARM_UP + SOAKED {
+        frame(i);
+    }
+    let (rss1, gpu1) = (rss(), gpu_allocated(device));
+    let grew = rss1.saturating_sub(rss0);
+    eprintln!(
+        "{what}: RSS {} → {} MiB over {SOAKED} frames ({} bytes a frame); GPU allocated {gpu0:?} → {gpu1:?}",
+        rss0 >> 20,
+        rss1 >> 20,
+        grew / SOAKED as u64
+    );
+    assert!(
+        grew <= ALLOWED_GROWTH,
+        "{what}: resident memory grew by {} KiB over {SOAKED} frames ({} bytes a frame)",
+        grew >> 10,
+        grew / SOAKED as u64
+    );
+    if let (Some(a), Some(b)) = (gpu0, gpu1) {
+        // Buffers freed and made again may land elsewhere in the allocator's blocks: a few
+        // hundred bytes of difference between two readings are layout, not growth.
+        assert!(
+            b <= a + (64 << 10),
+            "{what}: GPU allocations grew from {a} to {b} bytes"
+        );
+    }
+}
+
+/// The demo scene at a small size with every object in `mode`.
+fn demo_in(mode: ShadingMode) -> Scene {
+    let mut scene = Scene::demo();
+    scene.image.width = 96;
+    scene.image.height = 64;
+    scene.shading.mode = mode;
+    for o in &mut scene.objects {
+        o.shading = None;
+    }
+    scene
+}
+
+fn lock() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+#[test]
+fn warm_frames_hold_steady_in_every_mode() {
+    let _serial = lock();
+    let gpu = common::gpu();
+    for mode in ShadingMode::ALL {
+        let mut scene = demo_in(mode);
+        let renderer = Renderer::new(&gpu.device, RendererOptions::default());
+        let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+        images.time_on_gpu(false);
+        let prepared = images.prepare(&gpu.device, &scene).unwrap();
+        let mut image = image::RgbaImage::new(0, 0);
+        let eye = scene.camera.eye;
+        holds_steady(
+            &format!("ImageRenderer warm frames, {}", mode.name()),
+            |i| {
+                // The camera moves, as in a viewer: uniforms change every frame.
+                scene.camera.eye = eye + glam::DVec3::X * (i as f64 * 0.01).sin();
+                images
+                    .render_prepared_into(&gpu.device, &gpu.queue, &prepared, &scene, &mut image)
+                    .unwrap();
+            },
+        );
+    }
+}
+
+#[test]
+fn frames_on_the_callers_device_hold_steady() {
+    let _serial = lock();
+    let gpu = common::gpu();
+    for (mode, samples) in [
+        (ShadingMode::Flat, 1),
+        (ShadingMode::Gouraud, 4),
+        (ShadingMode::Phong, 4),
+    ] {
+        let scene = demo_in(mode);
+        let options = RendererOptions {
+            color_format: wgpu::TextureFormat::Bgra8UnormSrgb,
+            sample_count: samples,
+        };
+        let mut renderer = Renderer::new(&gpu.device, options);
+        let prepared = renderer.prepare(&gpu.device, &scene).unwrap();
+        let size = (scene.image.width, scene.image.height);
+        let attachments = FrameAttachments::new(&gpu.device, options, size).unwrap();
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("the app's target"),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: options.color_format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        holds_steady(
+            &format!("caller's device, {} with {samples}x MSAA", mode.name()),
+            |_| {
+                prepared.update(&gpu.queue, &scene, size).unwrap();
+                shade::gpu::render_to_image(
+                    &gpu.device,
+                    &gpu.queue,
+                    &renderer,
+                    &prepared,
+                    &attachments,
+                    &texture,
+                    shade::scene::Encoding::Srgb,
+                )
+                .unwrap();
+            },
+        );
+    }
+}
+
+#[test]
+fn preparing_and_dropping_holds_steady() {
+    let _serial = lock();
+    let gpu = common::gpu();
+    let scenes: Vec<Scene> = ShadingMode::ALL.into_iter().map(demo_in).collect();
+    let renderer = Renderer::new(&gpu.device, RendererOptions::default());
+    let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+    holds_steady("prepare, render and drop", |i| {
+        images
+            .render(&gpu.device, &gpu.queue, &scenes[i % scenes.len()])
+            .unwrap();
+    });
+}
+
+#[test]
+fn a_users_shader_holds_steady() {
+    let _serial = lock();
+    let gpu = common::gpu();
+    // A user's shader that loops over the lights and branches on frame uniforms, as users write.
+    let wgsl = "fn user_shade(s: Surface) -> vec3<f32> {
+        var c = vec3<f32>(0.1);
+        let counts = light_counts();
+        for (var i = 0u; i < counts.x + counts.y + counts.z; i = i + 1u) {
+            c = c + 0.2 * light_at(i).radiance * max(dot(s.normal, s.view), 0.0);
+        }
+        return c;
+    }";
+    let scene = demo_in(ShadingMode::Phong);
+    let renderer =
+        Renderer::with_custom_shader(&gpu.device, RendererOptions::default(), wgsl).unwrap();
+    let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+    images.time_on_gpu(false);
+    let prepared = images.prepare(&gpu.device, &scene).unwrap();
+    holds_steady("custom shader", |_| {
+        images
+            .render_prepared(&gpu.device, &gpu.queue, &prepared, &scene)
+            .unwrap();
+    });
+}
+
+#[test]
+fn a_float_target_holds_steady() {
+    let _serial = lock();
+    let gpu = common::gpu();
+    let mut scene = demo_in(ShadingMode::Gouraud);
+    scene.image.tone_map = shade::scene::ToneMap::None;
+    holds_steady("float target (prepare and render)", |_| {
+        shade::gpu::render_image_f32(&gpu.device, &gpu.queue, &scene).unwrap();
+    });
+}
+
+#[test]
+fn re_preparing_after_a_feature_change_holds_steady() {
+    let _serial = lock();
+    let gpu = common::gpu();
+    // Two scenes whose features differ (a light of a new kind): each frame the prepared scene
+    // no longer fits and is prepared again, as a viewer does when the user adds a light.
+    let plain = demo_in(ShadingMode::Flat);
+    let mut more = plain.clone();
+    more.lights.push(shade::scene::Light::Directional {
+        direction: glam::DVec3::new(0.0, -1.0, -1.0),
+        color: glam::DVec3::ONE,
+        intensity: 0.3,
+    });
+    let renderer = Renderer::new(&gpu.device, RendererOptions::default());
+    let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+    images.time_on_gpu(false);
+    let mut prepared = images.prepare(&gpu.device, &plain).unwrap();
+    holds_steady("re-prepare on a feature change", |i| {
+        let scene = if i % 2 == 0 { &plain } else { &more };
+        match images.render_prepared(&gpu.device, &gpu.queue, &prepared, scene) {
+            Ok(_) => {}
+            Err(shade::RenderError::FeaturesChanged { .. }) => {
+                prepared = images.prepare(&gpu.device, scene).unwrap();
+                images
+                    .render_prepared(&gpu.device, &gpu.queue, &prepared, scene)
+                    .unwrap();
+            }
+            Err(e) => panic!("{e}"),
+        }
+    });
+}
