@@ -127,10 +127,12 @@ fn gpu_vertices(c: &mut Criterion) {
     group.sample_size(20);
     group.throughput(Throughput::Elements(sphere.triangle_count() as u64));
     group.bench_function("smooth/sphere-256", |b| {
-        b.iter(|| shade::gpu::smooth_vertices(black_box(&sphere), NormalWeighting::Average))
+        b.iter(|| {
+            shade::gpu::low_level::smooth_vertices(black_box(&sphere), NormalWeighting::Average)
+        })
     });
     group.bench_function("facet/sphere-256", |b| {
-        b.iter(|| shade::gpu::facet_vertices(black_box(&sphere)))
+        b.iter(|| shade::gpu::low_level::facet_vertices(black_box(&sphere)))
     });
     group.finish();
 }

@@ -7,7 +7,7 @@
 
 use std::time::{Duration, Instant};
 
-use shade::gpu::{begin_pass, copy_to_buffer, OffscreenTarget};
+use shade::gpu::{ImageRenderer, Program};
 use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
 
 const WIDTH: u32 = 640;
@@ -61,20 +61,6 @@ fn scenes() -> Vec<(&'static str, Scene)> {
     ]
 }
 
-/// Renders one frame with `renderer` and reads it back.
-fn frame(gpu: &HeadlessGpu, renderer: &mut Renderer, scene: &Scene, target: &OffscreenTarget) {
-    let prepared = renderer.prepare(&gpu.device, scene).unwrap();
-    prepared.update(&gpu.queue, scene, (WIDTH, HEIGHT)).unwrap();
-    let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    {
-        let mut pass = begin_pass(&mut encoder, target, prepared.background);
-        renderer.render(&mut pass, &prepared);
-    }
-    let pending = copy_to_buffer(&gpu.device, &mut encoder, target);
-    gpu.queue.submit([encoder.finish()]);
-    pending.wait(&gpu.device).unwrap();
-}
-
 fn median(mut v: Vec<Duration>) -> f64 {
     v.sort();
     v[v.len() / 2].as_secs_f64() * 1e3
@@ -89,35 +75,48 @@ struct Row {
 }
 
 fn measure(gpu: &HeadlessGpu, name: &'static str, scene: &Scene, general: bool) -> Row {
+    let (device, queue) = (&gpu.device, &gpu.queue);
     let options = RendererOptions {
         color_format: wgpu::TextureFormat::Rgba8UnormSrgb,
         sample_count: 1,
     };
-    let target = OffscreenTarget::new(&gpu.device, WIDTH, HEIGHT, options.color_format).unwrap();
+    let program = || {
+        if general {
+            Program::General
+        } else {
+            Program::Lit
+        }
+    };
+    let fresh = || {
+        let renderer = Renderer::with_program(device, options, program()).unwrap();
+        let mut images = ImageRenderer::new(device, queue, renderer);
+        images.time_on_gpu(false);
+        images
+    };
+    // First draw: a fresh renderer prepares the scene (pipelines, meshes, buffers) and draws
+    // and reads back one frame.
     let mut cold = Vec::new();
     let mut pipelines = 0;
     for _ in 0..COLD_RUNS {
-        let mut renderer = Renderer::new(&gpu.device, options).general_shader(general);
+        let mut images = fresh();
         let t = Instant::now();
-        frame(gpu, &mut renderer, scene, &target);
+        images.render(device, queue, scene).unwrap();
         cold.push(t.elapsed());
-        pipelines = renderer.pipeline_count();
+        pipelines = images.renderer().pipeline_count();
     }
-    let mut renderer = Renderer::new(&gpu.device, options).general_shader(general);
-    frame(gpu, &mut renderer, scene, &target);
-    let prepared = renderer.prepare(&gpu.device, scene).unwrap();
+    // Warm frames: buffer writes, one pass, one copy, readback.
+    let mut images = fresh();
+    let mut prepared = images.prepare(device, queue, scene).unwrap();
+    let mut image = image::RgbaImage::new(0, 0);
+    images
+        .render_prepared_into(device, queue, &mut prepared, scene, &mut image)
+        .unwrap();
     let mut warm = Vec::new();
     for _ in 0..WARM_FRAMES {
         let t = Instant::now();
-        prepared.update(&gpu.queue, scene, (WIDTH, HEIGHT)).unwrap();
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = begin_pass(&mut encoder, &target, prepared.background);
-            renderer.render(&mut pass, &prepared);
-        }
-        let pending = copy_to_buffer(&gpu.device, &mut encoder, &target);
-        gpu.queue.submit([encoder.finish()]);
-        pending.wait(&gpu.device).unwrap();
+        images
+            .render_prepared_into(device, queue, &mut prepared, scene, &mut image)
+            .unwrap();
         warm.push(t.elapsed());
     }
     Row {

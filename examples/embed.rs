@@ -133,17 +133,18 @@ pub fn render_frames(
 
     // Once: pipelines, meshes, buffers, and the depth and multisampled colour attachments.
     let mut renderer = Renderer::new(device, OPTIONS);
-    let prepared = renderer.prepare(device, base)?;
+    let mut prepared = renderer.prepare(device, queue, base)?;
     let attachments = FrameAttachments::new(device, OPTIONS, size)?;
 
     let mut images = Vec::with_capacity(frames);
     for frame in 0..frames {
         // Per frame: the moved light and camera are buffer writes.
-        prepared.update(queue, &frame_scene(base, frame, frames), size)?;
+        let scene = frame_scene(base, frame, frames);
+        renderer.update(device, queue, &mut prepared, &scene, size)?;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("embed frame"),
         });
-        encode_frame(&renderer, &prepared, &attachments, &mut encoder, &view);
+        encode_frame(&renderer, &prepared, &attachments, &mut encoder, &view)?;
         // The application's own draws could follow here, into the same encoder.
         let readback = copy_texture_to_buffer(device, &mut encoder, &texture)?;
         queue.submit([encoder.finish()]);

@@ -182,7 +182,7 @@ impl Viewer {
             sample_count: if msaa { 4 } else { 1 },
         };
         let mut renderer = Renderer::new(&device, options);
-        let prepared = renderer.prepare(&device, &self.scene)?;
+        let prepared = renderer.prepare(&device, &queue, &self.scene)?;
         let attachments = FrameAttachments::new(&device, options, (config.width, config.height))?;
         let info = adapter.get_info();
         eprintln!(
@@ -234,20 +234,15 @@ impl Viewer {
             | wgpu::CurrentSurfaceTexture::Occluded
             | wgpu::CurrentSurfaceTexture::Validation => return Ok(()),
         };
-        // The camera is the only thing that changes: a buffer write, nothing re-uploaded...
+        // The camera is the only thing that changes: a buffer write, nothing re-uploaded (the
+        // update builds other shader variants only if the eye enters a closed mesh, whose inside
+        // the specialised shaders leave out).
         let mut scene = self.scene.clone();
         scene.camera.eye = self.orbit.eye(scene.camera.target);
         scene.camera.up = DVec3::Y;
         let size = (gpu.config.width, gpu.config.height);
-        match gpu.prepared.update(&gpu.queue, &scene, size) {
-            // ...unless it needs other shader variants (the eye entered a closed mesh, whose
-            // inside the specialised shaders leave out): prepare again, once.
-            Err(shade::RenderError::FeaturesChanged { .. }) => {
-                gpu.prepared = gpu.renderer.prepare(&gpu.device, &scene)?;
-                gpu.prepared.update(&gpu.queue, &scene, size)?;
-            }
-            other => other?,
-        }
+        gpu.renderer
+            .update(&gpu.device, &gpu.queue, &mut gpu.prepared, &scene, size)?;
         let view = frame
             .texture
             .create_view(&wgpu::TextureViewDescriptor::default());
@@ -262,7 +257,7 @@ impl Viewer {
             &gpu.attachments,
             &mut encoder,
             &view,
-        );
+        )?;
         gpu.queue.submit([encoder.finish()]);
         gpu.window.pre_present_notify();
         gpu.queue.present(frame);

@@ -25,10 +25,12 @@
 // "Camera-relative world": world space translated so the eye is at the origin (done in f64 on the
 // host), so V = normalize(-P) and f32 keeps its precision near the viewer.
 //
-// Specialisation (src/gpu/preprocess.rs): lines `//#if FEATURE` … `//#endif` keep their block
-// only in variants with FEATURE; the file as written (every block kept) is the general shader.
+// Specialisation (src/gpu/variants/preprocess.rs): lines `//#if CONDITION` … `//#endif` keep
+// their block only in variants whose features satisfy the condition (dropped lines become empty,
+// so line numbers stay the file's); the files with every feature on are the general shader.
 // Features used here: attenuation, spot, spot_smooth, specular, specular_phong, specular_blinn,
-// directional, positional (point or spot).
+// directional, point. A condition is a feature, `!feature`, or terms joined by `||`, and
+// `//#else` starts the other branch.
 
 const LIGHT_POINT: u32 = 0u;
 const LIGHT_SPOT: u32 = 1u;
@@ -145,7 +147,7 @@ fn directional_contribution(light: Light, obj: Object, form: u32, n: vec3<f32>, 
 }
 //#endif
 
-//#if positional
+//#if point || spot
 // A point light, or a spotlight when `light.kind == LIGHT_SPOT`.
 fn positional_contribution(light: Light, obj: Object, form: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     let to_light = light.position - p;

@@ -33,11 +33,11 @@
 // its f32 bit pattern into a Rgba32Uint target. That is the float target where the adapter cannot
 // render to Rgba32Float (wgpu's GL backend): the bits are read back as f32, exactly.
 //
-// Specialisation features used here (see lighting.wgsl): lights, lights_overflow, ambient,
+// Specialisation features used here (see lighting.wgsl): lights_overflow, ambient,
 // directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-//#if lights
+//#if directional || point || spot
 // Lights sorted directional, point, spot (src/gpu/uniforms.rs). A uniform array, not a storage
 // one: lavapipe reads an element of a uniform array with one load per component for the whole
 // SIMD group, where a storage array costs a gather per lane (16 lights at 720p: 30 % faster).
@@ -89,7 +89,7 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     obj.ka = vec4<f32>(obj.ka.rgb * tint, obj.ka.a);
     obj.kd = vec4<f32>(obj.kd.rgb * tint, obj.kd.a);
     var color = vec3<f32>(0.0);
-    //#if lights
+    //#if directional || point || spot
     let counts = light_counts();
     //#endif
     //#if ambient

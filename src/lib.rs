@@ -36,6 +36,7 @@
 //! The first run fails and says how to create the references: `SHADE_BLESS=1 cargo test`.
 #![warn(missing_docs)]
 
+pub mod files;
 pub mod golden;
 pub mod gpu;
 pub mod import;
@@ -46,4 +47,12 @@ pub mod report;
 pub mod scene;
 
 pub use gpu::{render_image, HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
+
+/// The glam of shade's scene types (version 0.30): `shade::glam::DVec3`.
+pub use glam;
+/// The image crate of shade's images (version 0.25).
+pub use image;
 pub use scene::{Scene, SceneError};
+/// The wgpu shade is built on (version 30): its types are in shade's API, so use these rather
+/// than a wgpu of your own choosing.
+pub use wgpu;

@@ -247,6 +247,6 @@ fn models_exr_and_shader_listing() {
         "{text}"
     );
     assert!(!text.contains("fn positional_contribution"));
-    let general = shade().args(["shader", "--uber"]).output().unwrap();
+    let general = shade().args(["shader", "--general"]).output().unwrap();
     assert!(String::from_utf8_lossy(&general.stdout).contains("fn positional_contribution"));
 }

@@ -1,10 +1,12 @@
 //! One renderer used from several threads, and many renders at once, give the serial images.
+//! Frames go through shade's own frame paths: `ImageRenderer` headless, `render_to_image` on the
+//! caller's device; none is recorded by hand here.
 
 mod common;
 
 use std::sync::RwLock;
 
-use shade::gpu::{begin_pass, copy_to_buffer, OffscreenTarget};
+use shade::gpu::{render_to_image, FrameAttachments};
 use shade::{Renderer, RendererOptions, Scene};
 
 fn scenes() -> Vec<Scene> {
@@ -41,19 +43,36 @@ fn parallel_headless_renders_equal_serial_ones() {
     }
 }
 
+/// One frame of `prepared` drawn with the shared `renderer` into a texture of this thread's.
 fn draw(renderer: &Renderer, prepared: &shade::PreparedScene, scene: &Scene) -> image::RgbaImage {
     let gpu = common::gpu();
-    let (w, h) = (scene.image.width, scene.image.height);
-    let target = OffscreenTarget::new(&gpu.device, w, h, renderer.options().color_format).unwrap();
-    prepared.update(&gpu.queue, scene, (w, h)).unwrap();
-    let mut encoder = gpu.device.create_command_encoder(&Default::default());
-    {
-        let mut pass = begin_pass(&mut encoder, &target, prepared.background);
-        renderer.render(&mut pass, prepared);
-    }
-    let pending = copy_to_buffer(&gpu.device, &mut encoder, &target);
-    gpu.queue.submit([encoder.finish()]);
-    image::RgbaImage::from_raw(w, h, pending.wait(&gpu.device).unwrap()).unwrap()
+    let size = (scene.image.width, scene.image.height);
+    let options = renderer.options();
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("thread target"),
+        size: wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: options.color_format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let attachments = FrameAttachments::new(&gpu.device, options, size).unwrap();
+    render_to_image(
+        &gpu.device,
+        &gpu.queue,
+        renderer,
+        prepared,
+        &attachments,
+        &texture,
+        scene.image.encoding,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -79,7 +98,7 @@ fn one_renderer_shared_by_threads_draws_like_a_serial_one() {
                     let prepared = renderer
                         .write()
                         .unwrap()
-                        .prepare(&gpu.device, scene)
+                        .prepare(&gpu.device, &gpu.queue, scene)
                         .unwrap();
                     let r = renderer.read().unwrap();
                     (0..3)
@@ -98,19 +117,4 @@ fn one_renderer_shared_by_threads_draws_like_a_serial_one() {
             );
         }
     }
-}
-
-#[test]
-fn images_over_the_device_limit_are_refused_with_the_limit_named() {
-    let gpu = common::gpu();
-    let mut scene = Scene::demo();
-    let max = gpu.device.limits().max_texture_dimension_2d;
-    scene.image.width = max + 1;
-    scene.image.height = 8;
-    let err = shade::render_image(&gpu.device, &gpu.queue, &scene).unwrap_err();
-    assert!(
-        matches!(err, shade::RenderError::TooLarge { field: "width", .. }),
-        "{err}"
-    );
-    assert!(err.to_string().contains(&max.to_string()), "{err}");
 }

@@ -3,9 +3,10 @@
 mod common;
 
 use common::gpu;
-use shade::gpu::{render_custom_image, render_fullscreen_image};
+use shade::gpu::{render_custom_image, ImageRenderer, Program};
 use shade::scene::Encoding;
 use shade::{RenderError, Scene};
+use shade::{Renderer, RendererOptions};
 
 fn small(mut s: Scene) -> Scene {
     s.image.width = 128;
@@ -54,7 +55,12 @@ fn fullscreen_uv_gradient() {
     let mut scene = small(Scene::default());
     scene.image.encoding = Encoding::Linear;
     let user = "fn user_shade(s: Surface) -> vec3<f32> { return vec3<f32>(s.uv, 0.25); }";
-    let image = render_fullscreen_image(&gpu().device, &gpu().queue, &scene, user).unwrap();
+    let (device, queue) = (&gpu().device, &gpu().queue);
+    let options = RendererOptions::for_encoding(scene.image.encoding);
+    let renderer = Renderer::with_program(device, options, Program::Custom(user.into())).unwrap();
+    let mut images = ImageRenderer::new(device, queue, renderer);
+    images.draw_fullscreen(true);
+    let image = images.render(device, queue, &scene).unwrap();
     for (x, y) in [(0u32, 0u32), (127, 0), (0, 95), (64, 48)] {
         let p = image.get_pixel(x, y);
         let want = [(f64::from(x) + 0.5) / 128.0, (f64::from(y) + 0.5) / 96.0];
@@ -85,4 +91,8 @@ fn an_invalid_user_shader_is_an_error_not_a_panic() {
     );
     let err = render_custom_image(&gpu().device, &gpu().queue, &scene, "").unwrap_err();
     assert!(matches!(err, RenderError::Shader { .. }), "{err}");
+    // The error names the line of the user's own source.
+    let user = "// line 1\nfn user_shade(s: Surface) -> vec3<f32> {\n    return s.normal;\n}\nfn oops() -> f32 { return 1u; }\n";
+    let err = render_custom_image(&gpu().device, &gpu().queue, &scene, user).unwrap_err();
+    assert!(err.to_string().contains("user shader:5:"), "{err}");
 }

@@ -14,7 +14,7 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use image::RgbaImage;
 use shade::golden::{compare, Report, Tolerance};
-use shade::gpu::{render_image_with, render_to_image, FrameAttachments, READBACK_FORMATS};
+use shade::gpu::{render_to_image, FrameAttachments, READBACK_FORMATS};
 use shade::scene::{Ambient, Encoding, Light, ShadingMode, SpecularForm};
 use shade::{PreparedScene, Renderer, RendererOptions, Scene};
 use wgpu::TextureFormat;
@@ -26,7 +26,7 @@ const _: fn() = || {
     assert_send_sync::<Renderer>();
     assert_send_sync::<PreparedScene>();
     assert_send_sync::<FrameAttachments>();
-    assert_send_sync::<shade::gpu::OffscreenTarget>();
+    assert_send_sync::<shade::gpu::low_level::OffscreenTarget>();
     assert_send_sync::<shade::gpu::PendingReadback>();
 };
 
@@ -85,8 +85,7 @@ fn render_app(scene: &Scene, options: RendererOptions) -> RgbaImage {
     let size = (scene.image.width, scene.image.height);
     let texture = app_texture(device, options.color_format, size);
     let mut renderer = Renderer::new(device, options);
-    let prepared = renderer.prepare(device, scene).unwrap();
-    prepared.update(queue, scene, size).unwrap();
+    let prepared = renderer.prepare(device, queue, scene).unwrap();
     let attachments = FrameAttachments::new(device, options, size).unwrap();
     render_to_image(
         device,
@@ -102,8 +101,7 @@ fn render_app(scene: &Scene, options: RendererOptions) -> RgbaImage {
 
 /// `scene` through the headless path (its own `HeadlessGpu`) with `options`.
 fn render_headless(scene: &Scene, options: RendererOptions) -> RgbaImage {
-    let gpu = common::gpu();
-    render_image_with(&gpu.device, &gpu.queue, scene, options).unwrap_or_else(|e| panic!("{e}"))
+    common::render_with(scene, options)
 }
 
 fn must_pass(what: &str, report: &Report) {
@@ -340,9 +338,11 @@ fn a_light_moved_between_frames_changes_the_image_without_preparing_again() {
     let attachments = FrameAttachments::new(device, opts, size).unwrap();
     let mut renderer = Renderer::new(device, opts);
     // Prepared once; every later change is `update`.
-    let prepared = renderer.prepare(device, &scene).unwrap();
-    let frame = |s: &Scene| {
-        prepared.update(queue, s, size).unwrap();
+    let mut prepared = renderer.prepare(device, queue, &scene).unwrap();
+    let mut frame = |s: &Scene| {
+        renderer
+            .update(device, queue, &mut prepared, s, size)
+            .unwrap();
         render_to_image(
             device,
             queue,

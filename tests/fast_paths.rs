@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 
 use shade::golden::{compare, Tolerance};
-use shade::gpu::ImageRenderer;
+use shade::gpu::{ImageRenderer, Program};
 use shade::{Renderer, RendererOptions, Scene};
 
 fn scene(text: &str) -> Scene {
@@ -64,10 +64,10 @@ fn warm_frames_follow_the_scene_and_reuse_the_image() {
     let gpu = common::gpu();
     let mut s = with_lights(POINT);
     let mut images = images(RendererOptions::default());
-    let prepared = images.prepare(&gpu.device, &s).unwrap();
+    let mut prepared = images.prepare(&gpu.device, &gpu.queue, &s).unwrap();
     let mut image = image::RgbaImage::new(0, 0);
     images
-        .render_prepared_into(&gpu.device, &gpu.queue, &prepared, &s, &mut image)
+        .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &s, &mut image)
         .unwrap();
     assert_eq!(image, fresh(&s));
     let first = image.as_raw().as_ptr();
@@ -77,7 +77,7 @@ fn warm_frames_follow_the_scene_and_reuse_the_image() {
         position.x = -2.0;
     }
     images
-        .render_prepared_into(&gpu.device, &gpu.queue, &prepared, &s, &mut image)
+        .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &s, &mut image)
         .unwrap();
     assert_eq!(
         image.as_raw().as_ptr(),
@@ -86,15 +86,24 @@ fn warm_frames_follow_the_scene_and_reuse_the_image() {
     );
     assert_ne!(image, before, "the moved light changed nothing");
     assert_eq!(image, fresh(&s));
-    // A second point light needs the loop variant: refused, not drawn wrongly.
+    // A second point light needs the loop variant: the update builds it, and draws it right.
+    let pipelines = images.renderer().pipeline_count();
     s.lights.push(s.lights[0]);
-    let err = images
-        .render_prepared(&gpu.device, &gpu.queue, &prepared, &s)
-        .unwrap_err();
-    assert!(
-        matches!(err, shade::RenderError::FeaturesChanged { .. }),
-        "{err}"
-    );
+    if let shade::scene::Light::Point { position, .. } = &mut s.lights[1] {
+        position.x = 2.0;
+    }
+    let both = images
+        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
+        .unwrap();
+    assert_eq!(images.renderer().pipeline_count(), pipelines + 1);
+    assert_eq!(both, fresh(&s));
+    // Another object: prepared again inside the update, drawn right.
+    s.objects.push(s.objects[0].clone());
+    s.objects[1].transform.translate.x = 1.5;
+    let two = images
+        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
+        .unwrap();
+    assert_eq!(two, fresh(&s));
 }
 
 #[test]
@@ -123,7 +132,7 @@ fn the_floor_covers_the_same_pixels_with_one_colour() {
     let mut floor = ImageRenderer::new(
         &gpu.device,
         &gpu.queue,
-        Renderer::floor(&gpu.device, RendererOptions::default()),
+        Renderer::with_program(&gpu.device, RendererOptions::default(), Program::Floor).unwrap(),
     );
     let flat = floor.render(&gpu.device, &gpu.queue, &s).unwrap();
     let background = lit.get_pixel(0, 0).0;
@@ -150,7 +159,6 @@ fn the_floor_covers_the_same_pixels_with_one_colour() {
 /// the general shader draws.
 #[test]
 fn one_light_and_several_light_variants_match_the_general_shader() {
-    let gpu = common::gpu();
     let point = POINT;
     let spot = "[[light]]\nkind = \"spot\"\nposition = [1, 2, 3]\ndirection = [-1, -2, -3]\ncone_deg = 20\ninner_cone_deg = 15\n";
     let directional =
@@ -171,9 +179,7 @@ fn one_light_and_several_light_variants_match_the_general_shader() {
     for lights in &cases {
         let s = with_lights(lights);
         let special = fresh(&s);
-        let renderer = Renderer::new(&gpu.device, RendererOptions::default()).general_shader(true);
-        let general =
-            shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &s, renderer).unwrap();
+        let general = common::render_program(&s, Program::General);
         let report = compare(&general, &special, &common::SAME_PICTURE);
         assert!(report.passed, "{lights}: {report}");
         assert_ne!(
@@ -197,7 +203,7 @@ fn lights_beyond_the_uniform_array_are_read() {
     let dark = "[[light]]\nkind = \"point\"\nposition = [0, 5, 0]\nintensity = 0\n";
     let many = with_lights(&format!("{}{POINT}", dark.repeat(299)));
     assert_eq!(many.lights.len(), 300);
-    let keys = shade::gpu::shader::scene_variants(&many, false).unwrap();
+    let keys = shade::gpu::low_level::scene_variants(&many, &Program::Lit).unwrap();
     assert!(keys.iter().all(|(k, _)| k.lights_overflow), "{}", keys[0].0);
     let alone = with_lights(POINT);
     let tolerance = Tolerance {
@@ -283,9 +289,9 @@ fn adding_lights_of_a_kind_with_several_needs_no_new_pipelines() {
     let dim = POINT.replace("[2, 3, 4]", "[-2, 3, 4]");
     let mut s = with_lights(&format!("{POINT}{dim}"));
     let mut images = images(RendererOptions::default());
-    let prepared = images.prepare(&gpu.device, &s).unwrap();
+    let mut prepared = images.prepare(&gpu.device, &gpu.queue, &s).unwrap();
     let before = images
-        .render_prepared(&gpu.device, &gpu.queue, &prepared, &s)
+        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
         .unwrap();
     let pipelines = images.renderer().pipeline_count();
     s.lights.push(s.lights[0]);
@@ -293,7 +299,7 @@ fn adding_lights_of_a_kind_with_several_needs_no_new_pipelines() {
         *position = glam::DVec3::new(0.0, -3.0, 3.0);
     }
     let after = images
-        .render_prepared(&gpu.device, &gpu.queue, &prepared, &s)
+        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
         .unwrap();
     assert_eq!(images.renderer().pipeline_count(), pipelines);
     assert_ne!(before, after, "the added light changed nothing");
@@ -304,7 +310,7 @@ fn adding_lights_of_a_kind_with_several_needs_no_new_pipelines() {
 /// seen from outside whose vertex normals agree with its faces.
 #[test]
 fn the_geometric_normal_fallback_stays_where_it_can_be_needed() {
-    let key = |s: &Scene| shade::gpu::shader::scene_variants(s, false).unwrap()[0].0;
+    let key = |s: &Scene| shade::gpu::low_level::scene_variants(s, &Program::Lit).unwrap()[0].0;
     let outside = with_lights(POINT);
     assert!(!key(&outside).geometric_normal, "{}", key(&outside));
     let mut inside = outside.clone();
@@ -324,10 +330,7 @@ fn the_geometric_normal_fallback_stays_where_it_can_be_needed() {
         "a flipped vertex normal needs the fallback"
     );
     // And the lean variant draws what the general shader draws (silhouettes included).
-    let gpu = common::gpu();
-    let renderer = Renderer::new(&gpu.device, RendererOptions::default()).general_shader(true);
-    let general =
-        shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &outside, renderer).unwrap();
+    let general = common::render_program(&outside, Program::General);
     let report = compare(&general, &fresh(&outside), &common::SAME_PICTURE);
     assert!(report.passed, "{report}");
 }
@@ -338,7 +341,7 @@ fn the_geometric_normal_fallback_stays_where_it_can_be_needed() {
 fn more_sizes_than_kept_targets_render_right() {
     let gpu = common::gpu();
     let mut images = images(RendererOptions::default());
-    let sizes: Vec<(u32, u32)> = (0..shade::gpu::KEPT_TARGETS as u32 + 2)
+    let sizes: Vec<(u32, u32)> = (0..shade::gpu::low_level::KEPT_TARGETS as u32 + 2)
         .map(|i| (40 + 7 * i, 30 + 5 * i))
         .collect();
     for &(w, h) in sizes.iter().chain(sizes.iter().rev()) {

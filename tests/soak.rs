@@ -111,7 +111,7 @@ fn warm_frames_hold_steady_in_every_mode() {
         let renderer = Renderer::new(&gpu.device, RendererOptions::default());
         let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
         images.time_on_gpu(false);
-        let prepared = images.prepare(&gpu.device, &scene).unwrap();
+        let mut prepared = images.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
         let mut image = image::RgbaImage::new(0, 0);
         let eye = scene.camera.eye;
         holds_steady(
@@ -120,7 +120,13 @@ fn warm_frames_hold_steady_in_every_mode() {
                 // The camera moves, as in a viewer: uniforms change every frame.
                 scene.camera.eye = eye + glam::DVec3::X * (i as f64 * 0.01).sin();
                 images
-                    .render_prepared_into(&gpu.device, &gpu.queue, &prepared, &scene, &mut image)
+                    .render_prepared_into(
+                        &gpu.device,
+                        &gpu.queue,
+                        &mut prepared,
+                        &scene,
+                        &mut image,
+                    )
                     .unwrap();
             },
         );
@@ -142,7 +148,7 @@ fn frames_on_the_callers_device_hold_steady() {
             sample_count: samples,
         };
         let mut renderer = Renderer::new(&gpu.device, options);
-        let prepared = renderer.prepare(&gpu.device, &scene).unwrap();
+        let mut prepared = renderer.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
         let size = (scene.image.width, scene.image.height);
         let attachments = FrameAttachments::new(&gpu.device, options, size).unwrap();
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
@@ -162,7 +168,9 @@ fn frames_on_the_callers_device_hold_steady() {
         holds_steady(
             &format!("caller's device, {} with {samples}x MSAA", mode.name()),
             |_| {
-                prepared.update(&gpu.queue, &scene, size).unwrap();
+                renderer
+                    .update(&gpu.device, &gpu.queue, &mut prepared, &scene, size)
+                    .unwrap();
                 shade::gpu::render_to_image(
                     &gpu.device,
                     &gpu.queue,
@@ -206,14 +214,15 @@ fn a_users_shader_holds_steady() {
         return c;
     }";
     let scene = demo_in(ShadingMode::Phong);
+    let program = shade::gpu::Program::Custom(wgsl.into());
     let renderer =
-        Renderer::with_custom_shader(&gpu.device, RendererOptions::default(), wgsl).unwrap();
+        Renderer::with_program(&gpu.device, RendererOptions::default(), program).unwrap();
     let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
     images.time_on_gpu(false);
-    let prepared = images.prepare(&gpu.device, &scene).unwrap();
+    let mut prepared = images.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
     holds_steady("custom shader", |_| {
         images
-            .render_prepared(&gpu.device, &gpu.queue, &prepared, &scene)
+            .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &scene)
             .unwrap();
     });
 }
@@ -230,11 +239,11 @@ fn a_float_target_holds_steady() {
 }
 
 #[test]
-fn re_preparing_after_a_feature_change_holds_steady() {
+fn updates_across_a_feature_change_hold_steady() {
     let _serial = lock();
     let gpu = common::gpu();
-    // Two scenes whose features differ (a light of a new kind): each frame the prepared scene
-    // no longer fits and is prepared again, as a viewer does when the user adds a light.
+    // Two scenes whose features differ (a light of a new kind): every frame the update builds
+    // or finds the other pipelines, as a viewer does when the user adds a light.
     let plain = demo_in(ShadingMode::Flat);
     let mut more = plain.clone();
     more.lights.push(shade::scene::Light::Directional {
@@ -242,21 +251,17 @@ fn re_preparing_after_a_feature_change_holds_steady() {
         color: glam::DVec3::ONE,
         intensity: 0.3,
     });
+    // And a third with another object: prepared again inside the update.
+    let mut other = plain.clone();
+    other.objects.pop();
     let renderer = Renderer::new(&gpu.device, RendererOptions::default());
     let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
     images.time_on_gpu(false);
-    let mut prepared = images.prepare(&gpu.device, &plain).unwrap();
-    holds_steady("re-prepare on a feature change", |i| {
-        let scene = if i % 2 == 0 { &plain } else { &more };
-        match images.render_prepared(&gpu.device, &gpu.queue, &prepared, scene) {
-            Ok(_) => {}
-            Err(shade::RenderError::FeaturesChanged { .. }) => {
-                prepared = images.prepare(&gpu.device, scene).unwrap();
-                images
-                    .render_prepared(&gpu.device, &gpu.queue, &prepared, scene)
-                    .unwrap();
-            }
-            Err(e) => panic!("{e}"),
-        }
+    let mut prepared = images.prepare(&gpu.device, &gpu.queue, &plain).unwrap();
+    holds_steady("updates across feature changes", |i| {
+        let scene = [&plain, &more, &other][i % 3];
+        images
+            .render_prepared(&gpu.device, &gpu.queue, &mut prepared, scene)
+            .unwrap();
     });
 }

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use shade::golden::compare;
-use shade::gpu::features::FeatureKey;
-use shade::gpu::shader::scene_variants;
+use shade::gpu::low_level::{scene_variants, FeatureKey};
+use shade::gpu::Program;
 use shade::scene::{Attenuation, Light};
 use shade::{Renderer, RendererOptions, Scene};
 
@@ -52,8 +52,8 @@ fn bindings(wgsl: &str) -> usize {
 #[test]
 fn a_directional_matte_scene_gets_a_lean_shader() {
     let scene = directional_matte();
-    let lean = scene_variants(&scene, false).unwrap();
-    let general = scene_variants(&scene, true).unwrap();
+    let lean = scene_variants(&scene, &Program::Lit).unwrap();
+    let general = scene_variants(&scene, &Program::General).unwrap();
     assert_eq!(lean.len(), 1);
     let (key, wgsl) = &lean[0];
     let wgsl = &code(wgsl);
@@ -102,7 +102,7 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
         Path::new("u.toml"),
     )
     .unwrap();
-    let unlit_wgsl = &code(&scene_variants(&unlit, false).unwrap()[0].1);
+    let unlit_wgsl = &code(&scene_variants(&unlit, &Program::Lit).unwrap()[0].1);
     assert!(bindings(unlit_wgsl) < bindings(full), "{unlit_wgsl}");
     assert!(!unlit_wgsl.contains("var<storage"));
 }
@@ -111,11 +111,9 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
 fn specialised_and_general_shaders_render_every_scene_alike() {
     let gpu = common::gpu();
     for (path, scene) in scenes() {
-        let render = |renderer: Renderer| {
-            shade::gpu::render_with_renderer(&gpu.device, &gpu.queue, &scene, renderer).unwrap()
-        };
-        let a = render(Renderer::new(&gpu.device, options()).general_shader(true));
-        let b = render(Renderer::new(&gpu.device, options()));
+        let _ = gpu;
+        let a = common::render_program(&scene, Program::General);
+        let b = common::render_program(&scene, Program::Lit);
         let report = compare(&a, &b, &common::SAME_PICTURE);
         assert!(report.passed, "{}: {report}", path.display());
     }
@@ -131,9 +129,10 @@ fn options() -> RendererOptions {
 #[test]
 fn light_changes_reuse_pipelines_and_a_new_kind_builds_one() {
     let gpu = common::gpu();
-    let mut renderer = Renderer::new(&gpu.device, options());
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut renderer = Renderer::new(device, options());
     let mut scene = Scene::demo();
-    let prepared = renderer.prepare(&gpu.device, &scene).unwrap();
+    let mut prepared = renderer.prepare(device, queue, &scene).unwrap();
     let built = renderer.pipeline_count();
     assert!(built >= 3, "one pipeline per mode at least: {built}");
 
@@ -145,60 +144,62 @@ fn light_changes_reuse_pipelines_and_a_new_kind_builds_one() {
         *position += DVec3::new(1.0, 0.0, 0.0);
         *color = DVec3::new(1.0, 0.2, 0.2);
     }
-    prepared.update(&gpu.queue, &scene, (64, 48)).unwrap();
-    renderer.prepare(&gpu.device, &scene).unwrap();
+    renderer
+        .update(device, queue, &mut prepared, &scene, (64, 48))
+        .unwrap();
     assert_eq!(
         renderer.pipeline_count(),
         built,
         "a moved light rebuilt pipelines"
     );
 
-    // A second spotlight: the variants with the spot loop instead of the one-spot code.
+    // A second spotlight: the update builds the variants with the spot loop.
     let spot = scene.lights[1];
     scene.lights.push(spot);
-    let err = prepared.update(&gpu.queue, &scene, (64, 48)).unwrap_err();
-    assert!(
-        matches!(err, shade::RenderError::FeaturesChanged { .. }),
-        "{err}"
-    );
-    renderer.prepare(&gpu.device, &scene).unwrap();
+    renderer
+        .update(device, queue, &mut prepared, &scene, (64, 48))
+        .unwrap();
     let looping = renderer.pipeline_count();
     assert!(
         looping > built,
         "several spotlights reused the one-spot variants"
     );
+    assert!(prepared
+        .keys()
+        .iter()
+        .any(|k| k.spot == shade::gpu::low_level::LightBucket::UNBOUNDED));
     // More spotlights still: the same kinds and buckets, the same pipelines.
     scene.lights.extend([spot, spot]);
-    let prepared = renderer.prepare(&gpu.device, &scene).unwrap();
+    renderer
+        .update(device, queue, &mut prepared, &scene, (64, 48))
+        .unwrap();
     assert_eq!(
         renderer.pipeline_count(),
         looping,
         "more lights of a present kind rebuilt pipelines"
     );
-    let built = looping;
     scene.lights.push(Light::Directional {
         direction: -DVec3::Y,
         color: DVec3::ONE,
         intensity: 0.2,
     });
-    let err = prepared.update(&gpu.queue, &scene, (64, 48)).unwrap_err();
+    renderer
+        .update(device, queue, &mut prepared, &scene, (64, 48))
+        .unwrap();
     assert!(
-        matches!(err, shade::RenderError::FeaturesChanged { .. }),
-        "{err}"
-    );
-    renderer.prepare(&gpu.device, &scene).unwrap();
-    assert!(
-        renderer.pipeline_count() > built,
+        renderer.pipeline_count() > looping,
         "a new kind of light reused old pipelines"
     );
 }
 
 #[test]
-fn feature_changes_are_caught_by_update() {
+fn feature_changes_are_taken_up_by_update() {
     let gpu = common::gpu();
-    let mut renderer = Renderer::new(&gpu.device, options());
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let mut renderer = Renderer::new(device, options());
     let mut scene = Scene::demo();
-    let prepared = renderer.prepare(&gpu.device, &scene).unwrap();
+    let mut prepared = renderer.prepare(device, queue, &scene).unwrap();
+    let before = prepared.keys();
     if let Light::Point { attenuation, .. } = &mut scene.lights[0] {
         *attenuation = Attenuation {
             constant: 1.0,
@@ -206,16 +207,17 @@ fn feature_changes_are_caught_by_update() {
             quadratic: 0.0,
         };
     }
-    assert!(
-        prepared.update(&gpu.queue, &scene, (64, 48)).is_err(),
-        "attenuation appeared unnoticed"
-    );
+    renderer
+        .update(device, queue, &mut prepared, &scene, (64, 48))
+        .unwrap();
+    assert_ne!(prepared.keys(), before, "attenuation appeared unnoticed");
+    assert!(prepared.keys().iter().all(|k| k.attenuation));
 }
 
 #[test]
 fn keys_name_what_they_keep() {
     let scene = directional_matte();
-    let (key, _) = &scene_variants(&scene, false).unwrap()[0];
+    let (key, _) = &scene_variants(&scene, &Program::Lit).unwrap()[0];
     let shown = key.to_string();
     assert!(
         shown.contains("directional=one")

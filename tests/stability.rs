@@ -47,7 +47,9 @@ fn targets() -> &'static [FloatTarget] {
 
 fn render_f32(scene: &Scene, target: FloatTarget) -> image::Rgba32FImage {
     let gpu = common::gpu();
-    shade::gpu::render_image_f32_with(&gpu.device, &gpu.queue, scene, target)
+    let renderer = shade::Renderer::new(&gpu.device, target.options());
+    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+        .render_f32(&gpu.device, &gpu.queue, scene)
         .unwrap_or_else(|e| panic!("{}: {e}", target.name()))
 }
 

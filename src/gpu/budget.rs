@@ -2,7 +2,7 @@
 //! [`Scene::limits`](crate::Scene::limits) — the same limits imported models are read within. Built-in
 //! and in-memory meshes are counted before anything is built; model files as they are read.
 
-use super::RenderError;
+use super::error::RenderError;
 use crate::import::Limits;
 use crate::scene::{MeshSource, Scene};
 

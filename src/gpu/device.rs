@@ -1,7 +1,7 @@
 //! A headless device for the CLI and tests. Library types never create one: they borrow the
 //! caller's.
 
-use super::RenderError;
+use super::error::RenderError;
 
 /// A device and queue created by shade itself, with the adapter they run on.
 pub struct HeadlessGpu {

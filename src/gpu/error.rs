@@ -63,17 +63,18 @@ pub enum RenderError {
         /// The limit.
         limit: u64,
     },
-    /// A scene built in code is inconsistent (scene files are checked when read).
-    #[error("invalid scene: {message}")]
-    InvalidScene {
-        /// What is wrong.
-        message: String,
-    },
-    /// The scene changed in a way its prepared pipelines cannot draw: prepare it again.
-    #[error("the scene needs other shader variants than it was prepared with ({what}): prepare it again")]
-    FeaturesChanged {
-        /// What changed.
-        what: String,
+    /// The scene breaks a rule of [`Scene::validate`](crate::Scene::validate): the key, its
+    /// value and the allowed range.
+    #[error(transparent)]
+    Scene(#[from] crate::SceneError),
+    /// A prepared scene was drawn into a target of another size than its uniforms were written
+    /// for: call [`Renderer::update`](super::Renderer::update) with the target's size first.
+    #[error("the scene was prepared for {}x{} but the target is {}x{}: update it with the target's size", prepared.0, prepared.1, target.0, target.1)]
+    WrongSize {
+        /// The size the prepared scene was written for.
+        prepared: (u32, u32),
+        /// The target's size.
+        target: (u32, u32),
     },
     /// The scene's meshes are over its budget ([`Scene::limits`](crate::Scene::limits)): the
     /// triangles drawn or vertices built over all objects, checked before anything is built.

@@ -11,7 +11,7 @@
 //! (`tests/stability.rs`) runs on every one the device offers, each with its bound
 //! ([`FloatTarget::precision`]).
 
-use super::RenderError;
+use super::error::RenderError;
 
 /// A colour target of float images.
 #[non_exhaustive]
@@ -53,6 +53,21 @@ impl FloatTarget {
             FloatTarget::Rgba32Float => wgpu::TextureFormat::Rgba32Float,
             FloatTarget::F32Bits => wgpu::TextureFormat::Rgba32Uint,
             FloatTarget::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
+        }
+    }
+
+    /// The float target of `format`, if it is one.
+    #[must_use]
+    pub fn of(format: wgpu::TextureFormat) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.format() == format)
+    }
+
+    /// Renderer options for this target: its format, one sample.
+    #[must_use]
+    pub fn options(self) -> super::attachments::RendererOptions {
+        super::attachments::RendererOptions {
+            color_format: self.format(),
+            sample_count: 1,
         }
     }
 
@@ -143,7 +158,7 @@ impl FloatTarget {
                 .collect(),
             FloatTarget::Rgba16Float => texels
                 .chunks_exact(2)
-                .map(|b| super::target::f16_to_f32(u16::from_le_bytes([b[0], b[1]])))
+                .map(|b| super::texels::f16_to_f32(u16::from_le_bytes([b[0], b[1]])))
                 .collect(),
         }
     }

@@ -1,6 +1,11 @@
-//! The headless path: render into an offscreen target and read it back as an image.
+//! The headless conveniences: one call from a scene to an image, through [`ImageRenderer`].
 
-use super::{FloatTarget, ImageRenderer, RenderError, Renderer, RendererOptions};
+use super::attachments::RendererOptions;
+use super::error::RenderError;
+use super::float_target::FloatTarget;
+use super::image_renderer::ImageRenderer;
+use super::renderer::Renderer;
+use super::variants::Program;
 use crate::scene::Scene;
 
 /// Renders `scene` at its image size into an RGBA8 image, encoded as the scene asks.
@@ -12,59 +17,24 @@ use crate::scene::Scene;
 /// # Ok::<(), shade::RenderError>(())
 /// ```
 ///
+/// Other targets (formats, MSAA), programs and warm frames: [`ImageRenderer`].
+///
 /// # Errors
-/// Any [`RenderError`]: a mesh that cannot be loaded, an image over the device limits, a GPU
-/// validation error or a failed readback.
+/// Any [`RenderError`]: a scene value out of range, a mesh that cannot be loaded, an image over
+/// the device limits, a GPU validation error or a failed readback.
 pub fn render_image(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     scene: &Scene,
 ) -> Result<image::RgbaImage, RenderError> {
-    render_image_with(
-        device,
-        queue,
-        scene,
-        RendererOptions::for_encoding(scene.image.encoding),
-    )
-}
-
-/// Renders `scene` at its image size as [`render_image`] does, into a target of
-/// `options.color_format` with `options.sample_count` samples per pixel (1 or 4; a
-/// multisampled colour and depth target resolved into a single-sample one), read back as RGBA8.
-///
-/// The image holds what the target stores, converted by
-/// [`texels_to_rgba8`](super::texels_to_rgba8): for the 8-bit formats the format decides the
-/// encoding (`*Srgb` formats are sRGB-encoded by the GPU, `Rgba8Unorm`/`Bgra8Unorm` hold linear
-/// values) and BGRA comes back as RGBA; `Rgba16Float` holds linear values, encoded here as the
-/// scene's `image.encoding` says. [`render_image`] is this with the format
-/// [`format_for`](super::format_for)`(scene.image.encoding)` and one sample.
-///
-/// ```no_run
-/// let gpu = shade::HeadlessGpu::new()?;
-/// let options = shade::RendererOptions {
-///     color_format: wgpu::TextureFormat::Bgra8UnormSrgb,
-///     sample_count: 4,
-/// };
-/// let image = shade::gpu::render_image_with(&gpu.device, &gpu.queue, &shade::Scene::demo(), options)?;
-/// # Ok::<(), shade::RenderError>(())
-/// ```
-///
-/// # Errors
-/// As [`render_image`]; [`RenderError::Readback`] for a format other than
-/// [`READBACK_FORMATS`](super::READBACK_FORMATS).
-pub fn render_image_with(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &Scene,
-    options: RendererOptions,
-) -> Result<image::RgbaImage, RenderError> {
-    let renderer = Renderer::new(device, options);
-    render_with(device, queue, scene, renderer, false)
+    let renderer = Renderer::new(device, RendererOptions::for_encoding(scene.image.encoding));
+    ImageRenderer::new(device, queue, renderer).render(device, queue, scene)
 }
 
 /// Renders `scene`'s meshes with the caller's WGSL function
-/// `fn user_shade(s: Surface) -> vec3<f32>` per pixel (see `shaders/custom.wgsl`), with the scene's
-/// camera, lights and materials: a golden test of a user's own shader without wgpu boilerplate.
+/// `fn user_shade(s: Surface) -> vec3<f32>` per pixel ([`Program::Custom`], `docs/wgsl.md`), with
+/// the scene's camera, lights and materials: a golden test of a user's own shader without wgpu
+/// boilerplate. For the function over the whole image, see [`ImageRenderer::draw_fullscreen`].
 ///
 /// ```no_run
 /// let gpu = shade::HeadlessGpu::new()?;
@@ -74,68 +44,27 @@ pub fn render_image_with(
 /// ```
 ///
 /// # Errors
-/// [`RenderError::Shader`] if the WGSL does not validate; otherwise as [`render_image`].
+/// [`RenderError::Shader`] if the WGSL does not validate (naming the user's own lines);
+/// otherwise as [`render_image`].
 pub fn render_custom_image(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     scene: &Scene,
     user_wgsl: &str,
 ) -> Result<image::RgbaImage, RenderError> {
-    let renderer = Renderer::with_custom_shader(
+    let renderer = Renderer::with_program(
         device,
         RendererOptions::for_encoding(scene.image.encoding),
-        user_wgsl,
+        Program::Custom(user_wgsl.to_owned()),
     )?;
-    render_with(device, queue, scene, renderer, false)
-}
-
-/// Fills a `width`×`height` image with the caller's `user_shade` function, once per pixel
-/// (`Surface::uv` runs from (0,0) at the top left to (1,1)); `scene` supplies lights, material and
-/// encoding, and may be `Scene::default()`.
-///
-/// ```no_run
-/// let gpu = shade::HeadlessGpu::new()?;
-/// let gradient = "fn user_shade(s: Surface) -> vec3<f32> { return vec3<f32>(s.uv, 0.0); }";
-/// let mut scene = shade::Scene::default();
-/// (scene.image.width, scene.image.height) = (64, 32);
-/// let image = shade::gpu::render_fullscreen_image(&gpu.device, &gpu.queue, &scene, gradient)?;
-/// # Ok::<(), shade::RenderError>(())
-/// ```
-///
-/// # Errors
-/// As [`render_custom_image`].
-pub fn render_fullscreen_image(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &Scene,
-    user_wgsl: &str,
-) -> Result<image::RgbaImage, RenderError> {
-    let renderer = Renderer::with_custom_shader(
-        device,
-        RendererOptions::for_encoding(scene.image.encoding),
-        user_wgsl,
-    )?;
-    render_with(device, queue, scene, renderer, true)
-}
-
-/// Renders `scene` with a renderer the caller configured (e.g. `.general_shader(true)`), at the
-/// scene's image size, into an RGBA8 image.
-///
-/// # Errors
-/// As [`render_image_with`].
-pub fn render_with_renderer(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &Scene,
-    renderer: Renderer,
-) -> Result<image::RgbaImage, RenderError> {
-    render_with(device, queue, scene, renderer, false)
+    ImageRenderer::new(device, queue, renderer).render(device, queue, scene)
 }
 
 /// Renders `scene` into a float target and returns the linear values as computed, after the
 /// scene's tone map (`tone_map = "none"` keeps values above 1: HDR). For tests that must see NaN
 /// or infinity (an 8-bit target turns them into 0 or 255) and for float image output. The target
-/// is [`FloatTarget::best`] for the device: f32 exactly on Vulkan and on GL (see [`FloatTarget`]).
+/// is [`FloatTarget::best`] for the device: f32 exactly on Vulkan and on GL (see [`FloatTarget`];
+/// another one: [`ImageRenderer::render_f32`] with a renderer of its format).
 ///
 /// ```no_run
 /// let gpu = shade::HeadlessGpu::new()?;
@@ -153,57 +82,6 @@ pub fn render_image_f32(
     queue: &wgpu::Queue,
     scene: &Scene,
 ) -> Result<image::Rgba32FImage, RenderError> {
-    render_image_f32_with(device, queue, scene, FloatTarget::best(device)?)
-}
-
-/// [`render_image_f32`] into the float target the caller chose (one the device renders into:
-/// [`FloatTarget::supported`]).
-///
-/// # Errors
-/// As [`render_image`].
-pub fn render_image_f32_with(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &Scene,
-    target: FloatTarget,
-) -> Result<image::Rgba32FImage, RenderError> {
-    let renderer = Renderer::new(
-        device,
-        RendererOptions {
-            color_format: target.format(),
-            sample_count: 1,
-        },
-    );
-    let (w, h) = (scene.image.width, scene.image.height);
-    let (bytes, _) = render_raw(device, queue, scene, renderer, false)?;
-    image::Rgba32FImage::from_raw(w, h, target.decode(&bytes)).ok_or_else(|| {
-        RenderError::Readback {
-            message: "readback size does not match the image".into(),
-        }
-    })
-}
-
-fn render_with(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &Scene,
-    renderer: Renderer,
-    fullscreen: bool,
-) -> Result<image::RgbaImage, RenderError> {
-    ImageRenderer::new(device, queue, renderer)
-        .fullscreen(fullscreen)
-        .render(device, queue, scene)
-}
-
-/// Renders and reads back the texels as the target stores them, with the target's format.
-fn render_raw(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    scene: &Scene,
-    renderer: Renderer,
-    fullscreen: bool,
-) -> Result<(Vec<u8>, wgpu::TextureFormat), RenderError> {
-    ImageRenderer::new(device, queue, renderer)
-        .fullscreen(fullscreen)
-        .render_texels(device, queue, scene)
+    let renderer = Renderer::new(device, FloatTarget::best(device)?.options());
+    ImageRenderer::new(device, queue, renderer).render_f32(device, queue, scene)
 }

@@ -2,9 +2,13 @@
 //! buffer are kept from one image to the next, so the thousandth render of a golden suite or a
 //! batch costs only its draw and its copy out.
 
-use super::target::{into_rgba8, read_rows, record_copy, RowLayout};
+use super::attachments::OffscreenTarget;
+use super::error::RenderError;
+use super::prepared::PreparedScene;
+use super::readback::{read_rows, record_copy, RowLayout};
+use super::renderer::Renderer;
+use super::texels::into_rgba8;
 use super::timer::GpuTimer;
-use super::{OffscreenTarget, PreparedScene, RenderError, Renderer};
 use crate::scene::Scene;
 
 /// Image sizes whose target and readback buffer an [`ImageRenderer`] keeps (the most recently
@@ -13,11 +17,15 @@ pub const KEPT_TARGETS: usize = 4;
 
 /// Renders scenes into images one after another on the caller's device.
 ///
+/// The one headless frame loop of shade: the CLI, the batch, `shade report`, `shade bench`, the
+/// benchmarks and the tests all render through it.
+///
 /// Kept between renders: the renderer's pipelines (cached by feature key, so scenes with the same
 /// features share them), and an offscreen target with one mappable readback buffer for each of
-/// the last [`KEPT_TARGETS`] image sizes. A warm frame ([`ImageRenderer::render_prepared`]) writes the
-/// scene's uniforms, records one pass and one copy, waits, and copies the mapped rows once into
-/// the returned image; nothing else is allocated by shade.
+/// the last [`KEPT_TARGETS`] image sizes. A warm frame ([`ImageRenderer::render_prepared`])
+/// updates the scene ([`Renderer::update`]: buffer writes, or new pipelines when it needs them),
+/// records one pass and one copy, waits, and copies the mapped rows once into the returned image;
+/// nothing else is allocated by shade.
 ///
 /// On a device created with `TIMESTAMP_QUERY` (see
 /// [`HeadlessGpu::with_timestamps`](super::HeadlessGpu::with_timestamps)) each frame's pass is
@@ -25,13 +33,23 @@ pub const KEPT_TARGETS: usize = 4;
 ///
 /// ```no_run
 /// let gpu = shade::HeadlessGpu::new()?;
-/// let renderer = shade::Renderer::new(&gpu.device, shade::RendererOptions::default());
-/// let mut images = shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+/// let (device, queue) = (&gpu.device, &gpu.queue);
+/// let renderer = shade::Renderer::new(device, shade::RendererOptions::default());
+/// let mut images = shade::gpu::ImageRenderer::new(device, queue, renderer);
 /// for scene in [shade::Scene::demo(), shade::Scene::demo()] {
-///     let image = images.render(&gpu.device, &gpu.queue, &scene)?;
+///     let image = images.render(device, queue, &scene)?;
 ///     assert_eq!(image.width(), scene.image.width);
 /// }
 /// assert_eq!(images.renderer().pipeline_count(), 3); // built for the first scene, reused
+///
+/// // Warm frames of one scene: uploaded once, then buffer writes and a draw per frame.
+/// let mut scene = shade::Scene::demo();
+/// let mut prepared = images.prepare(device, queue, &scene)?;
+/// for i in 0..3 {
+///     scene.camera.eye.x = f64::from(i);
+///     let frame = images.render_prepared(device, queue, &mut prepared, &scene)?;
+///     # let _ = frame;
+/// }
 /// # Ok::<(), shade::RenderError>(())
 /// ```
 #[derive(Debug)]
@@ -59,11 +77,11 @@ impl ImageRenderer {
         }
     }
 
-    /// Draws [`Renderer::render_fullscreen`] instead of the scene's meshes (a custom-shader
-    /// renderer's full-image mode).
-    pub(crate) fn fullscreen(mut self, on: bool) -> Self {
+    /// With `true`, frames draw [`Renderer::render_fullscreen`] (the user's function over the
+    /// whole image, for a [`Program::Custom`](super::Program::Custom) renderer) instead of the
+    /// scene's meshes.
+    pub fn draw_fullscreen(&mut self, on: bool) {
         self.fullscreen = on;
-        self
     }
 
     /// The renderer, with the pipelines built so far.
@@ -79,9 +97,10 @@ impl ImageRenderer {
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         scene: &Scene,
     ) -> Result<PreparedScene, RenderError> {
-        self.renderer.prepare(device, scene)
+        self.renderer.prepare(device, queue, scene)
     }
 
     /// Prepares `scene` and renders it at its image size: [`ImageRenderer::prepare`] then
@@ -101,17 +120,43 @@ impl ImageRenderer {
         to_image(scene, format, texels)
     }
 
-    /// Renders `prepared` (prepared by this renderer from `scene`, whose camera, lights and
-    /// materials may have changed since) at `scene`'s image size: a warm frame.
+    /// Renders `scene` as [`ImageRenderer::render`] does into this renderer's float target (its
+    /// colour format must be one of [`FloatTarget`](super::FloatTarget)'s), returning the values
+    /// as computed.
     ///
     /// # Errors
-    /// [`RenderError::FeaturesChanged`] if `scene` now needs other pipelines (prepare it again);
-    /// otherwise as [`ImageRenderer::render`].
+    /// As [`ImageRenderer::render`]; [`RenderError::Readback`] if the renderer's format is not a
+    /// float target.
+    pub fn render_f32(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<image::Rgba32FImage, RenderError> {
+        let format = self.renderer.options().color_format;
+        let target =
+            super::float_target::FloatTarget::of(format).ok_or_else(|| RenderError::Readback {
+                message: format!("{format:?} is not a float target"),
+            })?;
+        let (texels, _) = self.render_texels(device, queue, scene)?;
+        let (w, h) = (scene.image.width, scene.image.height);
+        image::Rgba32FImage::from_raw(w, h, target.decode(&texels)).ok_or_else(|| {
+            RenderError::Readback {
+                message: "readback size does not match the image".into(),
+            }
+        })
+    }
+
+    /// Renders `prepared` (prepared by this renderer from `scene`, which may have changed in
+    /// any way since: [`Renderer::update`]) at `scene`'s image size: a warm frame.
+    ///
+    /// # Errors
+    /// As [`ImageRenderer::render`].
     pub fn render_prepared(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        prepared: &PreparedScene,
+        prepared: &mut PreparedScene,
         scene: &Scene,
     ) -> Result<image::RgbaImage, RenderError> {
         let mut image = image::RgbaImage::new(0, 0);
@@ -129,7 +174,7 @@ impl ImageRenderer {
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        prepared: &PreparedScene,
+        prepared: &mut PreparedScene,
         scene: &Scene,
         image: &mut image::RgbaImage,
     ) -> Result<(), RenderError> {
@@ -175,8 +220,8 @@ impl ImageRenderer {
         let mut texels = Vec::new();
         let drawn = self
             .renderer
-            .prepare(device, scene)
-            .and_then(|prepared| self.draw(device, queue, &prepared, scene, &mut texels));
+            .prepare(device, queue, scene)
+            .and_then(|mut prepared| self.draw(device, queue, &mut prepared, scene, &mut texels));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu {
                 during: "rendering",
@@ -214,12 +259,12 @@ impl ImageRenderer {
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        prepared: &PreparedScene,
+        prepared: &mut PreparedScene,
         scene: &Scene,
         texels: &mut Vec<u8>,
     ) -> Result<wgpu::TextureFormat, RenderError> {
         let size = (scene.image.width, scene.image.height);
-        prepared.update(queue, scene, size)?;
+        self.renderer.update(device, queue, prepared, scene, size)?;
         let options = self.renderer.options();
         match self
             .targets
@@ -237,7 +282,7 @@ impl ImageRenderer {
         {
             let timer = self.timer.as_ref().filter(|_| self.timing);
             let writes = timer.map(GpuTimer::pass_writes);
-            let mut pass = target.begin_timed_pass(&mut encoder, prepared.background, writes);
+            let mut pass = target.begin_timed_pass(&mut encoder, prepared.background(), writes);
             if self.fullscreen {
                 self.renderer.render_fullscreen(&mut pass, prepared);
             } else {

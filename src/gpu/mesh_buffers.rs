@@ -2,11 +2,50 @@
 //! Phong) and the faceted form (each polygon's own vertices carrying its normal and centroid, for
 //! flat shading). Only the forms that some object of the scene uses are built.
 
-use wgpu::util::DeviceExt;
-
+use super::error::RenderError;
 use super::uniforms::{arr, FacetVertex, SmoothVertex};
 use crate::mesh::{locality, normals, Mesh};
-use crate::scene::NormalWeighting;
+use crate::scene::{MeshSource, NormalWeighting, Scene};
+
+/// The mesh of `source`; model files are read within `scene`'s limits and root.
+///
+/// # Errors
+/// [`RenderError::Mesh`] if the mesh cannot be read or is invalid.
+pub(crate) fn load_mesh<'a>(
+    source: &'a MeshSource,
+    scene: &Scene,
+) -> Result<std::borrow::Cow<'a, Mesh>, RenderError> {
+    use std::borrow::Cow;
+    match source {
+        MeshSource::Builtin { shape, segments } => Ok(Cow::Owned(Mesh::builtin(*shape, *segments))),
+        MeshSource::Shared(mesh) => {
+            mesh.0.validate().map_err(|e| RenderError::Mesh {
+                source_name: "in-memory mesh".into(),
+                message: e.to_string(),
+            })?;
+            if mesh.0.polygon_count() == 0 {
+                return Err(RenderError::Mesh {
+                    source_name: "in-memory mesh".into(),
+                    message: "the mesh has no polygons".into(),
+                });
+            }
+            Ok(Cow::Borrowed(&*mesh.0))
+        }
+        MeshSource::File(path) => {
+            let options = crate::import::ImportOptions {
+                limits: scene.limits,
+                root: scene.root.clone(),
+                ..Default::default()
+            };
+            crate::import::load_file_with(path, &options)
+                .map(Cow::Owned)
+                .map_err(|e| RenderError::Mesh {
+                    source_name: path.display().to_string(),
+                    message: e.to_string(),
+                })
+        }
+    }
+}
 
 /// One vertex and one index buffer.
 #[derive(Debug)]
@@ -217,31 +256,46 @@ fn in_draw_order(
     (reordered, triangles.concat(), colors)
 }
 
-fn upload<V: bytemuck::Pod>(
+/// A buffer holding `contents`, written through the queue. Not `create_buffer_init`: that maps
+/// the buffer at creation and panics inside wgpu when the device is already lost; a write to a
+/// lost device is an error the caller's error scope or handler sees.
+pub(crate) fn buffer_with(
     device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    contents: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: (contents.len() as u64).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT),
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    if !contents.is_empty() {
+        queue.write_buffer(&buffer, 0, contents);
+    }
+    buffer
+}
+
+fn upload<V: bytemuck::Pod>(
+    (device, queue): (&wgpu::Device, &wgpu::Queue),
     label: &str,
     v: &[V],
     i: &[u32],
     colors: Option<Vec<[f32; 3]>>,
 ) -> IndexedBuffers {
+    let vertex = wgpu::BufferUsages::VERTEX;
     IndexedBuffers {
-        colors: colors.map(|c| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytemuck::cast_slice(&c),
-                usage: wgpu::BufferUsages::VERTEX,
-            })
-        }),
-        vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(v),
-            usage: wgpu::BufferUsages::VERTEX,
-        }),
-        indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(i),
-            usage: wgpu::BufferUsages::INDEX,
-        }),
+        colors: colors.map(|c| buffer_with(device, queue, label, bytemuck::cast_slice(&c), vertex)),
+        vertices: buffer_with(device, queue, label, bytemuck::cast_slice(v), vertex),
+        indices: buffer_with(
+            device,
+            queue,
+            label,
+            bytemuck::cast_slice(i),
+            wgpu::BufferUsages::INDEX,
+        ),
         index_count: i.len() as u32,
     }
 }
@@ -252,7 +306,7 @@ fn check_limits(
     mesh: &Mesh,
     smooth: bool,
     faceted: bool,
-) -> Result<(), super::RenderError> {
+) -> Result<(), RenderError> {
     let limits = device.limits();
     let max = limits.max_buffer_size;
     let corners: u64 = mesh.polygons().map(|p| p.len() as u64).sum();
@@ -271,7 +325,7 @@ fn check_limits(
     ];
     for (field, used, size) in sizes {
         if used && size > max {
-            return Err(super::RenderError::TooLarge {
+            return Err(RenderError::TooLarge {
                 field,
                 value: size,
                 limit: max,
@@ -285,14 +339,14 @@ impl GpuMesh {
     /// Uploads the forms of `mesh` that are asked for.
     ///
     /// # Errors
-    /// [`super::RenderError::TooLarge`] if a buffer would exceed the device's `max_buffer_size`.
+    /// [`RenderError::TooLarge`] if a buffer would exceed the device's `max_buffer_size`.
     pub fn new(
-        device: &wgpu::Device,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
         mesh: &Mesh,
         weighting: NormalWeighting,
         smooth: bool,
         faceted: bool,
-    ) -> Result<Self, super::RenderError> {
+    ) -> Result<Self, RenderError> {
         check_limits(device, mesh, smooth, faceted)?;
         let mut normals_face_out = false;
         let mut gpu = Self {
@@ -304,12 +358,12 @@ impl GpuMesh {
                     .as_ref()
                     .map(|c| c.iter().map(|c| c.to_array()).collect());
                 let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors);
-                upload(device, "shade smooth mesh", &v, &i, colors)
+                upload((device, queue), "shade smooth mesh", &v, &i, colors)
             }),
             faceted: faceted.then(|| {
                 let (v, i) = facet_vertices(mesh);
                 let colors = mesh.colors.as_ref().map(|c| facet_colors(mesh, c));
-                upload(device, "shade faceted mesh", &v, &i, colors)
+                upload((device, queue), "shade faceted mesh", &v, &i, colors)
             }),
             info: MeshInfo::of(mesh),
         };

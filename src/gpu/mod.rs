@@ -1,59 +1,58 @@
-//! The GPU side: a [`Renderer`] built on the caller's device, and a headless path that renders a
-//! [`Scene`](crate::Scene) into an image.
+//! The GPU side: a [`Renderer`] on the caller's device drawing into the caller's render pass,
+//! [`ImageRenderer`], the one headless frame loop, and one-call conveniences from a scene to an
+//! image. Internals that tools and benchmarks need are fenced in [`low_level`].
+//!
+//! The stack runs one way: the key layer ([`low_level::FeatureKey`], the shader variants) under the
+//! pipeline cache, under the prepared scene (buffers and draws), under the [`Renderer`] facade,
+//! under the frame paths ([`encode_frame`] for embedders, [`ImageRenderer`] headless).
 
+mod attachments;
 mod budget;
 mod device;
 mod error;
-pub mod features;
 mod float_target;
 mod frame;
 mod headless;
 mod image_renderer;
 mod mesh_buffers;
-mod pipelines;
+mod pipeline_cache;
 mod prepared;
-pub mod preprocess;
+mod readback;
 mod renderer;
-pub mod shader;
-mod target;
-pub(crate) mod timer;
-pub mod uniforms;
+mod texels;
+mod timer;
+pub(crate) mod uniforms;
+mod variants;
 
+pub use attachments::{FrameAttachments, RendererOptions, DEPTH_FORMAT};
 pub use device::HeadlessGpu;
 pub use error::RenderError;
 pub use float_target::{FloatTarget, Precision};
-pub use frame::{encode_frame, read_texture, render_to_image, FrameAttachments};
-pub use headless::{
-    render_custom_image, render_fullscreen_image, render_image, render_image_f32,
-    render_image_f32_with, render_image_with, render_with_renderer,
-};
-pub use image_renderer::{ImageRenderer, KEPT_TARGETS};
-pub use mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};
-pub use pipelines::PipelineKind;
+pub use frame::{encode_frame, read_texture, render_to_image};
+pub use headless::{render_custom_image, render_image, render_image_f32};
+pub use image_renderer::ImageRenderer;
 pub use prepared::PreparedScene;
-pub use renderer::{Renderer, RendererOptions};
-pub use target::{
-    copy_texture_to_buffer, copy_to_buffer, padded_row_bytes, texels_to_rgba8, OffscreenTarget,
-    PendingReadback, DEPTH_FORMAT, READBACK_FORMATS,
-};
+pub use readback::{copy_texture_to_buffer, PendingReadback};
+pub use renderer::Renderer;
+pub use texels::{texels_to_rgba8, READBACK_FORMATS};
+pub use variants::Program;
 
-use crate::scene::Encoding;
-
-/// The colour format the headless path renders `encoding` into.
-#[must_use]
-pub fn format_for(encoding: Encoding) -> wgpu::TextureFormat {
-    match encoding {
-        Encoding::Srgb => wgpu::TextureFormat::Rgba8UnormSrgb,
-        Encoding::Linear => wgpu::TextureFormat::Rgba8Unorm,
+/// What shade's own tools, benchmarks and tests use beneath the public API: the key layer and
+/// shader variants, the uniform layouts, mesh buffers, offscreen targets and readback helpers.
+/// Stable enough to use, but shaped by shade's needs, not an embedder's: prefer the items of
+/// [`crate::gpu`].
+pub mod low_level {
+    pub use super::attachments::{format_for, OffscreenTarget};
+    pub use super::image_renderer::KEPT_TARGETS;
+    pub use super::mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};
+    pub use super::readback::padded_row_bytes;
+    /// Pod twins of the WGSL structs and vertex layouts (`shaders/lighting.wgsl`, `mesh.wgsl`).
+    pub mod uniforms {
+        pub use crate::gpu::uniforms::*;
     }
-}
-
-/// Begins a render pass that clears `target` to `background` and its depth to 0 (reversed depth),
-/// resolving multisampled targets (same as [`OffscreenTarget::begin_pass`]).
-pub fn begin_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    target: &OffscreenTarget,
-    background: wgpu::Color,
-) -> wgpu::RenderPass<'e> {
-    target.begin_pass(encoder, background)
+    pub use super::variants::{
+        custom_shader_source, mesh_shader_source, preprocess, scene_variants, user_variant_source,
+        validate_wgsl, variant_source, FeatureKey, LightBucket, PipelineKind, TargetWrite,
+        CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
+    };
 }

@@ -1,20 +1,20 @@
-//! A scene prepared for drawing: meshes uploaded once, lights and materials in buffers that
-//! [`PreparedScene::update`] rewrites between frames.
+//! A scene prepared for drawing: meshes uploaded once, and the frame, lights and objects in
+//! buffers rewritten between frames, with the pipeline key of every draw. Built against a
+//! [`PipelineCache`], which holds the pipelines the draws name.
 
-use wgpu::util::DeviceExt;
-
-use super::features::{keys_of, object_keys, Drawing, FeatureKey};
-use super::mesh_buffers::{GpuMesh, MeshInfo};
-use super::pipelines::PipelineKind;
-use super::renderer::Renderer;
+use super::budget;
+use super::error::RenderError;
+use super::mesh_buffers::{buffer_with, load_mesh, GpuMesh, MeshInfo};
+use super::pipeline_cache::PipelineCache;
 use super::uniforms::{
     sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, UNIFORM_LIGHTS,
 };
-use super::{budget, RenderError};
-use crate::mesh::Mesh;
-use crate::scene::{MeshSource, Scene, ShadingMode};
+use super::variants::{key_for, object_keys, FeatureKey, PipelineKind, SceneFeatures};
+use crate::scene::{MeshSource, NormalWeighting, Scene, ShadingMode};
 
-/// A scene's buffers, bind groups and pipeline keys, ready to draw many times.
+/// A scene's buffers, bind groups and pipeline keys, ready to draw many times. Made by
+/// [`Renderer::prepare`](super::Renderer::prepare), kept current by
+/// [`Renderer::update`](super::Renderer::update).
 #[derive(Debug)]
 pub struct PreparedScene {
     frame_buffer: wgpu::Buffer,
@@ -27,11 +27,14 @@ pub struct PreparedScene {
     object_group: wgpu::BindGroup,
     object_stride: u64,
     meshes: Vec<GpuMesh>,
+    /// The source of each mesh, and whether its smooth and faceted forms were built.
+    sources: Vec<(MeshSource, bool, bool)>,
+    normals: NormalWeighting,
     draws: Vec<Draw>,
-    drawing: Drawing,
-    scratch: std::sync::Mutex<Vec<u8>>,
-    /// Clear colour (linear RGB) of the scene's background.
-    pub background: wgpu::Color,
+    scratch: Vec<u8>,
+    /// The target size the frame uniform was last written for.
+    size: (u32, u32),
+    background: wgpu::Color,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -59,9 +62,7 @@ impl<'a> Sources<'a> {
                     list.len() - 1
                 }
             };
-            // The floor draws each object from the buffers its shading mode uses.
-            let follows_mode = matches!(drawn_as, None | Some(PipelineKind::Floor { .. }));
-            let flat = follows_mode && scene.mode_of(o) == ShadingMode::Flat;
+            let flat = draws_faceted(scene, o, drawn_as);
             list[i].1 |= !flat;
             list[i].2 |= flat;
             of_object.push(i);
@@ -70,66 +71,27 @@ impl<'a> Sources<'a> {
     }
 }
 
-/// The mesh of `source`; model files are read within `scene`'s limits and root.
-pub(crate) fn load_mesh<'a>(
-    source: &'a MeshSource,
+/// Whether `object` is drawn from the faceted buffers: shaded flat, by a program that follows
+/// the shading modes (the lit ones and the floor; a user's shader draws the smooth ones).
+fn draws_faceted(
     scene: &Scene,
-) -> Result<std::borrow::Cow<'a, Mesh>, RenderError> {
-    use std::borrow::Cow;
-    match source {
-        MeshSource::Builtin { shape, segments } => Ok(Cow::Owned(Mesh::builtin(*shape, *segments))),
-        MeshSource::Shared(mesh) => {
-            mesh.0.validate().map_err(|e| RenderError::Mesh {
-                source_name: "in-memory mesh".into(),
-                message: e.to_string(),
-            })?;
-            if mesh.0.polygon_count() == 0 {
-                return Err(RenderError::Mesh {
-                    source_name: "in-memory mesh".into(),
-                    message: "the mesh has no polygons".into(),
-                });
-            }
-            Ok(Cow::Borrowed(&*mesh.0))
-        }
-        MeshSource::File(path) => {
-            let options = crate::import::ImportOptions {
-                limits: scene.limits,
-                root: scene.root.clone(),
-                ..Default::default()
-            };
-            crate::import::load_file_with(path, &options)
-                .map(Cow::Owned)
-                .map_err(|e| RenderError::Mesh {
-                    source_name: path.display().to_string(),
-                    message: e.to_string(),
-                })
-        }
-    }
-}
-
-fn check_materials(scene: &Scene) -> Result<(), RenderError> {
-    for (i, o) in scene.objects.iter().enumerate() {
-        if o.material >= scene.materials.len() {
-            return Err(RenderError::InvalidScene {
-                message: format!(
-                    "object {i} uses material {} but the scene has {}",
-                    o.material,
-                    scene.materials.len()
-                ),
-            });
-        }
-    }
-    Ok(())
+    object: &crate::scene::Object,
+    drawn_as: Option<PipelineKind>,
+) -> bool {
+    matches!(drawn_as, None | Some(PipelineKind::Floor { .. }))
+        && scene.mode_of(object) == ShadingMode::Flat
 }
 
 impl PreparedScene {
+    /// Uploads `scene` (already checked) against `cache`, builds the pipelines its draws need
+    /// and writes the uniforms for a target of the scene's image size.
     pub(crate) fn new(
-        renderer: &mut Renderer,
+        cache: &mut PipelineCache,
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         scene: &Scene,
     ) -> Result<Self, RenderError> {
-        check_materials(scene)?;
-        let drawing = renderer.drawing();
+        let drawing = cache.drawing();
         let sources = Sources::of(scene, drawing.drawn_as);
         // Built-in and in-memory meshes are counted against the budget before anything is
         // built; model files as they are read, before each upload.
@@ -147,7 +109,7 @@ impl PreparedScene {
                 budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
             }
             meshes.push(GpuMesh::new(
-                device,
+                (device, queue),
                 &mesh,
                 scene.shading.normals,
                 *smooth,
@@ -155,21 +117,20 @@ impl PreparedScene {
             )?);
         }
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
-        let keys = object_keys(scene, &infos, drawing);
-        let draws: Vec<Draw> = keys
-            .iter()
+        let draws: Vec<Draw> = object_keys(scene, &infos, drawing)
+            .into_iter()
             .enumerate()
             .map(|(object, key)| Draw {
                 mesh: sources.of_object[object],
-                key: *key,
+                key,
                 object,
             })
             .collect();
         for d in &draws {
-            renderer.ensure_pipeline(device, d.key);
+            cache.ensure(device, d.key);
         }
         if drawing.drawn_as == Some(PipelineKind::Custom) {
-            renderer.ensure_pipeline(device, renderer.fullscreen_key());
+            cache.ensure(device, cache.fullscreen_key());
         }
 
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -181,7 +142,7 @@ impl PreparedScene {
         let light_size = std::mem::size_of::<LightRaw>();
         let in_uniform = UNIFORM_LIGHTS as usize;
         // The uniform array always holds UNIFORM_LIGHTS: lights can be added up to that without
-        // new buffers; past it, the storage array is sized for the scene's count.
+        // new buffers; past it, the light table is sized for the scene's count.
         let light_capacity = scene.lights.len().max(in_uniform);
         let light_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shade lights"),
@@ -197,7 +158,7 @@ impl PreparedScene {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let (frame_layout, object_layout) = renderer.layouts();
+        let (frame_layout, object_layout) = cache.layouts();
         let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shade frame"),
             layout: frame_layout,
@@ -218,11 +179,13 @@ impl PreparedScene {
         });
         let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
         let object_stride = (std::mem::size_of::<ObjectRaw>() as u64).div_ceil(align) * align;
-        let object_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("shade objects"),
-            contents: &vec![0u8; (object_stride * scene.objects.len().max(1) as u64) as usize],
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        });
+        let object_buffer = buffer_with(
+            device,
+            queue,
+            "shade objects",
+            &vec![0u8; (object_stride * scene.objects.len().max(1) as u64) as usize],
+            wgpu::BufferUsages::UNIFORM,
+        );
         let object_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shade object"),
             layout: object_layout,
@@ -235,8 +198,7 @@ impl PreparedScene {
                 }),
             }],
         });
-        let bg = scene.image.background;
-        Ok(Self {
+        let mut prepared = Self {
             frame_buffer,
             light_buffer,
             light_table,
@@ -246,64 +208,76 @@ impl PreparedScene {
             object_group,
             object_stride,
             meshes,
+            sources: sources
+                .list
+                .iter()
+                .map(|(s, smooth, faceted)| ((*s).clone(), *smooth, *faceted))
+                .collect(),
+            normals: scene.shading.normals,
             draws,
-            drawing,
-            scratch: std::sync::Mutex::new(Vec::new()),
-            background: wgpu::Color {
-                r: bg.x,
-                g: bg.y,
-                b: bg.z,
-                a: 1.0,
-            },
+            scratch: Vec::new(),
+            size: (scene.image.width, scene.image.height),
+            background: wgpu::Color::BLACK,
+        };
+        prepared.write(queue, scene, prepared.size);
+        Ok(prepared)
+    }
+
+    /// Whether `scene` can be drawn from these buffers: the same objects with the same meshes
+    /// (built in the forms their shading modes need, with the same normal weighting) and no more
+    /// lights than the buffers hold. Allocates nothing.
+    pub(crate) fn fits(&self, scene: &Scene, drawn_as: Option<PipelineKind>) -> bool {
+        scene.objects.len() == self.draws.len()
+            && scene.lights.len() <= self.light_capacity
+            && scene.shading.normals == self.normals
+            && scene.objects.iter().zip(&self.draws).all(|(o, d)| {
+                let (source, smooth, faceted) = &self.sources[d.mesh];
+                let built = if draws_faceted(scene, o, drawn_as) {
+                    *faceted
+                } else {
+                    *smooth
+                };
+                *source == o.mesh && built
+            })
+    }
+
+    /// Takes the keys `scene` now needs (it [`fits`](Self::fits)), building any pipeline that is
+    /// new to `cache`.
+    pub(crate) fn rekey(
+        &mut self,
+        cache: &mut PipelineCache,
+        device: &wgpu::Device,
+        scene: &Scene,
+    ) {
+        let features = SceneFeatures::of(scene);
+        let drawing = cache.drawing();
+        for draw in &mut self.draws {
+            let info = &self.meshes[draw.mesh].info;
+            let key = key_for(scene, features, &scene.objects[draw.object], info, drawing);
+            if draw.key != key {
+                cache.ensure(device, key);
+                draw.key = key;
+            }
+        }
+    }
+
+    /// Whether every draw already has the key `scene` needs (it [`fits`](Self::fits)).
+    pub(crate) fn has_keys_of(&self, cache: &PipelineCache, scene: &Scene) -> bool {
+        let features = SceneFeatures::of(scene);
+        let drawing = cache.drawing();
+        self.draws.iter().all(|d| {
+            let info = &self.meshes[d.mesh].info;
+            d.key == key_for(scene, features, &scene.objects[d.object], info, drawing)
         })
     }
 
-    /// Writes the camera, lights and materials of `scene` (the scene it was prepared from, with
-    /// any of those changed) into the buffers for a `target_size` (width, height) target: buffer
-    /// writes only, no pipeline rebuild.
-    ///
-    /// # Errors
-    /// [`RenderError::FeaturesChanged`] if the change needs other shader variants (a new kind of
-    /// light, a light count leaving its bucket, attenuation or a soft spot edge appearing, a
-    /// material gaining k_s, the eye entering a closed mesh, ...), or the scene now has more
-    /// lights or other objects than it was prepared with: prepare it again (pipelines already
-    /// built are reused).
-    pub fn update(
-        &self,
-        queue: &wgpu::Queue,
-        scene: &Scene,
-        target_size: (u32, u32),
-    ) -> Result<(), RenderError> {
-        if scene.lights.len() > self.light_capacity || scene.objects.len() != self.draws.len() {
-            return Err(RenderError::FeaturesChanged {
-                what: format!(
-                    "prepared with {} lights and {} objects, now {} and {}",
-                    self.light_capacity,
-                    self.draws.len(),
-                    scene.lights.len(),
-                    scene.objects.len()
-                ),
-            });
-        }
-        check_materials(scene)?;
-        let infos = self.draws.iter().map(|d| &self.meshes[d.mesh].info);
-        let keys = keys_of(scene, infos, self.drawing);
-        if let Some((d, k)) = self.draws.iter().zip(keys).find(|(d, k)| d.key != *k) {
-            return Err(RenderError::FeaturesChanged {
-                what: format!(
-                    "object {}: prepared as [{}], now needs [{}]",
-                    d.object, d.key, k
-                ),
-            });
-        }
+    /// Writes the camera, lights and materials of `scene` into the buffers for a target of
+    /// `size` (width, height): buffer writes only, from one scratch buffer kept between frames.
+    pub(crate) fn write(&mut self, queue: &wgpu::Queue, scene: &Scene, size: (u32, u32)) {
         let eye = scene.camera.eye;
-        let frame = FrameRaw::new(scene, &scene.camera, target_size, scene.shading.specular);
+        let frame = FrameRaw::new(scene, &scene.camera, size, scene.shading.specular);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
-        // One scratch buffer, kept between frames, for the light array and the object uniforms.
-        let mut scratch = self
-            .scratch
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let scratch = &mut self.scratch;
         scratch.clear();
         for light in sorted_lights(&scene.lights) {
             scratch.extend_from_slice(bytemuck::bytes_of(&LightRaw::new(light, eye)));
@@ -330,9 +304,16 @@ impl PreparedScene {
             scratch.resize(padded, 0);
         }
         if !scratch.is_empty() {
-            queue.write_buffer(&self.object_buffer, 0, &scratch);
+            queue.write_buffer(&self.object_buffer, 0, scratch);
         }
-        Ok(())
+        let bg = scene.image.background;
+        self.background = wgpu::Color {
+            r: bg.x,
+            g: bg.y,
+            b: bg.z,
+            a: 1.0,
+        };
+        self.size = size;
     }
 
     /// Triangles drawn per frame.
@@ -350,7 +331,20 @@ impl PreparedScene {
         self.draws.iter().map(|d| d.key).collect()
     }
 
-    pub(crate) fn record(&self, renderer: &Renderer, pass: &mut wgpu::RenderPass<'_>) {
+    /// The target size (width, height) the uniforms were last written for: a pass drawing the
+    /// scene must target this size.
+    #[must_use]
+    pub fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    /// The clear colour of the scene's background (linear RGB).
+    #[must_use]
+    pub fn background(&self) -> wgpu::Color {
+        self.background
+    }
+
+    pub(crate) fn record(&self, cache: &PipelineCache, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(0, &self.frame_group, &[]);
         for draw in &self.draws {
             let mesh = &self.meshes[draw.mesh];
@@ -360,7 +354,7 @@ impl PreparedScene {
                 }
                 _ => mesh.smooth.as_ref(),
             };
-            let (Some(buffers), Some(pipeline)) = (buffers, renderer.pipeline(&draw.key)) else {
+            let (Some(buffers), Some(pipeline)) = (buffers, cache.pipeline(&draw.key)) else {
                 continue;
             };
             pass.set_pipeline(pipeline);

@@ -1,273 +1,156 @@
-//! The renderer: layouts, shader variants and pipelines built from the caller's device (and
-//! cached by [`FeatureKey`]), and draws recorded into the caller's render pass.
+//! The renderer: a thin facade over the pipeline cache and the prepared scenes drawn with it.
+//! It borrows the caller's device and queue and records into the caller's render pass.
 
-use std::collections::HashMap;
-
-use super::features::{Drawing, FeatureKey, TargetWrite};
-use super::pipelines::{self, PipelineKind};
+use super::attachments::RendererOptions;
+use super::error::RenderError;
+use super::pipeline_cache::PipelineCache;
 use super::prepared::PreparedScene;
-use super::shader::{custom_shader_source, user_variant_source, validate_wgsl, variant_source};
-use super::RenderError;
+use super::variants::Program;
 use crate::scene::Scene;
 
-/// What the renderer draws into.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct RendererOptions {
-    /// Format of the colour target. An `*Srgb` format encodes on write; any other stores linear
-    /// values.
-    pub color_format: wgpu::TextureFormat,
-    /// Samples per pixel of the colour and depth targets (1 or 4).
-    pub sample_count: u32,
-}
-
-impl RendererOptions {
-    /// What the headless path renders `encoding` into: [`format_for`](super::format_for)`(encoding)`,
-    /// one sample per pixel.
-    #[must_use]
-    pub fn for_encoding(encoding: crate::scene::Encoding) -> Self {
-        Self {
-            color_format: super::format_for(encoding),
-            sample_count: 1,
-        }
-    }
-}
-
-impl Default for RendererOptions {
-    fn default() -> Self {
-        Self {
-            color_format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            sample_count: 1,
-        }
-    }
-}
-
-/// Pipelines and layouts for one target configuration. Holds no device: every method that
-/// creates GPU objects borrows the caller's.
+/// Draws scenes with one [`Program`] into targets of one [`RendererOptions`], on the caller's
+/// device. Holds no device: every method that creates GPU objects borrows the caller's.
 ///
-/// Each object is drawn with a pipeline specialised to its [`FeatureKey`] (the shading mode,
-/// the kinds of light present, whether attenuation, soft spot edges, ambient and specular are
-/// needed, ...): code a scene does not need is not in its shaders. Pipelines are cached by key,
-/// so re-preparing a scene whose lights only moved or changed colour reuses them, while adding a
-/// new kind of light builds new ones. [`Renderer::general_shader`] turns specialisation off.
+/// Each object is drawn with a pipeline specialised to its
+/// [`FeatureKey`](super::low_level::FeatureKey) (the shading mode, the kinds of light present,
+/// whether attenuation, soft spot edges, ambient and specular are needed, ...): code a scene does
+/// not need is not in its shaders. Pipelines are cached by key, so a scene whose lights only
+/// moved or changed colour reuses them, and [`Renderer::update`] builds any new one a changed
+/// scene needs.
+///
+/// ```no_run
+/// # let gpu = shade::HeadlessGpu::new()?;
+/// # let (device, queue) = (&gpu.device, &gpu.queue);
+/// let mut scene = shade::Scene::demo();
+/// let mut renderer = shade::Renderer::new(device, shade::RendererOptions::default());
+/// let mut prepared = renderer.prepare(device, queue, &scene)?; // meshes, buffers, pipelines
+/// scene.camera.eye.x += 1.0;
+/// renderer.update(device, queue, &mut prepared, &scene, (640, 480))?; // buffer writes
+/// // renderer.render(&mut pass, &prepared) inside the application's render pass
+/// # Ok::<(), shade::RenderError>(())
+/// ```
 #[derive(Debug)]
 pub struct Renderer {
-    options: RendererOptions,
-    frame_layout: wgpu::BindGroupLayout,
-    object_layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
-    user_wgsl: Option<String>,
-    floor: bool,
-    uber: bool,
-    modules: HashMap<FeatureKey, wgpu::ShaderModule>,
-    pipelines: HashMap<FeatureKey, wgpu::RenderPipeline>,
-}
-
-fn uniform_entry(binding: u32, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: None,
-        },
-        count: None,
-    }
+    cache: PipelineCache,
 }
 
 impl Renderer {
-    /// Creates the layouts on `device`; shaders and pipelines are built by [`Renderer::prepare`]
-    /// for the scenes it is given.
+    /// A renderer of the illumination model ([`Program::Lit`]) into targets of `options`.
     #[must_use]
     pub fn new(device: &wgpu::Device, options: RendererOptions) -> Self {
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shade frame"),
-            entries: &[
-                uniform_entry(0, false),
-                // The first UNIFORM_LIGHTS lights, then the rest (shaders/mesh.wgsl).
-                uniform_entry(1, false),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-            ],
-        });
-        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shade object"),
-            entries: &[uniform_entry(0, true)],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shade"),
-            bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
-            immediate_size: 0,
-        });
         Self {
-            options,
-            frame_layout,
-            object_layout,
-            pipeline_layout,
-            user_wgsl: None,
-            floor: false,
-            uber: false,
-            modules: HashMap::new(),
-            pipelines: HashMap::new(),
+            cache: PipelineCache::new(device, options, Program::Lit)
+                .expect("the lit program has no user code to reject"),
         }
     }
 
-    /// A renderer that draws every object with the caller's WGSL function
-    /// `fn user_shade(s: Surface) -> vec3<f32>` instead of the built-in shading modes (see
-    /// `shaders/custom.wgsl` for `Surface` and what the function may use), and that can fill the
-    /// whole target with it ([`Renderer::render_fullscreen`]).
+    /// A renderer of `program` into targets of `options`.
     ///
     /// # Errors
-    /// [`RenderError::Shader`] with naga's message if the composed WGSL does not validate.
-    pub fn with_custom_shader(
+    /// [`RenderError::Shader`] with naga's message (naming the user's own lines) if a
+    /// [`Program::Custom`] function does not validate.
+    pub fn with_program(
         device: &wgpu::Device,
         options: RendererOptions,
-        user_wgsl: &str,
+        program: Program,
     ) -> Result<Self, RenderError> {
-        validate_wgsl("user shader", &custom_shader_source(user_wgsl)).map_err(|message| {
-            RenderError::Shader {
-                name: "user shader".into(),
-                message,
-            }
-        })?;
-        let mut renderer = Self::new(device, options);
-        renderer.user_wgsl = Some(user_wgsl.to_string());
-        Ok(renderer)
-    }
-
-    /// The benchmark floor: draws every object's geometry with the same vertex buffers,
-    /// transforms, culling and depth test as the shading modes, and a fragment stage that writes
-    /// one constant colour (`shaders/floor.wgsl`). What a frame costs without the illumination
-    /// model: `shade bench` reports each scene's time as a ratio to it.
-    #[must_use]
-    pub fn floor(device: &wgpu::Device, options: RendererOptions) -> Self {
-        let mut renderer = Self::new(device, options);
-        renderer.floor = true;
-        renderer
-    }
-
-    /// Every object's pipeline kind when it does not follow the object's shading mode.
-    pub(crate) fn drawn_as(&self) -> Option<PipelineKind> {
-        if self.user_wgsl.is_some() {
-            Some(PipelineKind::Custom)
-        } else if self.floor {
-            Some(PipelineKind::Floor { faceted: false })
-        } else {
-            None
-        }
-    }
-
-    /// How this renderer draws every object (the kind, specialisation, target write).
-    pub(crate) fn drawing(&self) -> Drawing {
-        Drawing {
-            drawn_as: self.drawn_as(),
-            uber: self.uber,
-            target: TargetWrite::of(self.options.color_format),
-        }
-    }
-
-    /// The key of the full-image pipeline of a custom-shader renderer.
-    pub(crate) fn fullscreen_key(&self) -> FeatureKey {
-        FeatureKey {
-            target: TargetWrite::of(self.options.color_format),
-            ..FeatureKey::general(PipelineKind::Fullscreen)
-        }
-    }
-
-    /// With `true`, every object is drawn with the general shader that holds every feature and
-    /// chooses at run time (for comparison with the specialised variants).
-    #[must_use]
-    pub fn general_shader(mut self, on: bool) -> Self {
-        self.uber = on;
-        self
-    }
-
-    /// Whether this renderer runs a user's shader.
-    #[must_use]
-    pub fn is_custom(&self) -> bool {
-        self.user_wgsl.is_some()
-    }
-
-    /// Whether specialisation is off.
-    #[must_use]
-    pub fn is_general(&self) -> bool {
-        self.uber
+        Ok(Self {
+            cache: PipelineCache::new(device, options, program)?,
+        })
     }
 
     /// The options the renderer was made for.
     #[must_use]
     pub fn options(&self) -> RendererOptions {
-        self.options
+        self.cache.options()
+    }
+
+    /// The program every object is drawn with.
+    #[must_use]
+    pub fn program(&self) -> &Program {
+        self.cache.program()
     }
 
     /// How many pipelines have been built so far (they are cached by key).
     #[must_use]
     pub fn pipeline_count(&self) -> usize {
-        self.pipelines.len()
+        self.cache.len()
     }
 
-    /// Builds (or finds) the pipeline of `key`.
-    pub(crate) fn ensure_pipeline(&mut self, device: &wgpu::Device, key: FeatureKey) {
-        if self.pipelines.contains_key(&key) {
-            return;
-        }
-        let source_key = key.source_key();
-        let user = self.user_wgsl.as_deref();
-        let module = self.modules.entry(source_key).or_insert_with(|| {
-            let source = match user {
-                Some(user) => user_variant_source(&source_key, user),
-                None => variant_source(&source_key),
-            };
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("shade shader variant"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            })
-        });
-        let pipeline = pipelines::create(device, &self.pipeline_layout, module, self.options, key);
-        self.pipelines.insert(key, pipeline);
-    }
-
-    pub(crate) fn pipeline(&self, key: &FeatureKey) -> Option<&wgpu::RenderPipeline> {
-        self.pipelines.get(key)
-    }
-
-    pub(crate) fn layouts(&self) -> (&wgpu::BindGroupLayout, &wgpu::BindGroupLayout) {
-        (&self.frame_layout, &self.object_layout)
-    }
-
-    /// Uploads `scene`'s meshes, lights and materials, loading mesh files as needed, and builds
-    /// the pipelines its objects use. Call [`PreparedScene::update`] before the first render.
+    /// Checks `scene` ([`Scene::validate`]), uploads its meshes (reading model files), builds
+    /// the pipelines its objects need and writes its uniforms for a target of the scene's image
+    /// size: a draw right after it is correct.
     ///
     /// # Errors
-    /// [`RenderError::Mesh`] if a mesh cannot be built or loaded; [`RenderError::InvalidScene`]
-    /// if an object names a material the scene does not have.
+    /// [`RenderError::Scene`] for a value out of range; [`RenderError::OverBudget`] for meshes
+    /// over [`Scene::limits`]; [`RenderError::Mesh`] if a mesh cannot be built or read;
+    /// [`RenderError::TooLarge`] for a buffer over the device's limits.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         scene: &Scene,
     ) -> Result<PreparedScene, RenderError> {
-        PreparedScene::new(self, device, scene)
+        scene.validate()?;
+        PreparedScene::new(&mut self.cache, device, queue, scene)
+    }
+
+    /// Brings `prepared` up to `scene` (the scene it was prepared from, changed in any way) for
+    /// a target of `size` (width, height). Moving the camera, lights and materials is buffer
+    /// writes only; a change that needs other shader variants (a new kind of light, ambient
+    /// appearing, the eye entering a closed mesh, ...) builds those pipelines; other objects or
+    /// meshes, or more lights than the buffers hold, prepare the scene again. The caller never
+    /// has to.
+    ///
+    /// # Errors
+    /// As [`Renderer::prepare`]; [`RenderError::TooLarge`] for a size with a zero side.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &mut PreparedScene,
+        scene: &Scene,
+        size: (u32, u32),
+    ) -> Result<(), RenderError> {
+        for (field, value) in [("width", size.0), ("height", size.1)] {
+            if value == 0 {
+                return Err(RenderError::TooLarge {
+                    field,
+                    value: 0,
+                    limit: u64::from(device.limits().max_texture_dimension_2d),
+                });
+            }
+        }
+        scene.validate()?;
+        if prepared.fits(scene, self.cache.drawing().drawn_as) {
+            prepared.rekey(&mut self.cache, device, scene);
+        } else {
+            *prepared = PreparedScene::new(&mut self.cache, device, queue, scene)?;
+        }
+        prepared.write(queue, scene, size);
+        Ok(())
+    }
+
+    /// Whether `scene` is drawn by `prepared` as it stands: the same buffers and pipeline keys,
+    /// so [`Renderer::update`] would only write buffers.
+    pub(crate) fn draws_as_prepared(&self, prepared: &PreparedScene, scene: &Scene) -> bool {
+        prepared.fits(scene, self.cache.drawing().drawn_as)
+            && prepared.has_keys_of(&self.cache, scene)
     }
 
     /// Records the draws of `prepared` into `pass`. The pass must target this renderer's colour
-    /// format and sample count, with a [`super::DEPTH_FORMAT`] depth attachment cleared to 0.
+    /// format and sample count, at [`PreparedScene::size`], with a
+    /// [`DEPTH_FORMAT`](super::DEPTH_FORMAT) depth attachment cleared to 0
+    /// ([`FrameAttachments`](super::FrameAttachments) makes one).
     pub fn render(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedScene) {
-        prepared.record(self, pass);
+        prepared.record(&self.cache, pass);
     }
 
-    /// Fills the whole target with the user's function (a renderer made by
-    /// [`Renderer::with_custom_shader`]; otherwise nothing is drawn). `prepared` supplies the
-    /// frame, lights and material (its first object's, if any).
+    /// Fills the whole target with the user's function (a [`Program::Custom`] renderer;
+    /// otherwise nothing is drawn). `prepared` supplies the frame, lights and material (its first
+    /// object's, if any).
     pub fn render_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedScene) {
-        if let Some(pipeline) = self.pipelines.get(&self.fullscreen_key()) {
+        if let Some(pipeline) = self.cache.pipeline(&self.cache.fullscreen_key()) {
             prepared.record_fullscreen(pipeline, pass);
         }
     }

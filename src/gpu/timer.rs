@@ -1,7 +1,7 @@
 //! GPU time of a render pass from timestamp queries, on devices created with
 //! `wgpu::Features::TIMESTAMP_QUERY` (see [`HeadlessGpu::with_timestamps`](super::HeadlessGpu::with_timestamps)).
 
-use super::RenderError;
+use super::error::RenderError;
 
 /// Two timestamps around one pass, resolved into a buffer that is read after the frame.
 #[derive(Debug)]

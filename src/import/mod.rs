@@ -17,7 +17,6 @@
 
 mod accessor;
 mod buffers;
-mod confine;
 mod framing;
 mod glb;
 mod gltf_file;
@@ -33,7 +32,7 @@ use std::path::{Path, PathBuf};
 use crate::mesh::Mesh;
 use crate::scene::Scene;
 
-pub use confine::{confine, Outside};
+pub use crate::files::{confine, Limits, Outside};
 pub use framing::{default_light_rig, frame_camera, DEFAULT_AMBIENT, FILE_LIGHTS_AMBIENT};
 pub use materials::{exponent_from_roughness, phong_from_metallic_roughness, phong_from_mtl};
 pub use merge::merge_scene;
@@ -114,32 +113,6 @@ impl ImportError {
             | ImportError::TooLarge { path, .. }
             | ImportError::OutsideRoot { path, .. }
             | ImportError::Panicked { path, .. } => path,
-        }
-    }
-}
-
-/// Bounds on what one import may read and build, so that hostile or enormous files fail with
-/// [`ImportError::TooLarge`] instead of exhausting memory or time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Limits {
-    /// Bytes read from disk in all, over the model file, its buffers and material libraries
-    /// (default 1 GiB).
-    pub max_bytes: u64,
-    /// Vertices created in all (default 2²⁴ ≈ 16.8 million).
-    pub max_vertices: usize,
-    /// Triangles drawn in all, counting every instance of a shared mesh (default 2²⁶).
-    pub max_triangles: usize,
-    /// Objects (mesh instances) in the scene (default 100 000).
-    pub max_objects: usize,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            max_bytes: 1 << 30,
-            max_vertices: 1 << 24,
-            max_triangles: 1 << 26,
-            max_objects: 100_000,
         }
     }
 }

@@ -6,16 +6,18 @@
 //! and convex; [`Mesh::triangles`] fan-triangulates them from their first vertex, preserving
 //! the winding. Front faces are counter-clockwise seen from outside (right-handed).
 
+mod builtin;
 pub mod locality;
 pub mod normals;
 pub mod shapes;
 
-pub use normals::{corner_angle, face_area, face_normal, polygon_centroid, vertex_normals};
+pub use builtin::BuiltinMesh;
+pub use normals::{
+    corner_angle, face_area, face_normal, polygon_centroid, vertex_normals, NormalWeighting,
+};
 pub use shapes::{cube, plane, sphere, torus, TORUS_MAJOR_RADIUS, TORUS_MINOR_RADIUS};
 
 use glam::Vec3;
-
-use crate::scene::BuiltinMesh;
 
 /// Why a mesh is unusable, as reported by [`Mesh::validate`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -7,12 +7,42 @@
 //! out of range. A *sliver* (the same ratio below `1e-4`, e.g. a needle-thin triangle whose
 //! normal direction is unreliable) has a normal but is left out of vertex-normal averaging.
 
+/// How vertex normals are averaged from the adjacent face normals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum NormalWeighting {
+    /// Plain mean of the unit face normals, as the classic model defines.
+    #[default]
+    Average,
+    /// Each face weighted by its area.
+    Area,
+    /// Each face weighted by its interior angle at the vertex.
+    Angle,
+}
+
+impl NormalWeighting {
+    /// All weightings.
+    pub const ALL: [NormalWeighting; 3] = [
+        NormalWeighting::Average,
+        NormalWeighting::Area,
+        NormalWeighting::Angle,
+    ];
+
+    /// The name used in scene files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalWeighting::Average => "average",
+            NormalWeighting::Area => "area",
+            NormalWeighting::Angle => "angle",
+        }
+    }
+}
+
 use std::f64::consts::TAU;
 
 use glam::{DVec3, Vec3};
 
 use super::Mesh;
-use crate::scene::NormalWeighting;
 
 /// Below this `|Newell vector| / Σ edge²` a polygon has no normal.
 const DEGENERATE_RATIO: f64 = 1e-6;

@@ -11,8 +11,8 @@ use std::f64::consts::{PI, TAU};
 
 use glam::{DVec3, Vec3};
 
+use super::BuiltinMesh;
 use super::Mesh;
-use crate::scene::BuiltinMesh;
 
 /// Major radius of [`torus`]: distance from the origin to the tube's centre line.
 pub const TORUS_MAJOR_RADIUS: f32 = 1.0;
@@ -162,7 +162,7 @@ pub fn torus(segments: u32) -> Mesh {
 mod tests {
     use super::*;
     use crate::mesh::normals::{face_normal, polygon_centroid, vertex_normals};
-    use crate::scene::NormalWeighting;
+    use crate::mesh::NormalWeighting;
 
     /// Closed builtins with a function giving, for a polygon, the centre its normal must point
     /// away from.
@@ -242,7 +242,7 @@ mod tests {
             assert!(t.polygons().all(|p| p.len() == 4));
             assert_eq!(t.triangle_count(), 2 * n * m, "torus({s})");
         }
-        use crate::scene::BuiltinMesh;
+        use super::BuiltinMesh;
         for s in [0u32, 1, 2, 3, 4, 5, 7, 8, 9, 32, 33] {
             for shape in [
                 BuiltinMesh::Cube,

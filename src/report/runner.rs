@@ -216,17 +216,21 @@ fn measure_case<'p>(
     scene: &Scene,
     frames: u32,
 ) -> Result<(Measured, &'p Prepared), ReportError> {
-    let reused = slot
-        .as_ref()
-        .and_then(|p| bench.measure(p, scene, frames).ok());
-    match (reused, slot) {
-        (Some(m), Some(p)) => Ok((m, p)),
-        (_, slot) => {
+    let reused = match slot.as_mut() {
+        Some(p) => bench.measure(p, scene, frames)?,
+        None => None,
+    };
+    let m = match reused {
+        Some(m) => m,
+        None => {
             let p = slot.insert(bench.prepare(scene)?);
-            let m = bench.measure(p, scene, frames)?;
-            Ok((m, p))
+            bench
+                .measure(p, scene, frames)?
+                .expect("a scene is drawn as it was just prepared")
         }
-    }
+    };
+    let p = slot.as_ref().expect("prepared above or before");
+    Ok((m, p))
 }
 
 /// What a row knows of its mesh.

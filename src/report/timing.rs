@@ -7,8 +7,7 @@
 use std::time::Instant;
 
 use super::ReportError;
-use crate::gpu::timer::GpuTimer;
-use crate::gpu::{copy_to_buffer, OffscreenTarget};
+use crate::gpu::ImageRenderer;
 use crate::scene::Scene;
 use crate::{HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
 
@@ -22,16 +21,16 @@ pub struct Bench {
     pub device: wgpu::Device,
     /// Its queue.
     pub queue: wgpu::Queue,
-    timer: Option<GpuTimer>,
+    timestamps: bool,
     adapter: String,
 }
 
-/// A scene uploaded once and drawn many times: a renderer, its buffers and a target.
+/// A scene uploaded once and drawn many times through an [`ImageRenderer`].
 #[derive(Debug)]
 pub struct Prepared {
-    renderer: Renderer,
+    images: ImageRenderer,
     scene: PreparedScene,
-    target: OffscreenTarget,
+    image: image::RgbaImage,
     /// Milliseconds from nothing to the first image read back: pipelines, mesh generation and
     /// upload, buffer writes, one frame and its readback.
     pub first_ms: f64,
@@ -47,8 +46,8 @@ pub struct Measured {
     /// Best GPU time of the render pass over the timed frames (timestamp queries), if the
     /// device has them.
     pub gpu_ms: Option<f64>,
-    /// Best wall time of one warm frame over the timed frames: submit, render, copy and
-    /// readback.
+    /// Best wall time of one warm frame over the timed frames: buffer writes, submit, render,
+    /// copy and readback.
     pub frame_ms: f64,
 }
 
@@ -61,7 +60,7 @@ impl Bench {
     pub fn new(gpu: &HeadlessGpu) -> Result<Bench, ReportError> {
         let info = gpu.adapter.get_info();
         Ok(Bench {
-            timer: GpuTimer::new(&gpu.device, &gpu.queue),
+            timestamps: gpu.has_timestamps(),
             device: gpu.device.clone(),
             queue: gpu.queue.clone(),
             adapter: format!("{} ({:?}, {})", info.name, info.backend, info.driver_info),
@@ -71,7 +70,7 @@ impl Bench {
     /// Whether GPU times come from timestamp queries.
     #[must_use]
     pub fn has_timestamps(&self) -> bool {
-        self.timer.is_some()
+        self.timestamps
     }
 
     /// The adapter's name, backend and driver.
@@ -86,48 +85,52 @@ impl Bench {
     /// # Errors
     /// Any [`RenderError`], as [`ReportError::Render`].
     pub fn prepare(&self, scene: &Scene) -> Result<Prepared, ReportError> {
+        let (device, queue) = (&self.device, &self.queue);
         let start = Instant::now();
-        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let options = RendererOptions::for_encoding(scene.image.encoding);
-        let mut renderer = Renderer::new(&self.device, options);
-        let (w, h) = (scene.image.width, scene.image.height);
-        let target = OffscreenTarget::new(&self.device, w, h, options.color_format)?;
-        let prepared = renderer.prepare(&self.device, scene)?;
-        prepared.update(&self.queue, scene, (w, h))?;
-        let mut p = Prepared {
-            triangles: prepared.triangle_count(),
-            renderer,
-            scene: prepared,
-            target,
-            first_ms: 0.0,
-        };
-        self.frame(&p)?;
+        let mut images = ImageRenderer::new(device, queue, Renderer::new(device, options));
+        let mut prepared = images.prepare(device, queue, scene)?;
+        let mut image = image::RgbaImage::new(0, 0);
+        images.render_prepared_into(device, queue, &mut prepared, scene, &mut image)?;
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(ReportError::Render(RenderError::Gpu {
                 during: "preparing a report scene",
                 message: e.to_string(),
             }));
         }
-        p.first_ms = start.elapsed().as_secs_f64() * 1e3;
-        Ok(p)
+        Ok(Prepared {
+            triangles: prepared.triangle_count(),
+            first_ms: start.elapsed().as_secs_f64() * 1e3,
+            images,
+            scene: prepared,
+            image,
+        })
     }
 
     /// Writes `scene`'s camera, lights and materials into `prepared` (the scene it was prepared
     /// from, those changed), draws one untimed frame, then `frames` timed ones (at most 2 when
     /// the untimed frame took over [`LONG_FRAME_MS`]). Times are the best of the timed frames:
-    /// the machine may be busy with other work, which only ever adds time.
+    /// the machine may be busy with other work, which only ever adds time. `None` when `scene`
+    /// needs other pipelines or meshes than `prepared` has: their cost belongs to a first frame,
+    /// so prepare it afresh ([`Bench::prepare`]).
     ///
     /// # Errors
     /// Any [`RenderError`], as [`ReportError::Render`].
     pub fn measure(
         &self,
-        prepared: &Prepared,
+        prepared: &mut Prepared,
         scene: &Scene,
         frames: u32,
-    ) -> Result<Measured, ReportError> {
-        let size = (prepared.target.width, prepared.target.height);
-        prepared.scene.update(&self.queue, scene, size)?;
-        let (mut image, first, _) = self.frame(prepared)?;
+    ) -> Result<Option<Measured>, ReportError> {
+        if !prepared
+            .images
+            .renderer()
+            .draws_as_prepared(&prepared.scene, scene)
+        {
+            return Ok(None);
+        }
+        let first = self.frame(prepared, scene)?.0;
         let frames = if first > LONG_FRAME_MS {
             frames.min(2)
         } else {
@@ -136,52 +139,28 @@ impl Bench {
         let mut walls = Vec::new();
         let mut gpus = Vec::new();
         for _ in 0..frames.max(1) {
-            let (img, wall, gpu) = self.frame(prepared)?;
-            image = img;
+            let (wall, gpu) = self.frame(prepared, scene)?;
             walls.push(wall);
             gpus.extend(gpu);
         }
-        Ok(Measured {
-            image,
+        Ok(Some(Measured {
+            image: prepared.image.clone(),
             gpu_ms: (!gpus.is_empty()).then(|| best(&gpus)),
             frame_ms: best(&walls),
-        })
+        }))
     }
 
-    /// One frame: render, copy, read back. Returns the image, the wall time and the GPU time in
-    /// milliseconds.
-    fn frame(&self, p: &Prepared) -> Result<(image::RgbaImage, f64, Option<f64>), ReportError> {
+    /// One frame into `p.image`: the wall time and the GPU time in milliseconds.
+    fn frame(&self, p: &mut Prepared, scene: &Scene) -> Result<(f64, Option<f64>), ReportError> {
         let start = Instant::now();
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("shade report frame"),
-            });
-        {
-            let writes = self.timer.as_ref().map(GpuTimer::pass_writes);
-            let mut pass = p
-                .target
-                .begin_timed_pass(&mut encoder, p.scene.background, writes);
-            p.renderer.render(&mut pass, &p.scene);
-        }
-        if let Some(t) = &self.timer {
-            t.resolve(&mut encoder);
-        }
-        let pending = copy_to_buffer(&self.device, &mut encoder, &p.target);
-        self.queue.submit([encoder.finish()]);
-        let bytes = pending.wait(&self.device)?;
-        let wall = start.elapsed().as_secs_f64() * 1e3;
-        let gpu = match &self.timer {
-            Some(t) => Some(t.read_ms(&self.device)?),
-            None => None,
-        };
-        let (w, h) = (p.target.width, p.target.height);
-        let image = image::RgbaImage::from_raw(w, h, bytes).ok_or_else(|| {
-            ReportError::Render(RenderError::Readback {
-                message: "readback size does not match the image".into(),
-            })
-        })?;
-        Ok((image, wall, gpu))
+        p.images.render_prepared_into(
+            &self.device,
+            &self.queue,
+            &mut p.scene,
+            scene,
+            &mut p.image,
+        )?;
+        Ok((start.elapsed().as_secs_f64() * 1e3, p.images.last_gpu_ms()))
     }
 }
 

@@ -41,13 +41,22 @@ pub enum SceneError {
         /// The rule it breaks, with the allowed range.
         message: String,
     },
+    /// A value of a scene (built in code, or changed since it was read) breaks a rule of
+    /// [`Scene::validate`](super::Scene::validate).
+    #[error("`{key}`: {message}")]
+    Value {
+        /// Dotted path of the key as a scene file names it, e.g. `light[2].cone_deg`.
+        key: String,
+        /// The rule it breaks, with the allowed range.
+        message: String,
+    },
     /// The scene file lies outside the root reads are confined to ([`super::Scene::load_within`]).
     #[error("{}: {outside}", path.display())]
     OutsideRoot {
         /// The scene file.
         path: PathBuf,
         /// Where it resolves, and the root.
-        outside: crate::import::Outside,
+        outside: crate::files::Outside,
     },
 }
 

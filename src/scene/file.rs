@@ -259,7 +259,7 @@ impl Builder<'_> {
             lights,
             materials,
             objects,
-            limits: crate::import::Limits::default(),
+            limits: crate::files::Limits::default(),
             root: self.root.map(Path::to_path_buf),
         })
     }
@@ -471,7 +471,7 @@ impl Builder<'_> {
         }
         let full = self.path.parent().unwrap_or(Path::new("")).join(rel);
         if let Some(root) = self.root {
-            if let Err(outside) = crate::import::confine(root, &full) {
+            if let Err(outside) = crate::files::confine(root, &full) {
                 return self.err(name.span(), outside.to_string());
             }
         }

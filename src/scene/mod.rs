@@ -3,18 +3,21 @@
 //! Everything here is in world space and f64; the GPU side converts to f32 camera-relative
 //! values in one place (`gpu::uniforms`).
 
+mod build;
 mod camera;
 mod error;
 mod file;
 mod light;
 mod material;
 mod object;
+mod validate;
 mod values;
 
 use std::path::Path;
 
 use glam::DVec3;
 
+pub use crate::mesh::NormalWeighting;
 pub use camera::Camera;
 pub use error::SceneError;
 pub use file::{parse_scene, DEMO_SCENE};
@@ -82,37 +85,6 @@ impl SpecularForm {
     #[must_use]
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == name)
-    }
-}
-
-/// How vertex normals are averaged from the adjacent face normals.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum NormalWeighting {
-    /// Plain mean of the unit face normals, as the classic model defines.
-    #[default]
-    Average,
-    /// Each face weighted by its area.
-    Area,
-    /// Each face weighted by its interior angle at the vertex.
-    Angle,
-}
-
-impl NormalWeighting {
-    /// All weightings.
-    pub const ALL: [NormalWeighting; 3] = [
-        NormalWeighting::Average,
-        NormalWeighting::Area,
-        NormalWeighting::Angle,
-    ];
-
-    /// The name used in scene files.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            NormalWeighting::Average => "average",
-            NormalWeighting::Area => "area",
-            NormalWeighting::Angle => "angle",
-        }
     }
 }
 
@@ -211,10 +183,10 @@ pub struct Scene {
     /// Bounds on the meshes the scene builds and reads, over all objects: built-in meshes count
     /// their triangles and vertices against them before anything is built, model files are read
     /// within them.
-    pub limits: crate::import::Limits,
+    pub limits: crate::files::Limits,
     /// With a root, every file the scene reads (model files and whatever they name) must
     /// resolve inside this folder once `..` and symbolic links are followed
-    /// ([`crate::import::confine`]). Without one (the default) files are read where they are
+    /// ([`crate::files::confine`]). Without one (the default) files are read where they are
     /// named.
     pub root: Option<std::path::PathBuf>,
 }
@@ -229,7 +201,7 @@ impl Default for Scene {
             lights: Vec::new(),
             materials: vec![(file::DEFAULT_MATERIAL.to_string(), Material::default())],
             objects: Vec::new(),
-            limits: crate::import::Limits::default(),
+            limits: crate::files::Limits::default(),
             root: None,
         }
     }
@@ -252,7 +224,7 @@ impl Scene {
     /// As [`Scene::load`]; [`SceneError::OutsideRoot`] for a file outside the root.
     pub fn load_within(path: &Path, root: Option<&Path>) -> Result<Scene, SceneError> {
         if let Some(root) = root {
-            crate::import::confine(root, path).map_err(|outside| SceneError::OutsideRoot {
+            crate::files::confine(root, path).map_err(|outside| SceneError::OutsideRoot {
                 path: path.to_path_buf(),
                 outside,
             })?;

@@ -25,6 +25,27 @@ pub fn render(scene: &Scene) -> image::RgbaImage {
     shade::render_image(&gpu.device, &gpu.queue, scene).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Renders `scene` headless with `program`, into the target its encoding asks for.
+pub fn render_program(scene: &Scene, program: shade::gpu::Program) -> image::RgbaImage {
+    let gpu = gpu();
+    let options = shade::RendererOptions::for_encoding(scene.image.encoding);
+    let renderer = shade::Renderer::with_program(&gpu.device, options, program)
+        .unwrap_or_else(|e| panic!("{e}"));
+    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+        .render(&gpu.device, &gpu.queue, scene)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Renders `scene` headless into a target of `options` (8-bit, BGRA, half float; MSAA), read
+/// back as RGBA8.
+pub fn render_with(scene: &Scene, options: shade::RendererOptions) -> image::RgbaImage {
+    let gpu = gpu();
+    let renderer = shade::Renderer::new(&gpu.device, options);
+    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+        .render(&gpu.device, &gpu.queue, scene)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// Half-size of the probe plane.
 pub const PLANE_HALF: f64 = 50.0;
 

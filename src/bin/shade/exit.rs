@@ -41,7 +41,7 @@ fn code(e: &anyhow::Error) -> u8 {
         return match e {
             RenderError::Mesh { .. }
             | RenderError::OverBudget { .. }
-            | RenderError::InvalidScene { .. }
+            | RenderError::Scene(_)
             | RenderError::Shader { .. } => BAD_INPUT,
             RenderError::Write { .. } => IO_FAILURE,
             _ => GPU_FAILURE,

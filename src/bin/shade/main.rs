@@ -12,7 +12,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use shade::gpu::shader::scene_variants;
+use shade::gpu::low_level::scene_variants;
+use shade::gpu::Program;
 use shade::HeadlessGpu;
 
 #[derive(Parser)]
@@ -50,7 +51,7 @@ struct ShaderArgs {
     scene: Option<PathBuf>,
     /// Print the general shader instead of the specialised variants.
     #[arg(long)]
-    uber: bool,
+    general: bool,
 }
 
 fn main() -> ExitCode {
@@ -77,7 +78,12 @@ fn run(cli: Cli) -> Result<()> {
 
 fn shader(args: &ShaderArgs) -> Result<()> {
     let scene = render::load(args.scene.as_deref(), (None, None))?;
-    let variants = scene_variants(&scene, args.uber).context("cannot compose the shaders")?;
+    let program = if args.general {
+        Program::General
+    } else {
+        Program::Lit
+    };
+    let variants = scene_variants(&scene, &program).context("cannot compose the shaders")?;
     for (i, (key, wgsl)) in variants.iter().enumerate() {
         println!("// ==== pipeline {} of {}: {key}", i + 1, variants.len());
         println!("{wgsl}");

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Result};
 use clap::{Parser, ValueEnum};
-use shade::gpu::ImageRenderer;
+use shade::gpu::{ImageRenderer, Program};
 use shade::scene::{ShadingMode, SpecularForm, ToneMap};
 use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
 
@@ -42,7 +42,7 @@ pub struct RenderArgs {
     /// Render with the general shader holding every feature, not the variants specialised to
     /// the scene (for comparison).
     #[arg(long)]
-    uber: bool,
+    general: bool,
     /// Print where the time went (load, GPU start, render, PNG encode, write) and the peak
     /// memory, as one JSON object per scene on stderr.
     #[arg(long)]
@@ -140,11 +140,11 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
         shade::output::write_exr(&image, output)?;
         stats.lap("write_ms");
     } else {
-        let renderer = Renderer::new(
+        let renderer = Renderer::with_program(
             &gpu.device,
             RendererOptions::for_encoding(scene.image.encoding),
-        )
-        .general_shader(args.uber);
+            program(args),
+        )?;
         let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
         let image = images.render(&gpu.device, &gpu.queue, &scene)?;
         stats.lap("render_ms");
@@ -265,7 +265,8 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
             let scene = &scene;
             let options = RendererOptions::for_encoding(scene.image.encoding);
             let images = renderers.entry(options).or_insert_with(|| {
-                let renderer = Renderer::new(&gpu.device, options).general_shader(args.uber);
+                let renderer = Renderer::with_program(&gpu.device, options, program(args))
+                    .expect("the lit programs have no user code to reject");
                 ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
             });
             match images.render(&gpu.device, &gpu.queue, scene) {
@@ -326,6 +327,15 @@ fn write_all(jobs: std::sync::mpsc::Receiver<Encode<'_>>, print_stats: bool) -> 
         }
     }
     Ok(())
+}
+
+/// The program `shade render` draws with: specialised, or the general shader with `--general`.
+fn program(args: &RenderArgs) -> Program {
+    if args.general {
+        Program::General
+    } else {
+        Program::Lit
+    }
 }
 
 fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {

@@ -3,7 +3,7 @@
 use std::mem::{offset_of, size_of};
 
 use super::*;
-use crate::gpu::shader::{mesh_shader_source, validate_wgsl};
+use crate::gpu::variants::{mesh_shader_source, validate_wgsl, variant_source};
 
 fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
     for (_, ty) in module.types.iter() {
@@ -95,18 +95,16 @@ fn shared_constants_match_wgsl() {
 
 #[test]
 fn vertex_layouts_match_vertex_inputs() {
-    use crate::gpu::features::FeatureKey;
-    use crate::gpu::pipelines::PipelineKind;
+    use crate::gpu::variants::{FeatureKey, PipelineKind};
     use crate::scene::ShadingMode;
     let plain = FeatureKey::general(PipelineKind::Mode(ShadingMode::Phong));
-    let source = crate::gpu::shader::variant_source(&plain);
+    let source = variant_source(&plain);
     let (module, _) = validate_wgsl("general", &source).unwrap();
     let coloured = FeatureKey {
         vertex_color: true,
         ..plain
     };
-    let (with_colors, _) =
-        validate_wgsl("coloured", &crate::gpu::shader::variant_source(&coloured)).unwrap();
+    let (with_colors, _) = validate_wgsl("coloured", &variant_source(&coloured)).unwrap();
     let colored_inputs = with_colors
         .entry_points
         .iter()

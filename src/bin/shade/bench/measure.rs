@@ -8,7 +8,7 @@ use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use shade::gpu::ImageRenderer;
+use shade::gpu::{ImageRenderer, Program};
 use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
 
 use super::summary::Summary;
@@ -61,32 +61,33 @@ fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm
     let options = RendererOptions::for_encoding(scene.image.encoding);
     let start = Instant::now();
     let mut lit = ImageRenderer::new(device, queue, Renderer::new(device, options));
-    let lit_scene = lit.prepare(device, scene)?;
+    let mut lit_scene = lit.prepare(device, queue, scene)?;
     let mut image = image::RgbaImage::new(0, 0);
-    lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
+    lit.render_prepared_into(device, queue, &mut lit_scene, scene, &mut image)?;
     let first_ms = ms(start);
-    let mut floor = ImageRenderer::new(device, queue, Renderer::floor(device, options));
-    let floor_scene = floor.prepare(device, scene)?;
+    let floor_renderer = Renderer::with_program(device, options, Program::Floor)?;
+    let mut floor = ImageRenderer::new(device, queue, floor_renderer);
+    let mut floor_scene = floor.prepare(device, queue, scene)?;
     let mut floor_image = image::RgbaImage::new(0, 0);
-    floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
+    floor.render_prepared_into(device, queue, &mut floor_scene, scene, &mut floor_image)?;
 
     let (mut walls, mut floors, mut gpus, mut floor_gpus) = (vec![], vec![], vec![], vec![]);
     lit.time_on_gpu(false);
     floor.time_on_gpu(false);
     for _ in 0..frames {
         let t = Instant::now();
-        lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
+        lit.render_prepared_into(device, queue, &mut lit_scene, scene, &mut image)?;
         walls.push(ms(t));
         let t = Instant::now();
-        floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
+        floor.render_prepared_into(device, queue, &mut floor_scene, scene, &mut floor_image)?;
         floors.push(ms(t));
     }
     lit.time_on_gpu(true);
     floor.time_on_gpu(true);
     for _ in 0..frames.min(10) {
-        lit.render_prepared_into(device, queue, &lit_scene, scene, &mut image)?;
+        lit.render_prepared_into(device, queue, &mut lit_scene, scene, &mut image)?;
         gpus.extend(lit.last_gpu_ms());
-        floor.render_prepared_into(device, queue, &floor_scene, scene, &mut floor_image)?;
+        floor.render_prepared_into(device, queue, &mut floor_scene, scene, &mut floor_image)?;
         floor_gpus.extend(floor.last_gpu_ms());
     }
     let mut encodes = Vec::with_capacity(frames);

@@ -111,10 +111,10 @@ pub fn scene(gpu: &HeadlessGpu, name: &str, scene: &Scene, n: usize) -> Result<V
         let moded = in_mode(scene, mode);
         let mut images = ImageRenderer::new(device, queue, Renderer::new(device, options));
         images.time_on_gpu(false);
-        let prepared = images.prepare(device, &moded)?;
+        let mut prepared = images.prepare(device, queue, &moded)?;
         let mut samples = Vec::with_capacity(n);
         for _ in 0..n {
-            images.render_prepared_into(device, queue, &prepared, &moded, &mut image)?;
+            images.render_prepared_into(device, queue, &mut prepared, &moded, &mut image)?;
             samples.extend(rss());
         }
         runs.push(run_of(name, mode.name(), "warm frames", &samples));

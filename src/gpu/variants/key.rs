@@ -1,12 +1,13 @@
-//! The feature key: what a pipeline must be able to do for one object of one scene. Every
+//! The key layer: what a renderer draws ([`Program`]), what each draw is ([`PipelineKind`]), and
+//! the feature key — what a pipeline must be able to do for one object of one scene. Every
 //! pipeline is built for its key, and keys that are equal share pipelines across objects, renders
 //! and frames.
 //!
 //! Light counts: a key records, per kind of light, none, exactly one or several. Exactly one is
 //! its own variant because it is the common case of golden tests and benchmarks and its shader
 //! has no loop: on lavapipe the loop over the storage array cost about a sixth of a one-light
-//! Phong frame (sphere-720p, `shade bench`). Beyond one, the loops run to the count in the frame
-//! uniform: constant loop bounds per count bucket (as `override` constants) let LLVM unroll the
+//! Phong frame (sphere-720p, `shade bench`). Beyond one, the loops run to the count in the light
+//! table (a storage buffer, so that no driver specialises on it): constant loop bounds per count bucket (as `override` constants) let LLVM unroll the
 //! loops, which made first draws up to 40 % slower with no gain in warm frames, and every bucket
 //! boundary a scene crossed cost one more pipeline. A scene keeps its pipelines while lights
 //! move, change colour or intensity, or are added to or removed from a kind that keeps several;
@@ -17,9 +18,45 @@
 use std::collections::BTreeSet;
 use std::fmt;
 
-use super::mesh_buffers::MeshInfo;
-use super::pipelines::PipelineKind;
+use crate::gpu::mesh_buffers::MeshInfo;
 use crate::scene::{Light, Object, Scene, ShadingMode, SpecularForm, ToneMap};
+
+/// What a renderer draws every object with.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
+pub enum Program {
+    /// The illumination model in each object's shading mode, with shaders specialised to the
+    /// scene's features: code a scene does not need is not in its shaders.
+    #[default]
+    Lit,
+    /// The illumination model with the general shader: every feature compiled in and chosen at
+    /// run time (for comparison with the specialised variants).
+    General,
+    /// The caller's WGSL function `fn user_shade(s: Surface) -> vec3<f32>` per pixel over the
+    /// scene's meshes, or over the whole image (`shaders/custom.wgsl`, `docs/wgsl.md`).
+    Custom(String),
+    /// The benchmark floor: the scene's geometry, transforms, culling and depth test with a
+    /// constant-colour fragment stage (`shaders/floor.wgsl`): what a frame costs without the
+    /// illumination model.
+    Floor,
+}
+
+/// What a pipeline draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PipelineKind {
+    /// One of the three shading modes of the illumination model.
+    Mode(ShadingMode),
+    /// A user's `user_shade` function per pixel over the scene's meshes.
+    Custom,
+    /// A user's `user_shade` function over one triangle covering the image.
+    Fullscreen,
+    /// The benchmark floor over the buffers the object's shading mode draws: the faceted ones
+    /// (one vertex per polygon corner) for a flat object, else the smooth ones.
+    Floor {
+        /// Drawn from the faceted buffers (the object is shaded flat).
+        faceted: bool,
+    },
+}
 
 /// How many lights of a kind: `LightBucket(0)` (none), `LightBucket(1)` (exactly one: the
 /// shader has no loop for the kind) or [`LightBucket::UNBOUNDED`] (several).
@@ -97,7 +134,7 @@ pub struct FeatureKey {
     /// Spotlights.
     pub spot: LightBucket,
     /// More lights than the uniform light array holds
-    /// ([`UNIFORM_LIGHTS`](super::uniforms::UNIFORM_LIGHTS)): the rest are read from a storage
+    /// ([`UNIFORM_LIGHTS`](crate::gpu::uniforms::UNIFORM_LIGHTS)): the rest are read from a storage
     /// array.
     pub lights_overflow: bool,
     /// Some positional light's attenuation differs from (1, 0, 0).
@@ -126,8 +163,8 @@ pub struct FeatureKey {
     pub tone: ToneMap,
     /// How fragments are written into the target (the renderer's colour format decides).
     pub target: TargetWrite,
-    /// The general shader with every feature, chosen at run time (`--uber`).
-    pub uber: bool,
+    /// The general shader with every feature, chosen at run time ([`Program::General`]).
+    pub general: bool,
 }
 
 /// What about the scene, beyond the object, decides its key.
@@ -149,7 +186,7 @@ impl SceneFeatures {
             directional: LightBucket::of(count(|l| matches!(l, Light::Directional { .. }))),
             point: LightBucket::of(count(|l| matches!(l, Light::Point { .. }))),
             spot: LightBucket::of(count(|l| matches!(l, Light::Spot { .. }))),
-            lights_overflow: scene.lights.len() > super::uniforms::UNIFORM_LIGHTS as usize,
+            lights_overflow: scene.lights.len() > crate::gpu::uniforms::UNIFORM_LIGHTS as usize,
             attenuation: scene.lights.iter().any(|l| !l.attenuation().is_none()),
             spot_smooth: scene.lights.iter().any(|l| {
                 matches!(*l, Light::Spot { cone_deg, inner_cone_deg, .. }
@@ -169,7 +206,7 @@ impl FeatureKey {
         object: &Object,
         kind: PipelineKind,
         mesh: &MeshInfo,
-        (uber, target): (bool, TargetWrite),
+        (general, target): (bool, TargetWrite),
     ) -> Self {
         let vertex_color = mesh.has_colors;
         let two_sided = back_faces_visible(scene, object, mesh);
@@ -187,7 +224,7 @@ impl FeatureKey {
                 ..Self::floor()
             };
         }
-        if uber || !matches!(kind, PipelineKind::Mode(_)) {
+        if general || !matches!(kind, PipelineKind::Mode(_)) {
             return Self {
                 vertex_color,
                 cull_back,
@@ -216,12 +253,12 @@ impl FeatureKey {
             vertex_color,
             tone: scene.image.tone_map,
             target,
-            uber: false,
+            general: false,
         }
     }
 
-    /// The general (uber) shader of `kind`: every feature, light loops unbounded (for meshes
-    /// without vertex colours).
+    /// The general shader of `kind`: every feature, light loops unbounded (for meshes without
+    /// vertex colours).
     #[must_use]
     pub fn general(kind: PipelineKind) -> Self {
         Self {
@@ -241,7 +278,7 @@ impl FeatureKey {
             vertex_color: false,
             tone: ToneMap::Clamp,
             target: TargetWrite::Value,
-            uber: true,
+            general: true,
         }
     }
 
@@ -266,7 +303,7 @@ impl FeatureKey {
             vertex_color: false,
             tone: ToneMap::None,
             target: TargetWrite::Value,
-            uber: false,
+            general: false,
         }
     }
 
@@ -279,8 +316,6 @@ impl FeatureKey {
                 f.insert(name);
             }
         };
-        let lights = [self.directional, self.point, self.spot];
-        add(lights.iter().any(|b| b.0 > 0), "lights");
         add(self.lights_overflow, "lights_overflow");
         add(self.directional.0 > 0, "directional");
         add(self.point.0 > 0, "point");
@@ -293,7 +328,6 @@ impl FeatureKey {
             add(bucket.0 == 1, single);
             add(bucket.0 > 1, many);
         }
-        add(self.point.0 > 0 || self.spot.0 > 0, "positional");
         add(
             self.attenuation && (self.point.0 > 0 || self.spot.0 > 0),
             "attenuation",
@@ -307,13 +341,13 @@ impl FeatureKey {
         add(self.target == TargetWrite::F32Bits, "target_bits");
         add(self.tone == ToneMap::Clamp, "tone_clamp");
         add(self.tone == ToneMap::Reinhard, "tone_reinhard");
-        add(self.uber || self.specular.is_some(), "specular");
+        add(self.general || self.specular.is_some(), "specular");
         add(
-            self.uber || self.specular == Some(SpecularForm::Phong),
+            self.general || self.specular == Some(SpecularForm::Phong),
             "specular_phong",
         );
         add(
-            self.uber || self.specular == Some(SpecularForm::BlinnPhong),
+            self.general || self.specular == Some(SpecularForm::BlinnPhong),
             "specular_blinn",
         );
         match self.kind {
@@ -333,7 +367,7 @@ impl FeatureKey {
                 );
             }
         }
-        if self.uber {
+        if self.general {
             let mut all: BTreeSet<&'static str> =
                 super::preprocess::KNOWN_FEATURES.iter().copied().collect();
             // The vertex layout and the target are the mesh's and the renderer's, not choices of
@@ -372,7 +406,7 @@ impl fmt::Display for FeatureKey {
             PipelineKind::Floor { faceted: false } => "floor",
             PipelineKind::Floor { faceted: true } => "floor faceted",
         };
-        if self.uber {
+        if self.general {
             return write!(f, "{kind} general (every feature)");
         }
         let spec = self.specular.map_or("none", SpecularForm::name);
@@ -410,9 +444,24 @@ pub(crate) struct Drawing {
     /// Every object is drawn as this kind instead of its shading mode.
     pub drawn_as: Option<PipelineKind>,
     /// The general shader everywhere.
-    pub uber: bool,
+    pub general: bool,
     /// How fragments are written.
     pub target: TargetWrite,
+}
+
+impl Drawing {
+    /// How `program` draws into a target of `format`.
+    pub(crate) fn of(program: &Program, format: wgpu::TextureFormat) -> Self {
+        Self {
+            drawn_as: match program {
+                Program::Lit | Program::General => None,
+                Program::Custom(_) => Some(PipelineKind::Custom),
+                Program::Floor => Some(PipelineKind::Floor { faceted: false }),
+            },
+            general: *program == Program::General,
+            target: TargetWrite::of(format),
+        }
+    }
 }
 
 /// The key of every object of `scene`; `infos[i]` describes object `i`'s mesh.
@@ -429,101 +478,39 @@ pub(crate) fn keys_of<'a>(
     drawing: Drawing,
 ) -> impl Iterator<Item = FeatureKey> + 'a {
     let features = SceneFeatures::of(scene);
-    scene.objects.iter().zip(infos).map(move |(o, info)| {
-        let mode = scene.mode_of(o);
-        let kind = match drawing.drawn_as {
-            Some(PipelineKind::Floor { .. }) => PipelineKind::Floor {
-                faceted: mode == ShadingMode::Flat,
-            },
-            Some(kind) => kind,
-            None => PipelineKind::Mode(mode),
-        };
-        FeatureKey::new(
-            scene,
-            features,
-            o,
-            kind,
-            info,
-            (drawing.uber, drawing.target),
-        )
-    })
+    scene
+        .objects
+        .iter()
+        .zip(infos)
+        .map(move |(o, info)| key_for(scene, features, o, info, drawing))
+}
+
+/// The key of `object` (with a mesh of shape `info`) of `scene`, whose features are `features`.
+pub(crate) fn key_for(
+    scene: &Scene,
+    features: SceneFeatures,
+    object: &Object,
+    info: &MeshInfo,
+    drawing: Drawing,
+) -> FeatureKey {
+    let mode = scene.mode_of(object);
+    let kind = match drawing.drawn_as {
+        Some(PipelineKind::Floor { .. }) => PipelineKind::Floor {
+            faceted: mode == ShadingMode::Flat,
+        },
+        Some(kind) => kind,
+        None => PipelineKind::Mode(mode),
+    };
+    FeatureKey::new(
+        scene,
+        features,
+        object,
+        kind,
+        info,
+        (drawing.general, drawing.target),
+    )
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::gpu::shader::{validate_wgsl, variant_source};
-
-    #[test]
-    fn buckets_say_none_one_or_several() {
-        assert_eq!(LightBucket::of(0).0, 0);
-        assert_eq!(LightBucket::of(1).0, 1);
-        assert!(LightBucket::of(1).holds(1) && !LightBucket::of(1).holds(2));
-        for n in [2, 17, 256] {
-            assert_eq!(LightBucket::of(n), LightBucket::UNBOUNDED);
-            assert!(LightBucket::of(n).holds(1000));
-        }
-        assert!(!LightBucket::of(0).holds(1));
-    }
-
-    /// Every combination of structural features gives WGSL that naga validates.
-    #[test]
-    fn every_variant_validates() {
-        let mut checked = 0;
-        for kind in ShadingMode::ALL.map(PipelineKind::Mode) {
-            for specular in [
-                None,
-                Some(SpecularForm::Phong),
-                Some(SpecularForm::BlinnPhong),
-            ] {
-                for bits in 0u32..256 {
-                    let on = |i: u32| bits & (1 << i) != 0;
-                    // One light of a kind in half the variants, several in the other half.
-                    let b = |i: u32| match (on(i), bits % 2 == 0) {
-                        (false, _) => LightBucket(0),
-                        (true, true) => LightBucket(1),
-                        (true, false) => LightBucket::UNBOUNDED,
-                    };
-                    let key = FeatureKey {
-                        kind,
-                        specular,
-                        directional: b(0),
-                        point: b(1),
-                        spot: b(2),
-                        // Light counts over the uniform array in a third of the variants.
-                        lights_overflow: bits % 3 == 1 && (on(0) || on(1) || on(2)),
-                        attenuation: on(3),
-                        spot_smooth: on(4),
-                        ambient: on(5),
-                        two_sided: on(6),
-                        cull_back: on(1),
-                        mirrored: on(2),
-                        geometric_normal: bits % 4 != 3,
-                        vertex_color: on(7),
-                        tone: [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None]
-                            [(bits % 3) as usize],
-                        target: [
-                            TargetWrite::Value,
-                            TargetWrite::HalfClamped,
-                            TargetWrite::F32Bits,
-                        ][(bits / 3 % 3) as usize],
-                        uber: false,
-                    };
-                    validate_wgsl(&key.to_string(), &variant_source(&key))
-                        .unwrap_or_else(|e| panic!("{key}: {e}"));
-                    checked += 1;
-                }
-            }
-        }
-        for kind in ShadingMode::ALL.map(PipelineKind::Mode) {
-            for target in [TargetWrite::Value, TargetWrite::F32Bits] {
-                let key = FeatureKey {
-                    target,
-                    ..FeatureKey::general(kind)
-                };
-                validate_wgsl("general", &variant_source(&key)).unwrap();
-            }
-        }
-        assert_eq!(checked, 3 * 3 * 256);
-    }
-}
+#[path = "key_tests.rs"]
+mod tests;

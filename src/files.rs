@@ -1,7 +1,33 @@
-//! Confinement of file reads: with a root, every file a scene or model reads must resolve inside
-//! it once `..` and symbolic links are followed. Without one, files are read where they are named.
+//! What a scene or model may read and build: size [`Limits`], and the folder reads can be
+//! confined to ([`confine`]). Shared by the scene reader, the importers and the renderer.
 
 use std::path::{Path, PathBuf};
+
+/// Bounds on what one import may read and build, so that hostile or enormous files fail with
+/// [`ImportError::TooLarge`](crate::import::ImportError::TooLarge) instead of exhausting memory or time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Bytes read from disk in all, over the model file, its buffers and material libraries
+    /// (default 1 GiB).
+    pub max_bytes: u64,
+    /// Vertices created in all (default 2²⁴ ≈ 16.8 million).
+    pub max_vertices: usize,
+    /// Triangles drawn in all, counting every instance of a shared mesh (default 2²⁶).
+    pub max_triangles: usize,
+    /// Objects (mesh instances) in the scene (default 100 000).
+    pub max_objects: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_bytes: 1 << 30,
+            max_vertices: 1 << 24,
+            max_triangles: 1 << 26,
+            max_objects: 100_000,
+        }
+    }
+}
 
 /// Why a file may not be read under a root.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -39,7 +65,7 @@ impl std::fmt::Display for Outside {
 /// resolves inside the root, so that reading it reports the missing file itself.
 ///
 /// ```
-/// use shade::import::confine;
+/// use shade::files::confine;
 /// let root = std::env::current_dir().unwrap();
 /// assert!(confine(&root, &root.join("Cargo.toml")).is_ok());
 /// assert!(confine(&root, &root.join("../x.obj")).is_err());

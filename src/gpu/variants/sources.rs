@@ -1,18 +1,21 @@
 //! WGSL sources and their composition. `lighting.wgsl` holds the equation (no bindings);
 //! `mesh.wgsl` holds the bindings and the entry points of the three shading modes and is
-//! appended to it; `custom.wgsl` and a user's function may follow. All are embedded at build
-//! time, so the binary needs no files at run time.
+//! appended to it; `custom.wgsl` or `floor.wgsl` may follow. A user's function goes first, so
+//! that naga's errors in it name the user's own lines. All are embedded at build time, so the
+//! binary needs no files at run time.
+
+use super::key::{FeatureKey, PipelineKind};
 
 /// `shaders/lighting.wgsl`.
-pub const LIGHTING_WGSL: &str = include_str!("../../shaders/lighting.wgsl");
+pub const LIGHTING_WGSL: &str = include_str!("../../../shaders/lighting.wgsl");
 /// `shaders/mesh.wgsl`.
-pub const MESH_WGSL: &str = include_str!("../../shaders/mesh.wgsl");
+pub const MESH_WGSL: &str = include_str!("../../../shaders/mesh.wgsl");
 
 /// `shaders/custom.wgsl`.
-pub const CUSTOM_WGSL: &str = include_str!("../../shaders/custom.wgsl");
+pub const CUSTOM_WGSL: &str = include_str!("../../../shaders/custom.wgsl");
 
 /// `shaders/floor.wgsl`.
-pub const FLOOR_WGSL: &str = include_str!("../../shaders/floor.wgsl");
+pub const FLOOR_WGSL: &str = include_str!("../../../shaders/floor.wgsl");
 
 /// Every WGSL file of the crate, by name, for validation tests and `shade shader`.
 pub const WGSL_FILES: [(&str, &str); 4] = [
@@ -28,8 +31,7 @@ pub const WGSL_FILES: [(&str, &str); 4] = [
 /// # Panics
 /// If a shader file has a malformed directive (a unit test checks they have none).
 #[must_use]
-pub fn variant_source(key: &super::features::FeatureKey) -> String {
-    use super::pipelines::PipelineKind;
+pub fn variant_source(key: &FeatureKey) -> String {
     let mut source = mesh_shader_source();
     if matches!(key.kind, PipelineKind::Custom | PipelineKind::Fullscreen) {
         source.push('\n');
@@ -55,13 +57,18 @@ pub fn mesh_shader_source() -> String {
 }
 
 /// The source of the module of `key` running the user's WGSL (which defines `user_shade`) over
-/// shade's meshes and lights: the specialised variant with the user's code appended. The renderer
-/// compiles exactly this, and validates it first.
+/// shade's meshes and lights: the user's code first (WGSL declarations may be used before they
+/// appear, and so its lines keep their numbers in naga's errors), then the specialised variant.
+/// The renderer compiles exactly this, and validates it first.
 #[must_use]
-pub fn user_variant_source(key: &super::features::FeatureKey, user_wgsl: &str) -> String {
-    let mut s = variant_source(key);
-    s.push_str("\n// ---- user shader ----\n");
+pub fn user_variant_source(key: &FeatureKey, user_wgsl: &str) -> String {
+    let mut s = String::with_capacity(user_wgsl.len() + 40_000);
     s.push_str(user_wgsl);
+    if !user_wgsl.ends_with('\n') {
+        s.push('\n');
+    }
+    s.push_str("// ---- shade: lighting.wgsl, mesh.wgsl, custom.wgsl ----\n");
+    s.push_str(&variant_source(key));
     s
 }
 
@@ -69,8 +76,6 @@ pub fn user_variant_source(key: &super::features::FeatureKey, user_wgsl: &str) -
 /// against.
 #[must_use]
 pub fn custom_shader_source(user_wgsl: &str) -> String {
-    use super::features::FeatureKey;
-    use super::pipelines::PipelineKind;
     user_variant_source(&FeatureKey::general(PipelineKind::Custom), user_wgsl)
 }
 
@@ -91,36 +96,6 @@ pub fn validate_wgsl(
     .validate(&module)
     .map_err(|e| e.emit_to_string_with_path(source, name))?;
     Ok((module, info))
-}
-
-/// Every distinct shader variant `scene` is drawn with (specialised, or the general one with
-/// `general`), with its key, without a GPU: model files are read to know their shapes.
-///
-/// # Errors
-/// [`super::RenderError::Mesh`] if a mesh cannot be read.
-pub fn scene_variants(
-    scene: &crate::Scene,
-    general: bool,
-) -> Result<Vec<(super::features::FeatureKey, String)>, super::RenderError> {
-    let infos = scene
-        .objects
-        .iter()
-        .map(|o| {
-            super::prepared::load_mesh(&o.mesh, scene)
-                .map(|m| super::MeshInfo::of_smooth(&m, scene.shading.normals))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut out: Vec<(super::features::FeatureKey, String)> = Vec::new();
-    let drawing = super::features::Drawing {
-        uber: general,
-        ..Default::default()
-    };
-    for key in super::features::object_keys(scene, &infos, drawing) {
-        if !out.iter().any(|(k, _)| *k == key) {
-            out.push((key, variant_source(&key.source_key())));
-        }
-    }
-    Ok(out)
 }
 
 #[cfg(test)]
@@ -157,7 +132,6 @@ mod tests {
     /// transforms and the frame and object bindings remain (no light binding).
     #[test]
     fn floor_wgsl_validates_without_lighting() {
-        use crate::gpu::features::FeatureKey;
         let source = variant_source(&FeatureKey::floor());
         let (module, _) = validate_wgsl("floor.wgsl", &source).unwrap_or_else(|e| panic!("{e}"));
         let entries: Vec<&str> = module
@@ -179,6 +153,48 @@ mod tests {
             .iter()
             .any(|e| e.name == "fs_fullscreen"));
         assert!(validate_wgsl("custom", &custom_shader_source("fn other() {}")).is_err());
+    }
+
+    #[test]
+    fn an_error_in_a_users_shader_names_the_users_own_line() {
+        let user = "// my toon shader\nfn user_shade(s: Surface) -> vec3<f32> {\n    return s.normal * 0.5 + 0.5;\n}\nfn broken() -> f32 {\n    return 1u;\n}\n";
+        let err = validate_wgsl("user shader", &custom_shader_source(user)).unwrap_err();
+        assert!(
+            err.contains("user shader:5:") && err.contains("6 │"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn every_directive_in_the_shaders_is_well_formed_and_every_feature_is_used() {
+        use super::super::preprocess::{specialise, KNOWN_FEATURES};
+        let all: std::collections::BTreeSet<&str> = KNOWN_FEATURES.iter().copied().collect();
+        let mut used = std::collections::BTreeSet::new();
+        for (name, src) in WGSL_FILES {
+            specialise(src, &all).unwrap_or_else(|e| panic!("{name}: {e}"));
+            for line in src.lines() {
+                if let Some(c) = line.trim().strip_prefix("//#if ") {
+                    for term in c.split("||") {
+                        used.insert(term.trim().trim_start_matches('!').trim());
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            used, all,
+            "features declared but never tested, or the reverse"
+        );
+    }
+
+    #[test]
+    fn a_variant_keeps_the_line_numbers_of_the_files() {
+        let general = variant_source(&FeatureKey::general(PipelineKind::Mode(
+            crate::scene::ShadingMode::Phong,
+        )));
+        assert_eq!(
+            general.lines().count(),
+            mesh_shader_source().lines().count()
+        );
     }
 
     #[test]

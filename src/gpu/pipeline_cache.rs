@@ -1,0 +1,251 @@
+//! The pipeline cache: for one target configuration ([`RendererOptions`]) and one [`Program`],
+//! the bind group layouts, the shader modules and the render pipelines, built on first use from
+//! the caller's device and kept by [`FeatureKey`].
+
+use std::collections::HashMap;
+
+use super::attachments::{RendererOptions, DEPTH_FORMAT};
+use super::error::RenderError;
+use super::uniforms::{FacetVertex, SmoothVertex};
+use super::variants::{
+    custom_shader_source, user_variant_source, validate_wgsl, variant_source, Drawing, FeatureKey,
+    PipelineKind, Program, TargetWrite,
+};
+use crate::scene::ShadingMode;
+
+/// The vertex-colour buffer (slot 1, `@location(3)`).
+const COLOR_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: 12,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &wgpu::vertex_attr_array![3 => Float32x3],
+};
+
+/// Layouts, modules and pipelines of one renderer. Holds no device: every method that creates
+/// GPU objects borrows the caller's.
+#[derive(Debug)]
+pub(crate) struct PipelineCache {
+    options: RendererOptions,
+    program: Program,
+    frame_layout: wgpu::BindGroupLayout,
+    object_layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    modules: HashMap<FeatureKey, wgpu::ShaderModule>,
+    pipelines: HashMap<FeatureKey, wgpu::RenderPipeline>,
+}
+
+fn buffer_entry(
+    binding: u32,
+    ty: wgpu::BufferBindingType,
+    dynamic: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl PipelineCache {
+    /// The layouts for `program` drawing into targets of `options`; nothing else is built yet.
+    ///
+    /// # Errors
+    /// [`RenderError::Shader`] with naga's message if a [`Program::Custom`] function does not
+    /// validate (its errors name the user's own lines).
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        options: RendererOptions,
+        program: Program,
+    ) -> Result<Self, RenderError> {
+        if let Program::Custom(user) = &program {
+            validate_wgsl("user shader", &custom_shader_source(user)).map_err(|message| {
+                RenderError::Shader {
+                    name: "user shader".into(),
+                    message,
+                }
+            })?;
+        }
+        let uniform = wgpu::BufferBindingType::Uniform;
+        let storage = wgpu::BufferBindingType::Storage { read_only: true };
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shade frame"),
+            // The frame, the first UNIFORM_LIGHTS lights, the light table (shaders/mesh.wgsl).
+            entries: &[
+                buffer_entry(0, uniform, false),
+                buffer_entry(1, uniform, false),
+                buffer_entry(2, storage, false),
+            ],
+        });
+        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shade object"),
+            entries: &[buffer_entry(0, uniform, true)],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shade"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
+            immediate_size: 0,
+        });
+        Ok(Self {
+            options,
+            program,
+            frame_layout,
+            object_layout,
+            pipeline_layout,
+            modules: HashMap::new(),
+            pipelines: HashMap::new(),
+        })
+    }
+
+    pub(crate) fn options(&self) -> RendererOptions {
+        self.options
+    }
+
+    pub(crate) fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// How this cache's program draws every object.
+    pub(crate) fn drawing(&self) -> Drawing {
+        Drawing::of(&self.program, self.options.color_format)
+    }
+
+    /// The key of the full-image pipeline of a [`Program::Custom`] cache.
+    pub(crate) fn fullscreen_key(&self) -> FeatureKey {
+        FeatureKey {
+            target: TargetWrite::of(self.options.color_format),
+            ..FeatureKey::general(PipelineKind::Fullscreen)
+        }
+    }
+
+    pub(crate) fn layouts(&self) -> (&wgpu::BindGroupLayout, &wgpu::BindGroupLayout) {
+        (&self.frame_layout, &self.object_layout)
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    pub(crate) fn pipeline(&self, key: &FeatureKey) -> Option<&wgpu::RenderPipeline> {
+        self.pipelines.get(key)
+    }
+
+    /// Builds (or finds) the pipeline of `key`.
+    pub(crate) fn ensure(&mut self, device: &wgpu::Device, key: FeatureKey) {
+        if self.pipelines.contains_key(&key) {
+            return;
+        }
+        let source_key = key.source_key();
+        let program = &self.program;
+        let module = self.modules.entry(source_key).or_insert_with(|| {
+            let source = match program {
+                Program::Custom(user) => user_variant_source(&source_key, user),
+                _ => variant_source(&source_key),
+            };
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("shade shader variant"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            })
+        });
+        let pipeline = create(device, &self.pipeline_layout, module, self.options, key);
+        self.pipelines.insert(key, pipeline);
+    }
+}
+
+/// Entry points and vertex layout of `kind`.
+fn stages(
+    kind: PipelineKind,
+) -> (
+    &'static str,
+    &'static str,
+    Option<wgpu::VertexBufferLayout<'static>>,
+) {
+    match kind {
+        PipelineKind::Mode(ShadingMode::Flat) => ("vs_flat", "fs_flat", Some(FacetVertex::LAYOUT)),
+        PipelineKind::Mode(ShadingMode::Gouraud) => {
+            ("vs_gouraud", "fs_gouraud", Some(SmoothVertex::LAYOUT))
+        }
+        PipelineKind::Mode(ShadingMode::Phong) => {
+            ("vs_phong", "fs_phong", Some(SmoothVertex::LAYOUT))
+        }
+        PipelineKind::Custom => ("vs_phong", "fs_custom", Some(SmoothVertex::LAYOUT)),
+        PipelineKind::Fullscreen => ("vs_fullscreen", "fs_fullscreen", None),
+        PipelineKind::Floor { faceted: false } => {
+            ("vs_floor", "fs_floor", Some(SmoothVertex::LAYOUT))
+        }
+        PipelineKind::Floor { faceted: true } => {
+            ("vs_floor", "fs_floor", Some(FacetVertex::LAYOUT))
+        }
+    }
+}
+
+/// Builds the pipeline of `key` from `module`.
+fn create(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    options: RendererOptions,
+    key: FeatureKey,
+) -> wgpu::RenderPipeline {
+    let (vs, fs, buffers) = stages(key.kind);
+    let fs = if key.target == TargetWrite::F32Bits {
+        format!("{fs}_bits")
+    } else {
+        fs.to_owned()
+    };
+    let compilation_options = wgpu::PipelineCompilationOptions::default();
+    let mut buffers: Vec<Option<wgpu::VertexBufferLayout<'static>>> =
+        buffers.into_iter().map(Some).collect();
+    if key.vertex_color && !buffers.is_empty() {
+        buffers.push(Some(COLOR_LAYOUT));
+    }
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(&fs),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vs),
+            compilation_options: compilation_options.clone(),
+            buffers: &buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            // Closed meshes seen from outside cull their back faces (see `FeatureKey::cull_back`):
+            // counter-clockwise on screen for a mirroring model matrix. Open meshes keep both
+            // sides, lit two-sided.
+            cull_mode: key.cull_back.then_some(if key.mirrored {
+                wgpu::Face::Front
+            } else {
+                wgpu::Face::Back
+            }),
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Greater),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: options.sample_count,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(&fs),
+            compilation_options,
+            targets: &[Some(wgpu::ColorTargetState {
+                format: options.color_format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}

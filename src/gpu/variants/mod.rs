@@ -1,0 +1,46 @@
+//! The key layer, in one place: what a renderer draws ([`Program`]), what each draw is
+//! ([`PipelineKind`]), the [`FeatureKey`] that selects a shader variant and its pipeline, the
+//! preprocessor that cuts a variant out of the WGSL files, the composed sources, and the variants
+//! a scene is drawn with ([`scene_variants`]).
+
+mod key;
+pub mod preprocess;
+mod sources;
+
+pub(crate) use key::{key_for, object_keys, Drawing, SceneFeatures};
+pub use key::{FeatureKey, LightBucket, PipelineKind, Program, TargetWrite};
+pub use sources::{
+    custom_shader_source, mesh_shader_source, user_variant_source, validate_wgsl, variant_source,
+    CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
+};
+
+use super::mesh_buffers::{load_mesh, MeshInfo};
+use crate::gpu::error::RenderError;
+
+/// Every distinct shader variant `scene` is drawn with by `program` (specialised, or the general
+/// one), with its key, without a GPU: model files are read to know their shapes.
+///
+/// # Errors
+/// [`RenderError::Mesh`] if a mesh cannot be read.
+pub fn scene_variants(
+    scene: &crate::Scene,
+    program: &Program,
+) -> Result<Vec<(FeatureKey, String)>, RenderError> {
+    let infos = scene
+        .objects
+        .iter()
+        .map(|o| load_mesh(&o.mesh, scene).map(|m| MeshInfo::of_smooth(&m, scene.shading.normals)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let drawing = Drawing::of(program, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let mut out: Vec<(FeatureKey, String)> = Vec::new();
+    for key in object_keys(scene, &infos, drawing) {
+        if !out.iter().any(|(k, _)| *k == key) {
+            let source = match program {
+                Program::Custom(user) => user_variant_source(&key.source_key(), user),
+                _ => variant_source(&key.source_key()),
+            };
+            out.push((key, source));
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,316 @@
+//! The rules of scene files, applied to a scene however it was made: [`Scene::validate`]. Each
+//! rule names the key as a scene file would (`light[1].cone_deg`, `material.red.ka`) and the
+//! allowed range, in the same words the TOML reader uses.
+
+use glam::DVec3;
+
+use super::values::{MAX_IMAGE_SIDE, MAX_SEGMENTS};
+use super::{Light, MeshSource, Scene, SceneError};
+
+/// The first rule a value breaks.
+type Checked = Result<(), SceneError>;
+
+fn bad(key: impl Into<String>, message: impl Into<String>) -> SceneError {
+    SceneError::Value {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+fn number(key: &str, v: f64, ok: fn(f64) -> bool, rule: &str) -> Checked {
+    if v.is_finite() && ok(v) {
+        Ok(())
+    } else {
+        Err(bad(key, format!("{v} is out of range: {rule}")))
+    }
+}
+
+fn vector(key: &str, v: DVec3, ok: fn(f64) -> bool, rule: &str) -> Checked {
+    for c in v.to_array() {
+        if !(c.is_finite() && ok(c)) {
+            return Err(bad(key, format!("{c} is out of range: {rule}")));
+        }
+    }
+    Ok(())
+}
+
+const FINITE: &str = "each component must be a finite number";
+const COLOR: &str = "each channel must be >= 0";
+const COEFFICIENT: &str = "each channel must be in 0..1";
+const NON_NEGATIVE: &str = "must be a finite number >= 0";
+const CONE: &str = "must be in [0, 180] degrees";
+
+fn any(_: f64) -> bool {
+    true
+}
+
+fn non_negative(v: f64) -> bool {
+    v >= 0.0
+}
+
+fn direction(key: &str, v: DVec3) -> Checked {
+    vector(key, v, any, FINITE)?;
+    if v.length_squared() > 0.0 && v.length_squared().is_finite() {
+        Ok(())
+    } else {
+        Err(bad(key, "a direction must have a non-zero, finite length"))
+    }
+}
+
+impl Scene {
+    /// Checks every rule the scene file reader applies, for a scene built in code or changed
+    /// since it was read: image sizes in `1..=16384`, a camera whose eye differs from its target
+    /// with an up not parallel to the view, `near` in `(0, far)`, `fov_y_deg` in `(0, 180)`,
+    /// finite positions, non-zero directions, colours and intensities `>= 0`, cones in `[0, 180]`
+    /// with the inner one no wider, coefficients in `0..1`, exponents `>= 0`, segments in
+    /// `1..=4096`, finite transforms and material indices that exist. The renderer runs it in
+    /// [`Renderer::prepare`](crate::Renderer::prepare) and on every update.
+    ///
+    /// ```
+    /// let mut scene = shade::Scene::demo();
+    /// assert!(scene.validate().is_ok());
+    /// scene.camera.target = scene.camera.eye;
+    /// let err = scene.validate().unwrap_err();
+    /// assert_eq!(err.to_string(), "`camera.target`: eye and target must differ");
+    /// ```
+    ///
+    /// # Errors
+    /// [`SceneError::Value`] naming the key and the allowed range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        self.validate_image()?;
+        self.validate_camera()?;
+        vector("ambient.color", self.ambient.color, non_negative, COLOR)?;
+        number(
+            "ambient.intensity",
+            self.ambient.intensity,
+            non_negative,
+            NON_NEGATIVE,
+        )?;
+        for (i, light) in self.lights.iter().enumerate() {
+            validate_light(i, light)?;
+        }
+        for (name, m) in &self.materials {
+            let key = |field: &str| format!("material.{name}.{field}");
+            let unit = |v: f64| (0.0..=1.0).contains(&v);
+            vector(&key("ka"), m.ka, unit, COEFFICIENT)?;
+            vector(&key("kd"), m.kd, unit, COEFFICIENT)?;
+            vector(&key("ks"), m.ks, unit, COEFFICIENT)?;
+            number(&key("n"), m.n, non_negative, NON_NEGATIVE)?;
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            let key = |field: &str| format!("object[{i}].{field}");
+            if o.material >= self.materials.len() {
+                return Err(bad(
+                    key("material"),
+                    format!(
+                        "material index {} is out of range: the scene has {} materials",
+                        o.material,
+                        self.materials.len()
+                    ),
+                ));
+            }
+            if let MeshSource::Builtin { segments, .. } = o.mesh {
+                if !(1..=MAX_SEGMENTS).contains(&segments) {
+                    return Err(bad(
+                        key("segments"),
+                        format!(
+                            "{segments} is out of range: must be an integer in 1..={MAX_SEGMENTS}"
+                        ),
+                    ));
+                }
+            }
+            vector(&key("translate"), o.transform.translate, any, FINITE)?;
+            vector(&key("rotate_deg"), o.transform.rotate_deg, any, FINITE)?;
+            vector(&key("scale"), o.transform.scale, any, FINITE)?;
+        }
+        Ok(())
+    }
+
+    fn validate_image(&self) -> Checked {
+        for (key, v) in [
+            ("image.width", self.image.width),
+            ("image.height", self.image.height),
+        ] {
+            if !(1..=MAX_IMAGE_SIDE).contains(&v) {
+                return Err(bad(
+                    key,
+                    format!("{v} is out of range: must be an integer in 1..={MAX_IMAGE_SIDE}"),
+                ));
+            }
+        }
+        vector(
+            "image.background",
+            self.image.background,
+            non_negative,
+            COLOR,
+        )
+    }
+
+    fn validate_camera(&self) -> Checked {
+        let c = &self.camera;
+        vector("camera.eye", c.eye, any, FINITE)?;
+        vector("camera.target", c.target, any, FINITE)?;
+        vector("camera.up", c.up, any, FINITE)?;
+        number(
+            "camera.fov_y_deg",
+            c.fov_y_deg,
+            |v| v > 0.0 && v < 180.0,
+            "must be in (0, 180) degrees",
+        )?;
+        number(
+            "camera.near",
+            c.near,
+            |v| v > 0.0,
+            "must be a finite number > 0",
+        )?;
+        number(
+            "camera.far",
+            c.far,
+            |v| v > 0.0,
+            "must be a finite number > 0",
+        )?;
+        if c.near >= c.far {
+            return Err(bad(
+                "camera.far",
+                format!("near ({}) must be less than far ({})", c.near, c.far),
+            ));
+        }
+        let Some(view) = (c.target - c.eye).try_normalize() else {
+            return Err(bad("camera.target", "eye and target must differ"));
+        };
+        let parallel =
+            c.up.try_normalize()
+                .is_none_or(|up| view.cross(up).length() < 1e-9);
+        if parallel {
+            return Err(bad(
+                "camera.up",
+                "up must not be parallel to the view direction (target - eye)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn validate_light(i: usize, light: &Light) -> Checked {
+    let key = |field: &str| format!("light[{i}].{field}");
+    let (color, intensity) = match *light {
+        Light::Point {
+            color, intensity, ..
+        }
+        | Light::Spot {
+            color, intensity, ..
+        }
+        | Light::Directional {
+            color, intensity, ..
+        } => (color, intensity),
+    };
+    vector(&key("color"), color, non_negative, COLOR)?;
+    number(&key("intensity"), intensity, non_negative, NON_NEGATIVE)?;
+    match *light {
+        Light::Point { position, .. } => vector(&key("position"), position, any, FINITE)?,
+        Light::Spot {
+            position,
+            direction: d,
+            cone_deg,
+            inner_cone_deg,
+            ..
+        } => {
+            vector(&key("position"), position, any, FINITE)?;
+            direction(&key("direction"), d)?;
+            let cone = |v: f64| (0.0..=180.0).contains(&v);
+            number(&key("cone_deg"), cone_deg, cone, CONE)?;
+            number(&key("inner_cone_deg"), inner_cone_deg, cone, CONE)?;
+            if inner_cone_deg > cone_deg {
+                return Err(bad(
+                    key("inner_cone_deg"),
+                    format!("must be <= cone_deg ({cone_deg}), got {inner_cone_deg}"),
+                ));
+            }
+        }
+        Light::Directional { direction: d, .. } => direction(&key("direction"), d)?,
+    }
+    let a = light.attenuation();
+    let factors = DVec3::new(a.constant, a.linear, a.quadratic);
+    vector(
+        &key("attenuation"),
+        factors,
+        non_negative,
+        "each factor must be a finite number >= 0",
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Attenuation, BuiltinMesh, Object, Transform};
+
+    fn broken(change: impl FnOnce(&mut Scene)) -> String {
+        let mut s = Scene::demo();
+        change(&mut s);
+        s.validate().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn the_demo_and_every_shipped_scene_pass() {
+        Scene::demo().validate().unwrap();
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            Scene::load(&path)
+                .unwrap()
+                .validate()
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+    }
+
+    #[test]
+    fn each_rule_names_its_key_and_range() {
+        assert!(broken(|s| s.camera.target = s.camera.eye).contains("`camera.target`"));
+        assert!(broken(|s| s.camera.up = s.camera.target - s.camera.eye).contains("`camera.up`"));
+        assert!(broken(|s| s.camera.fov_y_deg = 180.0).contains("(0, 180)"));
+        assert!(broken(|s| s.camera.near = s.camera.far).contains("`camera.far`"));
+        assert!(broken(|s| s.image.width = 0).contains("1..=16384"));
+        let inner = broken(|s| {
+            s.lights.push(Light::Spot {
+                position: DVec3::Y,
+                direction: -DVec3::Y,
+                cone_deg: 20.0,
+                inner_cone_deg: 30.0,
+                color: DVec3::ONE,
+                intensity: 1.0,
+                attenuation: Attenuation::NONE,
+            })
+        });
+        assert!(
+            inner.contains("inner_cone_deg") && inner.contains("<= cone_deg (20)"),
+            "{inner}"
+        );
+        let nan = broken(|s| {
+            if let Light::Point { intensity, .. } = &mut s.lights[0] {
+                *intensity = f64::NAN;
+            }
+        });
+        assert!(
+            nan.contains("`light[0].intensity`") && nan.contains("NaN"),
+            "{nan}"
+        );
+        let zero = broken(|s| {
+            s.objects.push(Object {
+                mesh: MeshSource::Builtin {
+                    shape: BuiltinMesh::Sphere,
+                    segments: 0,
+                },
+                material: 0,
+                transform: Transform::default(),
+                shading: None,
+            })
+        });
+        assert!(
+            zero.contains("segments") && zero.contains("1..=4096"),
+            "{zero}"
+        );
+        assert!(broken(|s| s.objects[0].material = 99).contains("`object[0].material`"));
+        assert!(broken(|s| s.materials[0].1.ka.x = 1.5).contains("material.default.ka"));
+        assert!(broken(|s| s.objects[0].transform.scale.y = f64::INFINITY).contains("scale"));
+    }
+}
