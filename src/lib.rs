@@ -43,6 +43,7 @@ pub mod import;
 pub mod lighting;
 pub mod mesh;
 pub mod output;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod scene;
 

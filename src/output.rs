@@ -60,33 +60,79 @@ pub fn write_exr(image: &image::Rgba32FImage, path: &Path) -> Result<(), RenderE
     write_atomically(path, &bytes)
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename: a reader
+/// sees the old file or the whole new one, never a part.
 ///
 /// # Errors
 /// [`RenderError::Write`]; `path` is then untouched.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| write_error(path, "the output path names no file"))?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        write_error(path, e)
-    })
+    let mut file = AtomicFile::create(path)?;
+    file.write_all(bytes).map_err(|e| write_error(path, e))?;
+    file.commit()
+}
+
+/// A file written in full before it replaces `path` (a temporary file in the same folder,
+/// renamed over it by [`AtomicFile::commit`]); dropped uncommitted, it is removed and `path` is
+/// untouched. For outputs written in pieces (tiled renders, streamed PNGs).
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    temp: tempfile::NamedTempFile,
+}
+
+impl AtomicFile {
+    /// A temporary file beside `path`.
+    ///
+    /// # Errors
+    /// [`RenderError::Write`] if the folder cannot hold it.
+    pub fn create(path: &Path) -> Result<Self, RenderError> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let name = path
+            .file_name()
+            .ok_or_else(|| write_error(path, "the output path names no file"))?;
+        let prefix = format!(".{}.", name.to_string_lossy());
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // A temporary file is private (0600); an output is an ordinary file (0644, as with the
+        // usual umask).
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+        let temp = builder
+            .tempfile_in(&dir)
+            .map_err(|e| write_error(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            temp,
+        })
+    }
+
+    /// Syncs the written bytes and renames the file over the target path.
+    ///
+    /// # Errors
+    /// [`RenderError::Write`]; the target is then untouched.
+    pub fn commit(self) -> Result<(), RenderError> {
+        self.temp
+            .as_file()
+            .sync_all()
+            .map_err(|e| write_error(&self.path, e))?;
+        self.temp
+            .persist(&self.path)
+            .map(|_| ())
+            .map_err(|e| write_error(&self.path, e.error))
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.temp.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.temp.flush()
+    }
 }
 
 fn write_error(path: &Path, e: impl std::fmt::Display) -> RenderError {
@@ -102,8 +148,8 @@ mod tests {
 
     #[test]
     fn failed_write_leaves_nothing_behind() {
-        let dir = std::env::temp_dir().join(format!("shade-output-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         let target = dir.join("missing-folder").join("out.png");
         let img = image::RgbaImage::new(2, 2);
         assert!(matches!(
@@ -113,12 +159,11 @@ mod tests {
         let ok = dir.join("out.png");
         write_png(&img, &ok).unwrap();
         assert_eq!(image::open(&ok).unwrap().width(), 2);
-        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        let leftovers: Vec<_> = std::fs::read_dir(dir)
             .unwrap()
             .filter_map(Result::ok)
             .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
             .collect();
         assert!(leftovers.is_empty());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -145,8 +145,8 @@ proptest! {
     fn the_model_importers_never_panic(seed in any::<prop::sample::Index>(), edits in edits()) {
         let seeds = model_seeds();
         let (ext, bytes) = &seeds[seed.index(seeds.len())];
-        let dir = std::env::temp_dir().join(format!("shade-fuzz-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         let path = dir.join(format!("input.{ext}"));
         std::fs::write(&path, apply(bytes, &edits)).unwrap();
         // The importers catch panics of their dependencies themselves; a panic here is theirs.

@@ -196,8 +196,7 @@ fn mutation_result(
     mutated: &Scene,
     tolerance: Tolerance,
 ) -> Result<shade::golden::Report, GoldenError> {
-    let dir = std::env::temp_dir().join(format!("shade-mutation-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::temp_dir(&format!("mutation-{name}"));
     let checker = Checker::new(dir.join("ref"), dir.join("out"))
         .tolerance(tolerance)
         .bless(BlessPolicy::NEVER);
@@ -206,9 +205,7 @@ fn mutation_result(
         .bless(BlessPolicy::names([name]))
         .check(name, &common::render(&mutation_base()))
         .unwrap();
-    let result = checker.check(name, &common::render(mutated));
-    let _ = std::fs::remove_dir_all(&dir);
-    result
+    checker.check(name, &common::render(mutated))
 }
 
 fn assert_mutation_fails(name: &str, mutated: Scene) {
@@ -274,7 +271,7 @@ fn identical_renders_pass_exact_and_are_bit_identical() {
 
 #[test]
 fn a_missing_reference_fails_and_says_how_to_bless() {
-    let dir = std::env::temp_dir().join(format!("shade-missing-ref-{}", std::process::id()));
+    let dir = common::temp_dir("missing-ref");
     let checker = Checker::new(dir.join("ref"), dir.join("out")).bless(BlessPolicy::NEVER);
     let err = checker
         .check("nothing-here", &common::render(&mutation_base()))
@@ -282,5 +279,4 @@ fn a_missing_reference_fails_and_says_how_to_bless() {
     assert!(matches!(err, GoldenError::MissingReference { .. }), "{err}");
     assert!(err.to_string().contains("SHADE_BLESS"), "{err}");
     assert!(!Path::new(&dir.join("ref/nothing-here.png")).exists());
-    let _ = std::fs::remove_dir_all(&dir);
 }

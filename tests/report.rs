@@ -217,8 +217,9 @@ fn findings_and_files_are_complete() {
         .expect("a flat slope");
     assert!((-0.8..-0.3).contains(&flat), "flat slope {flat}");
 
-    let dir = std::env::temp_dir().join(format!("shade-report-test-{}", std::process::id()));
-    output::write_files(&dir, rows, &findings, "test adapter").unwrap();
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
+    output::write_files(dir, rows, &findings, "test adapter").unwrap();
     let csv = std::fs::read_to_string(dir.join("report.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     for column in [
@@ -248,7 +249,7 @@ fn findings_and_files_are_complete() {
     let (back, adapter) = output::read_rows(&dir.join("report.json")).unwrap();
     assert_eq!((back.len(), adapter.as_str()), (rows.len(), "test adapter"));
     assert_eq!(back[3].triangles, rows[3].triangles);
-    let pngs = plots::draw_all(&dir, rows, &findings).unwrap();
+    let pngs = plots::draw_all(dir, rows, &findings).unwrap();
     assert_eq!(pngs.len(), 2);
     for p in &pngs {
         let img = image::open(p).unwrap();
@@ -257,15 +258,15 @@ fn findings_and_files_are_complete() {
     }
     let md = std::fs::read_to_string(dir.join("findings.md")).unwrap();
     assert!(md.contains("Cheapest setting with PSNR >= 40 dB") && md.contains("test adapter"));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn the_command_redoes_table_files_and_plots_from_a_report() {
     let rows = small_sweep();
     let findings = analysis::Findings::new(rows, analysis::PSNR_BUDGET);
-    let dir = std::env::temp_dir().join(format!("shade-report-cli-{}", std::process::id()));
-    output::write_files(&dir, rows, &findings, "test adapter").unwrap();
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path();
+    output::write_files(dir, rows, &findings, "test adapter").unwrap();
     let out = dir.join("again");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_shade"))
         .args(["report", "--budget", "35", "--from"])
@@ -297,5 +298,4 @@ fn the_command_redoes_table_files_and_plots_from_a_report() {
     ] {
         assert!(out.join(file).is_file(), "{file} missing");
     }
-    std::fs::remove_dir_all(&dir).ok();
 }

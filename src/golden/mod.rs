@@ -18,7 +18,8 @@
 //! use image::{Rgba, RgbaImage};
 //! use shade::golden::{BlessPolicy, Checker, GoldenError, Tolerance};
 //!
-//! let dir = std::env::temp_dir().join(format!("shade-golden-doc-{}", std::process::id()));
+//! let dir = tempfile::tempdir().unwrap();
+//! let dir = dir.path();
 //! let render = RgbaImage::from_pixel(16, 16, Rgba([30, 60, 90, 255]));
 //! let checker = Checker::new(dir.join("refs"), dir.join("out"))
 //!     .tolerance(Tolerance::DEFAULT)
@@ -45,7 +46,6 @@
 //!     }
 //!     other => panic!("expected a mismatch, got {other:?}"),
 //! }
-//! # std::fs::remove_dir_all(&dir).ok();
 //! # Ok::<(), GoldenError>(())
 //! ```
 
@@ -80,14 +80,14 @@ pub use tolerance::{FlipThresholds, Tolerance};
 /// use image::{Rgba, RgbaImage};
 /// use shade::golden::{BlessPolicy, Checker};
 ///
-/// let dir = std::env::temp_dir().join(format!("shade-assert-golden-doc-{}", std::process::id()));
+/// let dir = tempfile::tempdir().unwrap();
+/// let dir = dir.path();
 /// let checker = Checker::new(dir.join("refs"), dir.join("out")).bless(BlessPolicy::ALL);
 /// let image = RgbaImage::from_pixel(2, 2, Rgba([1, 2, 3, 255]));
 /// let report = shade::assert_golden!(&checker, "tiny", &image); // blesses
 /// assert!(report.passed);
 /// let report = shade::assert_golden!(checker.bless(BlessPolicy::NEVER), "tiny", image);
 /// assert!(report.passed);
-/// # std::fs::remove_dir_all(&dir).ok();
 /// ```
 #[macro_export]
 macro_rules! assert_golden {
@@ -103,7 +103,6 @@ macro_rules! assert_golden {
 pub(crate) mod test_util {
     use image::{Rgba, RgbaImage};
     use std::path::PathBuf;
-    use std::sync::atomic::{AtomicU64, Ordering};
 
     /// A deterministic, varied test image (channels within 20..220, opaque).
     pub(crate) fn pattern(w: u32, h: u32) -> RgbaImage {
@@ -117,29 +116,16 @@ pub(crate) mod test_util {
         })
     }
 
-    /// A fresh, empty folder under the system temp dir, removed on drop.
-    pub(crate) struct TempDir(pub(crate) PathBuf);
+    /// A fresh, empty folder (its path, and the `tempfile::TempDir` that removes it on drop).
+    pub(crate) struct TempDir(pub(crate) PathBuf, #[allow(dead_code)] tempfile::TempDir);
 
     impl TempDir {
         pub(crate) fn new(tag: &str) -> TempDir {
-            static COUNTER: AtomicU64 = AtomicU64::new(0);
-            let nanos = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map(|d| d.as_nanos())
-                .unwrap_or(0);
-            let path = std::env::temp_dir().join(format!(
-                "shade-golden-{tag}-{}-{nanos}-{}",
-                std::process::id(),
-                COUNTER.fetch_add(1, Ordering::Relaxed)
-            ));
-            std::fs::create_dir_all(&path).unwrap();
-            TempDir(path)
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
+            let dir = tempfile::Builder::new()
+                .prefix(&format!("shade-golden-{tag}-"))
+                .tempdir()
+                .unwrap();
+            TempDir(dir.path().to_path_buf(), dir)
         }
     }
 }

@@ -262,6 +262,7 @@ impl PreparedScene {
     }
 
     /// Whether every draw already has the key `scene` needs (it [`fits`](Self::fits)).
+    #[cfg(feature = "report")]
     pub(crate) fn has_keys_of(&self, cache: &PipelineCache, scene: &Scene) -> bool {
         let features = SceneFeatures::of(scene);
         let drawing = cache.drawing();

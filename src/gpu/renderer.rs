@@ -133,6 +133,7 @@ impl Renderer {
 
     /// Whether `scene` is drawn by `prepared` as it stands: the same buffers and pipeline keys,
     /// so [`Renderer::update`] would only write buffers.
+    #[cfg(feature = "report")]
     pub(crate) fn draws_as_prepared(&self, prepared: &PreparedScene, scene: &Scene) -> bool {
         prepared.fits(scene, self.cache.drawing().drawn_as)
             && prepared.has_keys_of(&self.cache, scene)

@@ -28,8 +28,7 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
     let document = gltf::Document::from_json_without_validation(root);
     check_version(reader, &document)?;
     check_position_references(reader, &document)?;
-    let custom_attributes_ok = custom_attributes_named_by_underscore(json);
-    validate(reader, &document, custom_attributes_ok)?;
+    validate(reader, &document)?;
     let buffers = buffers::load(reader, &document, blob)?;
     drop(bytes);
     gltf_nodes::build(reader, &document, &buffers)
@@ -76,43 +75,6 @@ fn parse_version(v: &str) -> Option<(u32, u32)> {
     Some((number(major)?, number(minor)?))
 }
 
-/// Whether every primitive attribute (and morph target attribute) whose name is not a glTF
-/// semantic starts with `_`, as application-specific attributes must: the crate (built without
-/// its `extras` feature) reports those as invalid, the specification allows them, and shade
-/// does not read them.
-fn custom_attributes_named_by_underscore(json: &[u8]) -> bool {
-    let Ok(value) = serde_json::from_slice::<serde_json::Value>(json) else {
-        return false;
-    };
-    let known = |name: &str| {
-        matches!(name, "POSITION" | "NORMAL" | "TANGENT")
-            || ["TEXCOORD_", "COLOR_", "JOINTS_", "WEIGHTS_"]
-                .iter()
-                .any(|p| {
-                    name.strip_prefix(p)
-                        .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-                })
-    };
-    let fine = |map: &serde_json::Value| {
-        map.as_object()
-            .is_none_or(|m| m.keys().all(|k| known(k) || k.starts_with('_')))
-    };
-    let meshes = value.get("meshes").and_then(|m| m.as_array());
-    meshes.is_none_or(|meshes| {
-        meshes.iter().all(|mesh| {
-            let prims = mesh.get("primitives").and_then(|p| p.as_array());
-            prims.is_none_or(|prims| {
-                prims.iter().all(|p| {
-                    p.get("attributes").is_none_or(fine)
-                        && p.get("targets")
-                            .and_then(|t| t.as_array())
-                            .is_none_or(|t| t.iter().all(fine))
-                })
-            })
-        })
-    })
-}
-
 /// The crate's validation indexes `accessors` with each primitive's POSITION without a bounds
 /// check; refuse a dangling one here, with a clear message, before it runs.
 fn check_position_references(reader: &Reader, doc: &gltf::Document) -> Result<(), ImportError> {
@@ -144,16 +106,10 @@ fn semantic_name(s: &gltf::json::validation::Checked<gltf::json::mesh::Semantic>
 
 /// Whether the crate reports `rule` at `path` although the specification allows it, and shade
 /// does not need what is missing: an accessor without a buffer view (its data is zeros, or sparse
-/// values over zeros), a texture without a source (textures are not sampled), a primitive
-/// without POSITION (skipped, as glTF 2.0.1 says) and, when `custom_attributes_ok`, attributes
-/// named with a leading `_` (not read).
-fn allowed(path: &str, rule: &Rule, custom_attributes_ok: bool) -> bool {
-    if custom_attributes_ok
-        && matches!(rule, Rule::Invalid)
-        && path.ends_with(".attributes[\"<invalid semantic name>\"]")
-    {
-        return true;
-    }
+/// values over zeros) and a primitive without POSITION (skipped, as glTF 2.0.1 says). The crate's
+/// own features cover the rest: `extras` reads application attributes named with a leading `_`,
+/// `allow_empty_texture` a texture without a source.
+fn allowed(path: &str, rule: &Rule) -> bool {
     if !matches!(rule, Rule::Missing) {
         return false;
     }
@@ -171,20 +127,16 @@ fn allowed(path: &str, rule: &Rule, custom_attributes_ok: bool) -> bool {
                         .all(|b| b.is_ascii_digit())
             })
     };
-    tail("accessors", ".bufferView") || tail("textures", ".source")
+    tail("accessors", ".bufferView")
 }
 
-fn validate(
-    reader: &Reader,
-    doc: &gltf::Document,
-    custom_attributes_ok: bool,
-) -> Result<(), ImportError> {
+fn validate(reader: &Reader, doc: &gltf::Document) -> Result<(), ImportError> {
     let root = doc.as_json();
     let mut problems: Vec<String> = Vec::new();
     let mut count = 0usize;
     root.validate(root, gltf::json::Path::new, &mut |path, rule| {
         let path = path();
-        if allowed(path.as_str(), &rule, custom_attributes_ok) {
+        if allowed(path.as_str(), &rule) {
             return;
         }
         count += 1;
@@ -218,10 +170,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_the_two_spec_allowed_omissions_are_forgiven() {
-        let ok = |p: &str, r: Rule| allowed(p, &r, false);
+    fn only_the_spec_allowed_omissions_are_forgiven() {
+        let ok = |p: &str, r: Rule| allowed(p, &r);
         assert!(ok("accessors[3].bufferView", Rule::Missing));
-        assert!(ok("textures[0].source", Rule::Missing));
         assert!(ok(
             "meshes[0].primitives[0].attributes[\"POSITION\"]",
             Rule::Missing
@@ -232,27 +183,31 @@ mod tests {
         assert!(!ok("accessors.bufferView", Rule::Missing));
         let custom = "meshes[0].primitives[0].attributes[\"<invalid semantic name>\"]";
         assert!(!ok(custom, Rule::Invalid));
-        assert!(allowed(custom, &Rule::Invalid, true));
     }
 
+    /// The crate's `extras` and `allow_empty_texture` features forgive what the specification
+    /// allows: application attributes named with a leading `_`, and a texture without a source;
+    /// an unknown attribute without the underscore is still invalid.
     #[test]
-    fn custom_attributes_need_a_leading_underscore() {
-        let f = |s: &str| custom_attributes_named_by_underscore(s.as_bytes());
-        assert!(f(
-            r#"{"meshes":[{"primitives":[{"attributes":{"POSITION":0,"__BARY":1}}]}]}"#
-        ));
-        assert!(f(
-            r#"{"meshes":[{"primitives":[{"attributes":{"TEXCOORD_1":0}}]}]}"#
-        ));
-        assert!(!f(
-            r#"{"meshes":[{"primitives":[{"attributes":{"UNKNOWN":0}}]}]}"#
-        ));
-        assert!(!f(
-            r#"{"meshes":[{"primitives":[{"attributes":{"COLOR_x":0}}]}]}"#
-        ));
-        assert!(!f(
-            r#"{"meshes":[{"primitives":[{"targets":[{"FOO":0}]}]}]}"#
-        ));
-        assert!(!f("not json"));
+    fn underscore_attributes_and_sourceless_textures_validate() {
+        let problems = |json: &str| {
+            let root = gltf::json::Root::from_slice(json.as_bytes()).unwrap();
+            let mut found = Vec::new();
+            root.validate(&root, gltf::json::Path::new, &mut |path, rule| {
+                found.push(format!("{}: {rule:?}", path()));
+            });
+            found
+        };
+        let base = r#""asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,1]},{"componentType":5126,"count":3,"type":"SCALAR"}]"#;
+        let with = |attrs: &str| {
+            format!(r#"{{{base},"meshes":[{{"primitives":[{{"attributes":{{{attrs}}}}}]}}]}}"#)
+        };
+        let fine = |p: &Vec<String>| p.iter().all(|s| s.contains("bufferView"));
+        let p = problems(&with(r#""POSITION":0,"_BARY":1"#));
+        assert!(fine(&p), "{p:?}");
+        assert!(!fine(&problems(&with(r#""POSITION":0,"UNKNOWN":1"#))));
+        assert!(problems(&format!(r#"{{{base},"textures":[{{}}]}}"#))
+            .iter()
+            .all(|s| s.contains("bufferView")));
     }
 }

@@ -348,10 +348,16 @@ pub fn pareto_front<'a>(rows: &[&'a Row]) -> Vec<&'a Row> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn row(mode: &str, triangles: u64, rmse: f64, ms: f64, highlight: Option<f64>) -> Row {
+    pub(crate) fn row(
+        mode: &str,
+        triangles: u64,
+        rmse: f64,
+        ms: f64,
+        highlight: Option<f64>,
+    ) -> Row {
         Row {
             surface: "sphere".into(),
             mode: mode.into(),

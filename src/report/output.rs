@@ -7,58 +7,23 @@ use super::analysis::{Findings, Setup, FLOOR_FACTOR, MISSED_HIGHLIGHT};
 use super::metrics::QUANTISATION_RMSE;
 use super::{ReportError, Row};
 
-/// The CSV header, one column per [`Row`] field.
+/// The CSV header, one column per [`Row`] field, in order (a test checks them against `Row`).
 pub const CSV_HEADER: &str = "surface,mode,specular,n,ks,lights,segments,triangles,vertices,\
 width,height,rmse,max,p99,psnr,rmse_interior,flip,covered,gross_px,silhouette_px,silhouette,highlight,gpu_ms,frame_ms,\
 first_ms";
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |v| format!("{v}"))
-}
-
-/// One CSV line (no newline) of `row`; `None` figures are empty.
-#[must_use]
-pub fn csv_line(r: &Row) -> String {
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.surface,
-        r.mode,
-        r.specular,
-        opt(r.n),
-        r.ks,
-        r.lights,
-        r.segments,
-        r.triangles,
-        r.vertices,
-        r.width,
-        r.height,
-        r.rmse,
-        r.max,
-        r.p99,
-        r.psnr,
-        r.rmse_interior,
-        opt(r.flip),
-        r.covered,
-        r.gross_px,
-        r.silhouette_px,
-        r.silhouette,
-        opt(r.highlight),
-        opt(r.gpu_ms),
-        r.frame_ms,
-        r.first_ms
-    )
-}
-
-/// The whole CSV file.
+/// The whole CSV file: the header, then one line per row, written by the `csv` crate from
+/// [`Row`]'s `Serialize` (a `None` figure is an empty field).
 #[must_use]
 pub fn csv(rows: &[Row]) -> String {
-    let mut out = String::from(CSV_HEADER);
-    out.push('\n');
-    for r in rows {
-        out.push_str(&csv_line(r));
-        out.push('\n');
-    }
-    out
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    w.write_record(CSV_HEADER.split(','))
+        .and_then(|()| rows.iter().try_for_each(|r| w.serialize(r)))
+        .expect("writing CSV into memory cannot fail");
+    String::from_utf8(w.into_inner().expect("an in-memory writer flushes"))
+        .expect("the CSV of rows is UTF-8")
 }
 
 /// The JSON document: adapter, rows and findings.
@@ -345,4 +310,21 @@ pub fn read_rows(path: &Path) -> Result<(Vec<Row>, String), ReportError> {
         r.psnr = super::metrics::psnr(r.rmse);
     }
     Ok((rows, adapter))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_names_rows_fields_in_order() {
+        let row = super::super::analysis::tests::row("phong", 400, 0.01, 2.0, None);
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(&row).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        assert_eq!(text.lines().next(), Some(CSV_HEADER));
+        let ours = csv(std::slice::from_ref(&row));
+        assert_eq!(ours.lines().nth(1), text.lines().nth(1));
+        assert_eq!(csv(&[]).trim_end(), CSV_HEADER);
+    }
 }

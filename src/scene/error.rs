@@ -147,26 +147,10 @@ fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
     let limit = (w.chars().count() / 3).max(2);
     candidates
         .iter()
-        .map(|c| (edit_distance(&w, c), *c))
+        .map(|c| (strsim::levenshtein(&w, c), *c))
         .filter(|(d, _)| *d <= limit)
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
-}
-
-/// Levenshtein distance.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
 }
 
 /// Builds an [`SceneError::Invalid`] for a span of `text`.
@@ -212,7 +196,6 @@ mod tests {
         assert!(with_suggestion(m).ends_with("did you mean `gouraud`?"));
         let m = "unknown field `zzzzzz`, expected one of `eye`, `target`";
         assert_eq!(with_suggestion(m), m);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 
     #[test]

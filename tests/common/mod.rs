@@ -209,12 +209,37 @@ pub const SAME_PICTURE: shade::golden::Tolerance = shade::golden::Tolerance {
     flip: None,
 };
 
-/// A fresh, empty scratch folder for this test binary.
-pub fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("shade-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty scratch folder, removed when dropped (a `tempfile::TempDir` that reads as
+/// its path).
+pub struct Scratch(tempfile::TempDir);
+
+impl std::ops::Deref for Scratch {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<std::path::Path> for Scratch {
+    fn as_ref(&self) -> &std::path::Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.path().as_os_str()
+    }
+}
+
+/// A fresh, empty scratch folder named after `name`.
+pub fn temp_dir(name: &str) -> Scratch {
+    Scratch(
+        tempfile::Builder::new()
+            .prefix(&format!("shade-test-{name}-"))
+            .tempdir()
+            .unwrap(),
+    )
 }
 
 /// Standard base64 with padding (for glTF data URIs written by tests).

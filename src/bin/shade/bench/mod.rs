@@ -174,7 +174,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             eprintln!("  timing {what}");
         }
     };
-    let tmp = TempDir::new()?;
+    let tmp = tempfile::Builder::new()
+        .prefix("shade-bench-")
+        .tempdir()
+        .context("cannot create a scratch folder")?;
     let mut results = Vec::new();
     for (path, scene) in &scenes {
         progress(&path.display().to_string());
@@ -257,7 +260,10 @@ fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
             if !args.json {
                 eprintln!("  soaking the batch: {small} scenes, then {large}");
             }
-            let tmp = TempDir::new()?;
+            let tmp = tempfile::Builder::new()
+                .prefix("shade-bench-")
+                .tempdir()
+                .context("cannot create a scratch folder")?;
             Some(soak::batch(&paths, tmp.path(), small, large)?)
         }
         [_, _] => None,
@@ -412,27 +418,5 @@ fn print_tables(report: &Report, timestamps: bool) {
                 opt(p.gpu_ms, 1.0, 2)
             );
         }
-    }
-}
-
-/// A folder for cold-run outputs, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new() -> Result<Self> {
-        let dir = std::env::temp_dir().join(format!("shade-bench-{}", std::process::id()));
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
-        Ok(Self(dir))
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
