@@ -28,7 +28,9 @@ fn custom_color(in: PhongOut, front_facing: bool) -> vec3<f32> {
     s.position = in.world;
     s.normal = phong_normal(in.world, in.normal, front_facing);
     s.view = safe_normalize(-in.world);
-    s.uv = in.clip.xy / vec2<f32>(f32(frame.viewport_width), f32(frame.viewport_height));
+    // Pixel position in the whole image (a tile's origin added), over the image size.
+    let pixel = in.clip.xy + vec2<f32>(f32(frame.tile_x), f32(frame.tile_y));
+    s.uv = pixel / vec2<f32>(f32(frame.viewport_width), f32(frame.viewport_height));
     return clamp(user_shade(s), vec3<f32>(0.0), vec3<f32>(1.0));
 }
 
@@ -60,11 +62,14 @@ fn vs_fullscreen(@builtin(vertex_index) index: u32) -> FullscreenOut {
 }
 
 fn fullscreen_color(in: FullscreenOut) -> vec3<f32> {
+    // The pixel of the whole image (a tile's origin added), not of the target.
+    let pixel = in.clip.xy + vec2<f32>(f32(frame.tile_x), f32(frame.tile_y));
+    let uv = pixel / vec2<f32>(f32(frame.viewport_width), f32(frame.viewport_height));
     var s: Surface;
-    s.position = vec3<f32>(in.uv.x * 2.0 - 1.0, 1.0 - in.uv.y * 2.0, 0.0);
+    s.position = vec3<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0);
     s.normal = vec3<f32>(0.0, 0.0, 1.0);
     s.view = vec3<f32>(0.0, 0.0, 1.0);
-    s.uv = in.uv;
+    s.uv = uv;
     return clamp(user_shade(s), vec3<f32>(0.0), vec3<f32>(1.0));
 }
 

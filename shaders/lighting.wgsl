@@ -5,7 +5,7 @@
 // Symbols                         | meaning                                   | space
 // --------------------------------|-------------------------------------------|----------------------
 // Frame                           | per-render uniform (view_proj, I_a,       | camera-relative world
-//                                 | specular form, size, tone map)            |
+//                                 | specular form, image size, tone map, tile)|
 // Light                           | one light, 64 bytes (src/gpu/uniforms.rs) | camera-relative world
 // Object                          | per-object uniform: model, normal matrix, | model → cam-rel world
 //                                 | material k_a k_d k_s n, facing sign       |
@@ -54,9 +54,12 @@ struct Frame {
     view_proj: mat4x4<f32>,   // camera-relative world → clip (reversed depth)
     ambient: vec4<f32>,       // rgb: I_a = color · intensity; a: unused (0)
     specular_form: u32,       // SPECULAR_PHONG or SPECULAR_BLINN_PHONG
-    viewport_width: u32,      // size of the target in pixels
+    viewport_width: u32,      // size of the whole image in pixels
     viewport_height: u32,
     tone_map: u32,            // TONE_CLAMP, TONE_REINHARD or TONE_NONE
+    tile_x: u32,              // where the target's first pixel lies in the image: (0, 0), or a
+    tile_y: u32,              // tile's origin when the image is drawn in tiles
+    reserved: vec2<u32>,
 }
 // The light counts per kind are not in Frame but in the storage light table (mesh.wgsl), and
 // no branch here tests a uniform value: see "Uniform values never decide a branch" there.

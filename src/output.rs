@@ -125,6 +125,12 @@ impl AtomicFile {
     }
 }
 
+impl std::io::Seek for AtomicFile {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.temp.seek(pos)
+    }
+}
+
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         self.temp.write(buf)
@@ -133,6 +139,161 @@ impl Write for AtomicFile {
     fn flush(&mut self) -> std::io::Result<()> {
         self.temp.flush()
     }
+}
+
+/// Where [`write_png_rows`] and [`write_exr_rows`] take the image's rows from: called once with a
+/// sink that takes the next rows (tightly packed RGBA, any number of whole rows at a time, top to
+/// bottom), it returns when it has given every row.
+pub type RowSource<'a, T> =
+    &'a mut dyn FnMut(&mut dyn FnMut(&[T]) -> Result<(), RenderError>) -> Result<(), RenderError>;
+
+/// Writes a `width`×`height` RGBA8 PNG to `path` from rows given a band at a time by `rows`, with
+/// the encoder settings of [`encode_png`]; only the current band is in memory. The file appears
+/// complete or not at all.
+///
+/// # Errors
+/// [`RenderError::Write`], or `rows`' own error, or too few or too many rows; `path` is then
+/// untouched.
+pub fn write_png_rows(
+    path: &Path,
+    (width, height): (u32, u32),
+    rows: RowSource<'_, u8>,
+) -> Result<(), RenderError> {
+    let mut file = AtomicFile::create(path)?;
+    {
+        let fail = |e: &dyn std::fmt::Display| write_error(path, e);
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(&mut file), width, height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
+        let mut writer = encoder.write_header().map_err(|e| fail(&e))?;
+        let mut stream = writer.stream_writer().map_err(|e| fail(&e))?;
+        let expected = u64::from(width) * u64::from(height) * 4;
+        let mut written = 0u64;
+        rows(&mut |band: &[u8]| {
+            written += band.len() as u64;
+            if written > expected {
+                return Err(fail(&"more rows than the image has"));
+            }
+            stream.write_all(band).map_err(|e| fail(&e))
+        })?;
+        if written != expected {
+            return Err(fail(&format!(
+                "{written} of {expected} bytes of rows were given"
+            )));
+        }
+        stream.finish().map_err(|e| fail(&e))?;
+        writer.finish().map_err(|e| fail(&e))?;
+    }
+    file.commit()
+}
+
+/// Writes a `width`×`height` linear RGBA f32 OpenEXR file to `path` from rows given a band at a
+/// time by `rows` (ZIP compression in blocks of 16 scan lines, increasing line order); only the
+/// current band and one block are in memory. The file appears complete or not at all.
+///
+/// # Errors
+/// As [`write_png_rows`].
+pub fn write_exr_rows(
+    path: &Path,
+    (width, height): (u32, u32),
+    rows: RowSource<'_, f32>,
+) -> Result<(), RenderError> {
+    use exr::block::chunk::Chunk;
+    use exr::block::writer::ChunksWriter;
+    use exr::block::{BlockIndex, UncompressedBlock};
+    use exr::math::Vec2;
+    use exr::meta::attribute::{ChannelDescription, LineOrder, SampleType, Text};
+    use exr::meta::header::Header;
+    use exr::meta::BlockDescription;
+
+    const LINES: usize = 16;
+    let fail = |e: &dyn std::fmt::Display| write_error(path, e);
+    let (w, h) = (width as usize, height as usize);
+    // Channels sorted by name, as OpenEXR stores them: A, B, G, R.
+    let channels = ["A", "B", "G", "R"]
+        .map(|n| ChannelDescription::named(Text::from(n), SampleType::F32))
+        .into_iter()
+        .collect();
+    let header = Header::new(Text::from("shade"), Vec2(w, h), channels).with_encoding(
+        exr::compression::Compression::ZIP16,
+        BlockDescription::ScanLines,
+        LineOrder::Increasing,
+    );
+    let mut file = AtomicFile::create(path)?;
+    let mut failure: Option<RenderError> = None;
+    let result = exr::block::write(
+        std::io::BufWriter::new(&mut file),
+        smallvec_of(header),
+        true,
+        |meta, writer| {
+            let mut pending: Vec<f32> = Vec::with_capacity(w * 4 * LINES);
+            let mut y = 0usize;
+            let emit = |lines: &[f32],
+                        y: &mut usize,
+                        writer: &mut exr::block::writer::ChunkWriter<_>|
+             -> exr::error::UnitResult {
+                let count = lines.len() / (w * 4);
+                let mut data = Vec::with_capacity(lines.len() * 4);
+                for line in lines.chunks_exact(w * 4) {
+                    // RGBA pixels to the A, B, G, R planes of one line.
+                    for channel in [3usize, 2, 1, 0] {
+                        for px in line.chunks_exact(4) {
+                            data.extend_from_slice(&px[channel].to_le_bytes());
+                        }
+                    }
+                }
+                let block = UncompressedBlock {
+                    index: BlockIndex {
+                        layer: 0,
+                        pixel_position: Vec2(0, *y),
+                        pixel_size: Vec2(w, count),
+                        level: Vec2(0, 0),
+                    },
+                    data,
+                };
+                let chunk: Chunk = block.compress_to_chunk(&meta.headers)?;
+                writer.write_chunk(*y / LINES, chunk)?;
+                *y += count;
+                Ok(())
+            };
+            let given = rows(&mut |band: &[f32]| {
+                pending.extend_from_slice(band);
+                while pending.len() >= w * 4 * LINES {
+                    let rest = pending.split_off(w * 4 * LINES);
+                    if y + LINES > h {
+                        return Err(fail(&"more rows than the image has"));
+                    }
+                    emit(&pending, &mut y, writer).map_err(|e| fail(&e))?;
+                    pending = rest;
+                }
+                Ok(())
+            });
+            if let Err(e) = given {
+                failure = Some(e);
+                return Err(exr::error::Error::Aborted);
+            }
+            if !pending.is_empty() {
+                emit(&pending, &mut y, writer)?;
+            }
+            if y != h {
+                failure = Some(fail(&format!("{y} of {h} rows were given")));
+                return Err(exr::error::Error::Aborted);
+            }
+            Ok(())
+        },
+    );
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    result.map_err(|e| fail(&e))?;
+    file.commit()
+}
+
+fn smallvec_of(header: exr::meta::header::Header) -> exr::meta::Headers {
+    let mut headers = exr::meta::Headers::new();
+    headers.push(header);
+    headers
 }
 
 fn write_error(path: &Path, e: impl std::fmt::Display) -> RenderError {

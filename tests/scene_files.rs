@@ -244,8 +244,8 @@ fn wrong_types_are_named() {
 
 #[test]
 fn out_of_range_values_state_the_rule() {
-    rejects("[image]\nwidth = 0\n", 2, "image.width", "1..=16384");
-    rejects("[image]\nheight = 100000\n", 2, "image.height", "1..=16384");
+    rejects("[image]\nwidth = 0\n", 2, "image.width", "1..=65536");
+    rejects("[image]\nheight = 100000\n", 2, "image.height", "1..=65536");
     rejects("[material.m]\nkd = 1.5\n", 2, "material.m.kd", "0..1");
     rejects(
         "[material.m]\nks = [0.5, -0.1, 0.5]\n",

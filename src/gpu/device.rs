@@ -116,6 +116,40 @@ impl HeadlessGpu {
     }
 }
 
+/// Whether `device` is lost (destroyed, or reset by the driver): on a lost device wgpu creates
+/// buffers without complaint but every one is invalid, so a 4-byte write to a new buffer, which
+/// cannot fail on a working device, fails. Cheap enough for the error paths, where it tells a
+/// lost device from an ordinary error.
+pub(crate) fn device_is_lost(device: &wgpu::Device, queue: &wgpu::Queue) -> bool {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let probe = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("shade device probe"),
+        size: 4,
+        usage: wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    queue.write_buffer(&probe, 0, &[0; 4]);
+    pollster::block_on(scope.pop()).is_some()
+}
+
+/// `error` as [`RenderError::DeviceLost`] when `device` turns out to be lost, else unchanged.
+pub(crate) fn lost_or(
+    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    during: &'static str,
+    error: RenderError,
+) -> RenderError {
+    match error {
+        RenderError::DeviceLost { .. } => error,
+        RenderError::Gpu { .. } | RenderError::Readback { .. } if device_is_lost(device, queue) => {
+            RenderError::DeviceLost {
+                during,
+                message: error.to_string(),
+            }
+        }
+        other => other,
+    }
+}
+
 fn instance(backends: wgpu::Backends) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     desc.backends = backends;

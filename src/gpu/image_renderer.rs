@@ -3,12 +3,15 @@
 //! batch costs only its draw and its copy out.
 
 use super::attachments::OffscreenTarget;
+use super::device::lost_or;
 use super::error::RenderError;
 use super::prepared::PreparedScene;
 use super::readback::{read_rows, record_copy, RowLayout};
 use super::renderer::Renderer;
 use super::texels::into_rgba8;
+use super::tiles::{place, TilePlan};
 use super::timer::GpuTimer;
+use super::uniforms::Viewport;
 use crate::scene::Scene;
 
 /// Image sizes whose target and readback buffer an [`ImageRenderer`] keeps (the most recently
@@ -61,6 +64,33 @@ pub struct ImageRenderer {
     timing: bool,
     last_gpu_ms: Option<f64>,
     fullscreen: bool,
+    /// Tiles at most this many pixels a side; `None`: the device's largest texture.
+    tile_side: Option<u32>,
+}
+
+/// Images this large or larger are refused by the in-memory paths ([`ImageRenderer::render`]):
+/// draw them with [`ImageRenderer::render_rows`], which holds one row band at a time.
+pub const MAX_IMAGE_BYTES: u64 = 4 << 30;
+
+/// Rows of an image drawn by [`ImageRenderer::render_rows`], handed on in order.
+#[derive(Debug)]
+pub struct RowBand<'a> {
+    /// The band's first row in the image.
+    pub y: u32,
+    /// How many rows it holds.
+    pub rows: u32,
+    /// Its pixels, tightly packed, row after row of the whole width.
+    pub pixels: BandPixels<'a>,
+}
+
+/// The pixels of a [`RowBand`]: RGBA8 (from an 8-bit target, encoded as it stores them, or a
+/// half-float one encoded as the scene says) or linear RGBA f32 (from a float target).
+#[derive(Debug)]
+pub enum BandPixels<'a> {
+    /// Four bytes a pixel.
+    Rgba8(&'a [u8]),
+    /// Four floats a pixel.
+    Rgba32F(&'a [f32]),
 }
 
 impl ImageRenderer {
@@ -74,7 +104,30 @@ impl ImageRenderer {
             timing: true,
             last_gpu_ms: None,
             fullscreen: false,
+            tile_side: None,
         }
+    }
+
+    /// Draws images larger than `side` pixels in either direction in tiles of at most
+    /// `side`×`side` (`None`, the default: the device's largest texture). Each tile uses an
+    /// off-centre sub-frustum of the same camera, so the tiled image is the untiled one; a lower
+    /// side tests tiling on small images, or bounds the memory of each draw.
+    pub fn set_tile_size(&mut self, side: Option<u32>) {
+        self.tile_side = side.map(|s| s.max(1));
+    }
+
+    /// How `scene`'s image is cut into tiles on `device` (`streamed`: row bands within
+    /// [`BAND_BUDGET`](super::tiles::BAND_BUDGET)).
+    fn plan(&self, device: &wgpu::Device, scene: &Scene, streamed: bool) -> TilePlan {
+        let max = device.limits().max_texture_dimension_2d;
+        let side = self.tile_side.map_or(max, |s| s.min(max));
+        let bpp = self
+            .renderer
+            .options()
+            .color_format
+            .block_copy_size(None)
+            .unwrap_or(4);
+        TilePlan::new((scene.image.width, scene.image.height), side, bpp, streamed)
     }
 
     /// With `true`, frames draw [`Renderer::render_fullscreen`] (the user's function over the
@@ -179,7 +232,9 @@ impl ImageRenderer {
         image: &mut image::RgbaImage,
     ) -> Result<(), RenderError> {
         let mut texels = std::mem::replace(image, image::RgbaImage::new(0, 0)).into_raw();
-        let format = self.draw(device, queue, prepared, scene, &mut texels)?;
+        let format = self
+            .draw_image(device, queue, prepared, scene, &mut texels)
+            .map_err(|e| lost_or((device, queue), "rendering a frame", e))?;
         *image = to_image(scene, format, texels)?;
         Ok(())
     }
@@ -215,13 +270,25 @@ impl ImageRenderer {
         queue: &wgpu::Queue,
         scene: &Scene,
     ) -> Result<(Vec<u8>, wgpu::TextureFormat), RenderError> {
+        self.render_texels_scoped(device, queue, scene)
+            .map_err(|e| lost_or((device, queue), "rendering", e))
+    }
+
+    fn render_texels_scoped(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<(Vec<u8>, wgpu::TextureFormat), RenderError> {
         let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut texels = Vec::new();
         let drawn = self
             .renderer
             .prepare(device, queue, scene)
-            .and_then(|mut prepared| self.draw(device, queue, &mut prepared, scene, &mut texels));
+            .and_then(|mut prepared| {
+                self.draw_image(device, queue, &mut prepared, scene, &mut texels)
+            });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Gpu {
                 during: "rendering",
@@ -254,8 +321,9 @@ impl ImageRenderer {
         Ok(())
     }
 
-    /// Updates, records, submits and reads back one frame into `texels`.
-    fn draw(
+    /// Draws `scene`'s whole image into `texels` (as the target stores them): one frame, or
+    /// its tiles placed side by side when the image is larger than a tile.
+    fn draw_image(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -263,8 +331,129 @@ impl ImageRenderer {
         scene: &Scene,
         texels: &mut Vec<u8>,
     ) -> Result<wgpu::TextureFormat, RenderError> {
-        let size = (scene.image.width, scene.image.height);
-        self.renderer.update(device, queue, prepared, scene, size)?;
+        let plan = self.plan(device, scene, false);
+        if plan.is_whole() {
+            let whole = Viewport::whole(plan.image);
+            return self.draw(device, queue, prepared, scene, whole, texels);
+        }
+        let format = self.renderer.options().color_format;
+        let bpp = format.block_copy_size(None).unwrap_or(4) as usize;
+        let bytes = u64::from(plan.image.0) * u64::from(plan.image.1) * bpp as u64;
+        if bytes >= MAX_IMAGE_BYTES {
+            return Err(RenderError::TooLarge {
+                field: "image bytes (render_rows streams larger images)",
+                value: bytes,
+                limit: MAX_IMAGE_BYTES,
+            });
+        }
+        let mut image = vec![0u8; bytes as usize];
+        let row = plan.image.0 as usize * bpp;
+        for band in plan.bands() {
+            let rows = &mut image[band.0 as usize * row..(band.0 + band.1) as usize * row];
+            for tile in plan.tiles_of_band(band) {
+                self.draw(device, queue, prepared, scene, tile, texels)?;
+                place(rows, plan.image.0, tile, texels, bpp);
+            }
+        }
+        *texels = image;
+        Ok(format)
+    }
+
+    /// Draws `scene` (prepared by this renderer; it may have changed since) in row bands of at
+    /// most [`BAND_BUDGET`](super::tiles::BAND_BUDGET) bytes, tiled as
+    /// [`ImageRenderer::set_tile_size`] says, handing each band to `sink` in order: an image of any
+    /// size in bounded memory (the CLI streams them into PNG and EXR files this way).
+    ///
+    /// # Errors
+    /// As [`ImageRenderer::render`], and whatever `sink` returns (which stops the drawing).
+    pub fn render_rows(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        sink: &mut dyn FnMut(RowBand<'_>) -> Result<(), RenderError>,
+    ) -> Result<(), RenderError> {
+        let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let drawn = self.render_rows_unscoped(device, queue, scene, sink);
+        let validation = pollster::block_on(scope.pop());
+        let oom = pollster::block_on(memory.pop());
+        let result = match (validation, oom) {
+            (Some(e), _) => Err(RenderError::Gpu {
+                during: "rendering",
+                message: e.to_string(),
+            }),
+            (None, Some(e)) => Err(RenderError::Gpu {
+                during: "rendering (out of GPU memory: try a smaller tile or mesh)",
+                message: e.to_string(),
+            }),
+            (None, None) => drawn,
+        };
+        result.map_err(|e| lost_or((device, queue), "rendering", e))
+    }
+
+    fn render_rows_unscoped(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        sink: &mut dyn FnMut(RowBand<'_>) -> Result<(), RenderError>,
+    ) -> Result<(), RenderError> {
+        let mut prepared = self.renderer.prepare(device, queue, scene)?;
+        let plan = self.plan(device, scene, true);
+        let format = self.renderer.options().color_format;
+        let bpp = format.block_copy_size(None).unwrap_or(4) as usize;
+        let float = super::float_target::FloatTarget::of(format);
+        let mut band_texels = Vec::new();
+        let mut texels = Vec::new();
+        for band in plan.bands() {
+            band_texels.clear();
+            band_texels.resize(plan.image.0 as usize * band.1 as usize * bpp, 0);
+            for tile in plan.tiles_of_band(band) {
+                self.draw(device, queue, &mut prepared, scene, tile, &mut texels)?;
+                place(&mut band_texels, plan.image.0, tile, &texels, bpp);
+            }
+            let (y, rows) = band;
+            match float {
+                Some(target) => {
+                    let floats = target.decode(&band_texels);
+                    let pixels = BandPixels::Rgba32F(&floats);
+                    sink(RowBand { y, rows, pixels })?;
+                }
+                None => {
+                    let bytes = std::mem::take(&mut band_texels);
+                    let rgba =
+                        into_rgba8(format, scene.image.encoding, bytes).ok_or_else(|| {
+                            RenderError::Readback {
+                                message: format!("cannot convert {format:?} texels to RGBA8"),
+                            }
+                        })?;
+                    sink(RowBand {
+                        y,
+                        rows,
+                        pixels: BandPixels::Rgba8(&rgba),
+                    })?;
+                    band_texels = rgba;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Updates, records, submits and reads back one frame of the target `viewport` describes
+    /// into `texels`.
+    fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &mut PreparedScene,
+        scene: &Scene,
+        viewport: Viewport,
+        texels: &mut Vec<u8>,
+    ) -> Result<wgpu::TextureFormat, RenderError> {
+        let size = viewport.size;
+        self.renderer
+            .update_viewport(device, queue, prepared, scene, viewport)?;
         let options = self.renderer.options();
         match self
             .targets

@@ -20,6 +20,7 @@ mod prepared;
 mod readback;
 mod renderer;
 mod texels;
+mod tiles;
 mod timer;
 pub(crate) mod uniforms;
 mod variants;
@@ -30,7 +31,7 @@ pub use error::RenderError;
 pub use float_target::{FloatTarget, Precision};
 pub use frame::{encode_frame, read_texture, render_to_image};
 pub use headless::{render_custom_image, render_image, render_image_f32};
-pub use image_renderer::ImageRenderer;
+pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use prepared::PreparedScene;
 pub use readback::{copy_texture_to_buffer, PendingReadback};
 pub use renderer::Renderer;
@@ -43,9 +44,10 @@ pub use variants::Program;
 /// [`crate::gpu`].
 pub mod low_level {
     pub use super::attachments::{format_for, OffscreenTarget};
-    pub use super::image_renderer::KEPT_TARGETS;
+    pub use super::image_renderer::{KEPT_TARGETS, MAX_IMAGE_BYTES};
     pub use super::mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};
     pub use super::readback::padded_row_bytes;
+    pub use super::tiles::{TilePlan, BAND_BUDGET};
     /// Pod twins of the WGSL structs and vertex layouts (`shaders/lighting.wgsl`, `mesh.wgsl`).
     pub mod uniforms {
         pub use crate::gpu::uniforms::*;

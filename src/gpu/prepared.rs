@@ -7,7 +7,7 @@ use super::error::RenderError;
 use super::mesh_buffers::{buffer_with, load_mesh, GpuMesh, MeshInfo};
 use super::pipeline_cache::PipelineCache;
 use super::uniforms::{
-    sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, UNIFORM_LIGHTS,
+    sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, Viewport, UNIFORM_LIGHTS,
 };
 use super::variants::{key_for, object_keys, FeatureKey, PipelineKind, SceneFeatures};
 use crate::scene::{MeshSource, NormalWeighting, Scene, ShadingMode};
@@ -32,8 +32,8 @@ pub struct PreparedScene {
     normals: NormalWeighting,
     draws: Vec<Draw>,
     scratch: Vec<u8>,
-    /// The target size the frame uniform was last written for.
-    size: (u32, u32),
+    /// The target the frame uniform was last written for.
+    viewport: Viewport,
     background: wgpu::Color,
 }
 
@@ -216,10 +216,10 @@ impl PreparedScene {
             normals: scene.shading.normals,
             draws,
             scratch: Vec::new(),
-            size: (scene.image.width, scene.image.height),
+            viewport: Viewport::whole((scene.image.width, scene.image.height)),
             background: wgpu::Color::BLACK,
         };
-        prepared.write(queue, scene, prepared.size);
+        prepared.write(queue, scene, prepared.viewport);
         Ok(prepared)
     }
 
@@ -272,11 +272,12 @@ impl PreparedScene {
         })
     }
 
-    /// Writes the camera, lights and materials of `scene` into the buffers for a target of
-    /// `size` (width, height): buffer writes only, from one scratch buffer kept between frames.
-    pub(crate) fn write(&mut self, queue: &wgpu::Queue, scene: &Scene, size: (u32, u32)) {
+    /// Writes the camera, lights and materials of `scene` into the buffers for the target
+    /// `viewport` describes (the whole image or a tile of it): buffer writes only, from one
+    /// scratch buffer kept between frames.
+    pub(crate) fn write(&mut self, queue: &wgpu::Queue, scene: &Scene, viewport: Viewport) {
         let eye = scene.camera.eye;
-        let frame = FrameRaw::new(scene, &scene.camera, size, scene.shading.specular);
+        let frame = FrameRaw::new(scene, &scene.camera, viewport, scene.shading.specular);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let scratch = &mut self.scratch;
         scratch.clear();
@@ -314,7 +315,7 @@ impl PreparedScene {
             b: bg.z,
             a: 1.0,
         };
-        self.size = size;
+        self.viewport = viewport;
     }
 
     /// Triangles drawn per frame.
@@ -336,7 +337,7 @@ impl PreparedScene {
     /// scene must target this size.
     #[must_use]
     pub fn size(&self) -> (u32, u32) {
-        self.size
+        self.viewport.size
     }
 
     /// The clear colour of the scene's background (linear RGB).

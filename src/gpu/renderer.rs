@@ -5,6 +5,7 @@ use super::attachments::RendererOptions;
 use super::error::RenderError;
 use super::pipeline_cache::PipelineCache;
 use super::prepared::PreparedScene;
+use super::uniforms::Viewport;
 use super::variants::Program;
 use crate::scene::Scene;
 
@@ -112,7 +113,19 @@ impl Renderer {
         scene: &Scene,
         size: (u32, u32),
     ) -> Result<(), RenderError> {
-        for (field, value) in [("width", size.0), ("height", size.1)] {
+        self.update_viewport(device, queue, prepared, scene, Viewport::whole(size))
+    }
+
+    /// [`Renderer::update`] for a target holding `viewport` (a tile of the image).
+    pub(crate) fn update_viewport(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &mut PreparedScene,
+        scene: &Scene,
+        viewport: Viewport,
+    ) -> Result<(), RenderError> {
+        for (field, value) in [("width", viewport.size.0), ("height", viewport.size.1)] {
             if value == 0 {
                 return Err(RenderError::TooLarge {
                     field,
@@ -127,7 +140,7 @@ impl Renderer {
         } else {
             *prepared = PreparedScene::new(&mut self.cache, device, queue, scene)?;
         }
-        prepared.write(queue, scene, size);
+        prepared.write(queue, scene, viewport);
         Ok(())
     }
 

@@ -52,12 +52,61 @@ pub struct FrameRaw {
     pub ambient: [f32; 4],
     /// `SPECULAR_*`.
     pub specular_form: u32,
-    /// Target width in pixels.
+    /// Width of the whole image in pixels.
     pub viewport_width: u32,
-    /// Target height in pixels.
+    /// Height of the whole image in pixels.
     pub viewport_height: u32,
     /// `TONE_*`.
     pub tone_map: u32,
+    /// Column of the image where the target's first pixel lies (0 untiled).
+    pub tile_x: u32,
+    /// Row of the image where the target's first pixel lies (0 untiled).
+    pub tile_y: u32,
+    /// Unused (0).
+    pub reserved: [u32; 2],
+}
+
+/// The part of an image a target holds: the whole image, or one tile of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Viewport {
+    /// The whole image (width, height) the camera frames.
+    pub image: (u32, u32),
+    /// The target's top-left pixel in the image.
+    pub origin: (u32, u32),
+    /// The target's size.
+    pub size: (u32, u32),
+}
+
+impl Viewport {
+    /// A target holding the whole `size` image.
+    #[must_use]
+    pub fn whole(size: (u32, u32)) -> Self {
+        Self {
+            image: size,
+            origin: (0, 0),
+            size,
+        }
+    }
+
+    /// The clip-space transform that maps the whole image's clip space to this target's: an
+    /// off-centre sub-frustum of the same camera, so every pixel of the target is the same
+    /// pixel of the whole image (the identity for a whole image).
+    #[must_use]
+    pub fn clip_transform(&self) -> DMat4 {
+        let (iw, ih) = (f64::from(self.image.0), f64::from(self.image.1));
+        let (x, y) = (f64::from(self.origin.0), f64::from(self.origin.1));
+        let (w, h) = (f64::from(self.size.0), f64::from(self.size.1));
+        let (sx, sy) = (iw / w, ih / h);
+        // The target's centre in the image's NDC (y up, rows down).
+        let cx = (x + w / 2.0) / iw * 2.0 - 1.0;
+        let cy = 1.0 - (y + h / 2.0) / ih * 2.0;
+        DMat4::from_cols(
+            glam::DVec4::new(sx, 0.0, 0.0, 0.0),
+            glam::DVec4::new(0.0, sy, 0.0, 0.0),
+            glam::DVec4::Z,
+            glam::DVec4::new(-sx * cx, -sy * cy, 0.0, 1.0),
+        )
+    }
 }
 
 /// The head of WGSL `LightTable` (a storage buffer, `shaders/mesh.wgsl`): how many lights of
@@ -150,17 +199,14 @@ fn v4(v: DVec3) -> [f32; 4] {
 }
 
 impl FrameRaw {
-    /// The frame uniform of `scene` seen by `camera` into a `width`×`height` target.
+    /// The frame uniform of `scene` seen by `camera` into the target `viewport` describes.
     #[must_use]
-    pub fn new(
-        scene: &Scene,
-        camera: &Camera,
-        (width, height): (u32, u32),
-        form: SpecularForm,
-    ) -> Self {
+    pub fn new(scene: &Scene, camera: &Camera, viewport: Viewport, form: SpecularForm) -> Self {
+        let (width, height) = viewport.image;
         let aspect = f64::from(width) / f64::from(height.max(1));
+        let view_proj = viewport.clip_transform() * camera.view_projection(aspect);
         Self {
-            view_proj: camera.view_projection(aspect).as_mat4().to_cols_array_2d(),
+            view_proj: view_proj.as_mat4().to_cols_array_2d(),
             ambient: v4(scene.ambient.radiance()),
             specular_form: match form {
                 SpecularForm::Phong => SPECULAR_PHONG,
@@ -173,6 +219,9 @@ impl FrameRaw {
                 ToneMap::Reinhard => TONE_REINHARD,
                 ToneMap::None => TONE_NONE,
             },
+            tile_x: viewport.origin.0,
+            tile_y: viewport.origin.1,
+            reserved: [0; 2],
         }
     }
 }

@@ -24,6 +24,7 @@ pub use file::{parse_scene, DEMO_SCENE};
 pub use light::{Ambient, Attenuation, Light};
 pub use material::Material;
 pub use object::{cofactor_normal_matrix, BuiltinMesh, MeshSource, Object, SharedMesh, Transform};
+pub use values::MAX_IMAGE_SIDE;
 
 /// How a mesh is shaded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]

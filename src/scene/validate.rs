@@ -59,7 +59,7 @@ fn direction(key: &str, v: DVec3) -> Checked {
 
 impl Scene {
     /// Checks every rule the scene file reader applies, for a scene built in code or changed
-    /// since it was read: image sizes in `1..=16384`, a camera whose eye differs from its target
+    /// since it was read: image sizes in `1..=65536`, a camera whose eye differs from its target
     /// with an up not parallel to the view, `near` in `(0, far)`, `fov_y_deg` in `(0, 180)`,
     /// finite positions, non-zero directions, colours and intensities `>= 0`, cones in `[0, 180]`
     /// with the inner one no wider, coefficients in `0..1`, exponents `>= 0`, segments in
@@ -269,7 +269,7 @@ mod tests {
         assert!(broken(|s| s.camera.up = s.camera.target - s.camera.eye).contains("`camera.up`"));
         assert!(broken(|s| s.camera.fov_y_deg = 180.0).contains("(0, 180)"));
         assert!(broken(|s| s.camera.near = s.camera.far).contains("`camera.far`"));
-        assert!(broken(|s| s.image.width = 0).contains("1..=16384"));
+        assert!(broken(|s| s.image.width = 0).contains("1..=65536"));
         let inner = broken(|s| {
             s.lights.push(Light::Spot {
                 position: DVec3::Y,

@@ -48,8 +48,9 @@ bounded_number!(
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ImageSize(pub u32);
 
-/// The largest accepted image side.
-pub(crate) const MAX_IMAGE_SIDE: u32 = 16384;
+/// The largest accepted image side. Images larger than the device's largest texture are drawn
+/// in tiles.
+pub const MAX_IMAGE_SIDE: u32 = 65536;
 
 impl<'de> Deserialize<'de> for ImageSize {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {

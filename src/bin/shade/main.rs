@@ -77,7 +77,7 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn shader(args: &ShaderArgs) -> Result<()> {
-    let scene = render::load(args.scene.as_deref(), (None, None))?;
+    let scene = render::load(args.scene.as_deref(), (None, None), None)?;
     let program = if args.general {
         Program::General
     } else {

@@ -47,7 +47,21 @@ pub struct RenderArgs {
     /// memory, as one JSON object per scene on stderr.
     #[arg(long)]
     stats: bool,
+    /// Draw in tiles of at most N×N pixels, streamed into the output row band by row band.
+    /// Images larger than the device's largest texture, or over 16 megapixels, are drawn this
+    /// way anyway (tiles as large as the device allows).
+    #[arg(long, value_name = "N")]
+    tile_size: Option<u32>,
+    /// Confine every file the scene reads (the scene file, model files, their buffers and
+    /// material libraries) to DIR: a path that resolves outside it, through `..` or a symbolic
+    /// link, is an error naming the path and the root.
+    #[arg(long, value_name = "DIR")]
+    root: Option<PathBuf>,
 }
+
+/// Images over this many pixels are drawn in tiles streamed into the output, so a render's memory
+/// does not grow with its size.
+const STREAMED_PIXELS: u64 = 16 << 20;
 
 #[derive(Clone, Copy, ValueEnum)]
 enum Mode {
@@ -80,18 +94,26 @@ fn extension(path: &Path) -> Option<String> {
         .map(str::to_ascii_lowercase)
 }
 
-/// The scene to render: a scene file, a model file framed for `size`, or the demo.
-pub fn load(path: Option<&Path>, size: (Option<u32>, Option<u32>)) -> Result<Scene> {
+/// The scene to render: a scene file, a model file framed for `size`, or the demo; with a
+/// `root`, every file read must lie inside it.
+pub fn load(
+    path: Option<&Path>,
+    size: (Option<u32>, Option<u32>),
+    root: Option<&Path>,
+) -> Result<Scene> {
     Ok(match path {
         Some(p) if is_model(p) => {
             let options = shade::import::ImportOptions {
                 width: size.0,
                 height: size.1,
+                root: root.map(Path::to_path_buf),
                 ..Default::default()
             };
-            shade::import::load_scene_with(p, &options)?
+            let mut scene = shade::import::load_scene_with(p, &options)?;
+            scene.root = options.root;
+            scene
         }
-        Some(p) => Scene::load(p)?,
+        Some(p) => Scene::load_within(p, root)?,
         None => Scene::demo(),
     })
 }
@@ -127,14 +149,23 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
             output.display()
         ))),
     };
-    let mut scene = load(scene_path, (args.width, args.height))?;
+    let mut scene = load(scene_path, (args.width, args.height), args.root.as_deref())?;
     apply_overrides(&mut scene, args)?;
     let mut stats = stats::Stats::new(start);
     stats.lap("load_ms");
     let gpu = HeadlessGpu::new()?;
     log::info!("rendering on {}", gpu.describe());
     stats.lap("gpu_start_ms");
-    if exr {
+    let (w, h) = (scene.image.width, scene.image.height);
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    let streamed = args.tile_size.is_some()
+        || w > max
+        || h > max
+        || u64::from(w) * u64::from(h) > STREAMED_PIXELS;
+    if streamed {
+        render_streamed(args, &gpu, &scene, output, exr)?;
+        stats.lap("render_ms");
+    } else if exr {
         let image = shade::gpu::render_image_f32(&gpu.device, &gpu.queue, &scene)?;
         stats.lap("render_ms");
         shade::output::write_exr(&image, output)?;
@@ -158,6 +189,48 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
     );
     if args.stats {
         stats.print(scene_path, (scene.image.width, scene.image.height));
+    }
+    Ok(())
+}
+
+/// Draws `scene` in tiles, row band by row band, straight into the PNG or EXR writer: memory
+/// stays bounded whatever the image size.
+fn render_streamed(
+    args: &RenderArgs,
+    gpu: &HeadlessGpu,
+    scene: &Scene,
+    output: &Path,
+    exr: bool,
+) -> Result<()> {
+    use shade::gpu::BandPixels;
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let size = (scene.image.width, scene.image.height);
+    let options = if exr {
+        shade::gpu::FloatTarget::best(device)?.options()
+    } else {
+        RendererOptions::for_encoding(scene.image.encoding)
+    };
+    let renderer = Renderer::with_program(device, options, program(args))?;
+    let mut images = ImageRenderer::new(device, queue, renderer);
+    images.time_on_gpu(false);
+    images.set_tile_size(args.tile_size);
+    let wrong = || shade::RenderError::Readback {
+        message: "the target gave other pixels than the output takes".into(),
+    };
+    if exr {
+        shade::output::write_exr_rows(output, size, &mut |sink| {
+            images.render_rows(device, queue, scene, &mut |band| match band.pixels {
+                BandPixels::Rgba32F(p) => sink(p),
+                BandPixels::Rgba8(_) => Err(wrong()),
+            })
+        })?;
+    } else {
+        shade::output::write_png_rows(output, size, &mut |sink| {
+            images.render_rows(device, queue, scene, &mut |band| match band.pixels {
+                BandPixels::Rgba8(p) => sink(p),
+                BandPixels::Rgba32F(_) => Err(wrong()),
+            })
+        })?;
     }
     Ok(())
 }
@@ -234,7 +307,7 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 out.display()
             )));
         }
-        let mut scene = load(Some(path), (args.width, args.height))?;
+        let mut scene = load(Some(path), (args.width, args.height), args.root.as_deref())?;
         apply_overrides(&mut scene, args)?;
         jobs.push((path, out));
     }
@@ -243,6 +316,13 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
         .map_err(|e| write_error(&dir, &format!("cannot create the output folder: {e}")))?;
     let gpu = HeadlessGpu::new()?;
     log::info!("rendering on {}", gpu.describe());
+    let mut gpu = gpu;
+    let mut recovered = false;
+    // A test hook, not an interface: destroy the device after this many scenes, as a driver
+    // reset would (tests/batch_and_bench.rs shows the batch recovers).
+    let lose_after: Option<usize> = std::env::var("SHADE_TEST_LOSE_DEVICE_AFTER")
+        .ok()
+        .and_then(|v| v.parse().ok());
     let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
     // PNG encoding and writing run on a second thread while the next scene renders; at most two
     // finished images wait for it.
@@ -250,9 +330,12 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
     let rendered = std::thread::scope(|s| -> Result<()> {
         let writer = s.spawn(move || write_all(receive, args.stats));
         let mut result = Ok(());
-        for (path, out) in &jobs {
+        for (index, (path, out)) in jobs.iter().enumerate() {
+            if lose_after == Some(index) {
+                gpu.device.destroy();
+            }
             let mut stats = stats::Stats::new(Instant::now());
-            let scene = match load(Some(path), (args.width, args.height))
+            let scene = match load(Some(path), (args.width, args.height), args.root.as_deref())
                 .and_then(|mut s| apply_overrides(&mut s, args).map(|()| s))
             {
                 Ok(scene) => scene,
@@ -264,12 +347,25 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
             };
             let scene = &scene;
             let options = RendererOptions::for_encoding(scene.image.encoding);
-            let images = renderers.entry(options).or_insert_with(|| {
-                let renderer = Renderer::with_program(&gpu.device, options, program(args))
-                    .expect("the lit programs have no user code to reject");
-                ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
-            });
-            match images.render(&gpu.device, &gpu.queue, scene) {
+            let mut rendered = render_in_batch(&mut renderers, &gpu, options, args, scene);
+            if let (Err(shade::RenderError::DeviceLost { .. }), false) = (&rendered, recovered) {
+                // Once per batch: a new device, new renderers, and this scene again.
+                eprintln!(
+                    "warning: {}: the GPU device was lost while rendering this scene; \
+                     made a new device and rendered it again",
+                    path.display()
+                );
+                recovered = true;
+                renderers.clear();
+                match HeadlessGpu::new() {
+                    Ok(new) => {
+                        gpu = new;
+                        rendered = render_in_batch(&mut renderers, &gpu, options, args, scene);
+                    }
+                    Err(e) => rendered = Err(e),
+                }
+            }
+            match rendered {
                 Ok(image) => {
                     stats.lap("render_ms");
                     let job = Encode {
@@ -306,6 +402,22 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
         jobs.len() as f64 / seconds
     );
     Ok(())
+}
+
+/// Renders `scene` with the batch's renderer for `options` (made on first use).
+fn render_in_batch(
+    renderers: &mut HashMap<RendererOptions, ImageRenderer>,
+    gpu: &HeadlessGpu,
+    options: RendererOptions,
+    args: &RenderArgs,
+    scene: &Scene,
+) -> Result<image::RgbaImage, shade::RenderError> {
+    let images = renderers.entry(options).or_insert_with(|| {
+        let renderer = Renderer::with_program(&gpu.device, options, program(args))
+            .expect("the lit programs have no user code to reject");
+        ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+    });
+    images.render(&gpu.device, &gpu.queue, scene)
 }
 
 /// A rendered image on its way to disk.
@@ -367,13 +479,19 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         ("--height", args.height, &mut scene.image.height),
     ] {
         if let Some(v) = value {
-            if v == 0 || v > 16384 {
+            if v == 0 || v > shade::scene::MAX_IMAGE_SIDE {
                 bail!(exit::BadInput(format!(
-                    "{name} {v} is out of range: must be in 1..=16384"
+                    "{name} {v} is out of range: must be in 1..={}",
+                    shade::scene::MAX_IMAGE_SIDE
                 )));
             }
             *slot = v;
         }
+    }
+    if args.tile_size == Some(0) {
+        bail!(exit::BadInput(
+            "--tile-size 0 is out of range: must be at least 1".into()
+        ));
     }
     Ok(())
 }

@@ -41,7 +41,7 @@ fn frame_matches_wgsl() {
     check(
         "Frame",
         size_of::<FrameRaw>(),
-        fields!(FrameRaw: view_proj, ambient, specular_form, viewport_width, viewport_height, tone_map),
+        fields!(FrameRaw: view_proj, ambient, specular_form, viewport_width, viewport_height, tone_map, tile_x, tile_y, reserved),
     );
 }
 
@@ -141,4 +141,35 @@ fn lights_are_camera_relative() {
     assert_eq!(raw.position, [1.0, 2.0, 3.0]);
     assert_eq!(raw.radiance, [0.5; 3]);
     assert_eq!(raw.kind, LIGHT_POINT);
+}
+
+#[test]
+fn a_tile_sees_its_pixels_of_the_whole_image() {
+    use glam::{DVec2, DVec4};
+    let v = Viewport {
+        image: (640, 480),
+        origin: (128, 96),
+        size: (200, 100),
+    };
+    // The centre of tile pixel (i, j) is the centre of image pixel (128 + i, 96 + j).
+    for (i, j) in [(0.5, 0.5), (199.5, 99.5), (37.5, 61.5)] {
+        let image_ndc = DVec2::new(
+            (128.0 + i) / 640.0 * 2.0 - 1.0,
+            1.0 - (96.0 + j) / 480.0 * 2.0,
+        );
+        let tile_ndc = DVec2::new(i / 200.0 * 2.0 - 1.0, 1.0 - j / 100.0 * 2.0);
+        for w in [1.0, 3.5] {
+            let clip = DVec4::new(image_ndc.x * w, image_ndc.y * w, 0.25 * w, w);
+            let t = v.clip_transform() * clip;
+            assert!(
+                (t.truncate().truncate() / t.w - tile_ndc).length() < 1e-12,
+                "{t}"
+            );
+            assert_eq!(t.z, clip.z, "depth is the image's");
+        }
+    }
+    assert_eq!(
+        Viewport::whole((640, 480)).clip_transform(),
+        glam::DMat4::IDENTITY
+    );
 }
