@@ -201,19 +201,23 @@ fn with_nothing(s: &Scene) -> image::RgbaImage {
 #[test]
 fn lights_beyond_the_uniform_array_are_read() {
     let dark = "[[light]]\nkind = \"point\"\nposition = [0, 5, 0]\nintensity = 0\n";
-    let many = with_lights(&format!("{}{POINT}", dark.repeat(299)));
-    assert_eq!(many.lights.len(), 300);
-    let keys = shade::gpu::low_level::scene_variants(&many, &Program::Lit).unwrap();
-    assert!(keys.iter().all(|(k, _)| k.lights_overflow), "{}", keys[0].0);
-    let alone = with_lights(POINT);
+    let alone = fresh(&with_lights(POINT));
     let tolerance = Tolerance {
         per_channel: 1,
         max_bad_fraction: 0.0,
         hard_max: 1,
         flip: None,
     };
-    let report = compare(&fresh(&alone), &fresh(&many), &tolerance);
-    assert!(report.passed, "{report}");
+    // The last in the uniform array, the first past it (256) and the last of all.
+    for lit in [255, 256, 299] {
+        let text = format!("{}{POINT}{}", dark.repeat(lit), dark.repeat(299 - lit));
+        let many = with_lights(&text);
+        assert_eq!(many.lights.len(), 300);
+        let keys = shade::gpu::low_level::scene_variants(&many, &Program::Lit).unwrap();
+        assert!(keys.iter().all(|(k, _)| k.lights_overflow), "{}", keys[0].0);
+        let report = compare(&alone, &fresh(&many), &tolerance);
+        assert!(report.passed, "light {lit} of 300: {report}");
+    }
 }
 
 /// A wavy grid with vertex colours, its triangles in row order or scattered.

@@ -40,9 +40,15 @@ fn a_batch_whose_device_is_lost_recreates_it_and_writes_every_image() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    // The scene the device was lost on is named.
+    // The scene the device was lost on (the fourth, in name order) is named.
+    let mut scenes: Vec<_> = std::fs::read_dir(scenes_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    scenes.sort();
     assert!(
-        stderr.contains("exponent-sweep.toml: the GPU device was lost"),
+        stderr.contains(&format!("{}: the GPU device was lost", scenes[3])),
         "{stderr}"
     );
     let mut names: Vec<_> = std::fs::read_dir(&clean)
@@ -50,7 +56,7 @@ fn a_batch_whose_device_is_lost_recreates_it_and_writes_every_image() {
         .map(|e| e.unwrap().file_name())
         .collect();
     names.sort();
-    assert_eq!(names.len(), 10);
+    assert_eq!(names.len(), scenes.len());
     for name in names {
         let a = std::fs::read(clean.join(&name)).unwrap();
         let b = std::fs::read(lost.join(&name)).unwrap_or_default();

@@ -269,3 +269,48 @@ fn srgb_encoding_is_applied_once() {
     assert!((i32::from(linear.get_pixel(10, 10).0[0]) - 51).abs() <= 1);
     assert!((i32::from(srgb.get_pixel(10, 10).0[0]) - 124).abs() <= 1);
 }
+
+#[test]
+fn lights_behind_the_surface_add_nothing() {
+    // A point light, a spotlight and a directional light all below the plane, seen from above,
+    // with a wide highlight (n = 2) that would leak where L·N < 0 if the specular term were not
+    // zeroed there: only the ambient term remains.
+    let below = vec![
+        point(DVec3::new(0.5, -1.0, 0.3), DVec3::ONE, [1.0, 0.0, 0.0]),
+        spot(
+            DVec3::new(-0.5, -2.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            60.0,
+            40.0,
+            DVec3::new(1.0, 0.5, 0.25),
+            [1.0, 0.0, 0.0],
+        ),
+        Light::Directional {
+            direction: DVec3::new(0.3, 1.0, -0.2),
+            color: DVec3::ONE,
+            intensity: 1.0,
+        },
+    ];
+    for form in SpecularForm::ALL {
+        let mut s = phong(below.clone(), material(0.5, 0.7, 0.8, 2.0), form);
+        s.ambient = Ambient {
+            color: DVec3::ONE,
+            intensity: 0.3,
+        };
+        assert_matches(&format!("lights behind, {form:?}"), &s);
+        // Light passing through the surface, as the leak would look.
+        let mut leak = s.clone();
+        for l in &mut leak.lights {
+            match l {
+                Light::Point { position, .. } | Light::Spot { position, .. } => {
+                    position.y = -position.y;
+                }
+                Light::Directional { .. } => {}
+            }
+            if let Light::Spot { direction, .. } | Light::Directional { direction, .. } = l {
+                direction.y = -direction.y;
+            }
+        }
+        assert_differs(&format!("lights behind, {form:?}"), &s, &leak);
+    }
+}

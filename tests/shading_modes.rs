@@ -8,7 +8,8 @@ use glam::{DVec3, Vec3Swizzles};
 use shade::lighting::shade_clamped;
 use shade::mesh::Mesh;
 use shade::scene::{
-    Ambient, BuiltinMesh, Material, MeshSource, Object, Scene, ShadingMode, SpecularForm, Transform,
+    Ambient, BuiltinMesh, Light, Material, MeshSource, Object, Scene, ShadingMode, SpecularForm,
+    Transform,
 };
 
 /// A 8×8 plane (so its corners' vertex colours are well lit) under one near point light.
@@ -302,8 +303,14 @@ fn modes_differ_on_a_low_poly_sphere() {
     assert!(distinct.len() < 80, "{}", distinct.len());
 }
 
+/// Every shipped scene, drawn per pixel (Phong) at 160×120 with its curved meshes finely
+/// tessellated, matches the exact ray-cast reference (`shade::report::analytic`) away from
+/// silhouettes (measured: 99th percentile ≤ 0.6/255, worst 2.7/255 on the torus; bounds 1 and
+/// 4): a missing object, a wrong material, light or camera shows as pixels far off.
 #[test]
 fn every_shipped_scene_renders() {
+    use shade::report::analytic::reference_image;
+    use shade::report::metrics::LinearImage;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
@@ -312,15 +319,52 @@ fn every_shipped_scene_renders() {
             continue;
         }
         let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        scene.image.width = 160;
-        scene.image.height = 120;
-        let image = render(&scene);
-        let bg = image.get_pixel(0, 0).0;
-        let drawn = image.pixels().filter(|p| p.0 != bg).count();
+        (scene.image.width, scene.image.height) = (160, 120);
+        scene.image.encoding = shade::scene::Encoding::Linear;
+        scene.shading.mode = ShadingMode::Phong;
+        for o in &mut scene.objects {
+            o.shading = None;
+            if let MeshSource::Builtin { shape, segments } = &mut o.mesh {
+                if *shape != BuiltinMesh::Cube {
+                    *segments = (*segments).max(128);
+                }
+            }
+        }
+        let reference = reference_image(&scene).unwrap_or_else(|e| panic!("{e}"));
+        let background = scene
+            .image
+            .background
+            .to_array()
+            .map(|c| (c * 255.0).round() as u8);
+        let image = LinearImage::from_linear_rgba8(&render(&scene), background);
+        let facing = reference.facing.as_ref().unwrap();
+        let (w, h) = (scene.image.width, scene.image.height);
+        // Pixels whose whole 3×3 neighbourhood sees a surface turned well towards the eye.
+        let interior = |x: u32, y: u32| {
+            (x.max(1) - 1..=(x + 1).min(w - 1)).all(|i| {
+                (y.max(1) - 1..=(y + 1).min(h - 1)).all(|j| facing[(j * w + i) as usize] > 0.3)
+            })
+        };
+        let mut errors: Vec<f64> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| interior(x, y))
+            .map(|(x, y)| {
+                let (a, b) = (image.pixel(x, y), reference.pixel(x, y));
+                (a - b.clamp(DVec3::ZERO, DVec3::ONE)).abs().max_element() * 255.0
+            })
+            .collect();
+        errors.sort_by(f64::total_cmp);
+        let name = path.file_name().unwrap().to_string_lossy();
         assert!(
-            drawn > 1000,
-            "{}: only {drawn} pixels drawn",
-            path.display()
+            errors.len() > 2000,
+            "{name}: only {} interior pixels",
+            errors.len()
+        );
+        let p99 = errors[errors.len() * 99 / 100];
+        let worst = errors[errors.len() - 1];
+        assert!(
+            p99 <= 1.0 && worst <= 4.0,
+            "{name}: 99th percentile {p99:.1}/255, worst {worst:.1}/255 from the exact reference"
         );
         count += 1;
     }
@@ -329,27 +373,43 @@ fn every_shipped_scene_renders() {
 
 #[test]
 fn vertex_colours_tint_ka_and_kd_in_every_mode() {
-    // A quad facing the camera whose four vertices are red; ambient only: I = I_a · k_a · colour.
+    // A quad facing the camera whose four vertices are orange, k_a = 0.5, k_d = 0.6: ambient
+    // only, I = I_a · k_a · colour; under a light straight down and no ambient,
+    // I = I_p · k_d · colour (L·N = 1).
+    let orange = DVec3::new(1.0, 0.5, 0.0);
     let mut mesh = Mesh::builtin(BuiltinMesh::Plane, 1);
-    mesh.colors = Some(vec![glam::Vec3::new(1.0, 0.0, 0.0); mesh.positions.len()]);
+    mesh.colors = Some(vec![orange.as_vec3(); mesh.positions.len()]);
     let mut s = plane_scene(
         vec![],
-        material(0.5, 0.5, 0.0, 1.0),
+        material(0.5, 0.6, 0.0, 1.0),
         SpecularForm::Phong,
         ShadingMode::Phong,
     );
-    s.ambient = Ambient {
+    s.objects[0].mesh = MeshSource::Shared(shade::scene::SharedMesh::new(mesh));
+    let ambient = Ambient {
         color: DVec3::ONE,
         intensity: 1.0,
     };
-    s.objects[0].mesh = MeshSource::Shared(shade::scene::SharedMesh::new(mesh));
-    for mode in ShadingMode::ALL {
-        s.shading.mode = mode;
-        let image = render(&s);
-        let c = image.get_pixel(48, 36);
-        assert!(
-            c[0].abs_diff(128) <= 1 && c[1] == 0 && c[2] == 0,
-            "{mode:?}: {c:?}"
-        );
+    let light = Light::Directional {
+        direction: -DVec3::Y,
+        color: DVec3::ONE,
+        intensity: 1.0,
+    };
+    for (what, ambient, lights, k) in [
+        ("ambient: k_a", ambient, vec![], 0.5),
+        ("a light: k_d", Ambient::default(), vec![light], 0.6),
+    ] {
+        s.ambient = ambient;
+        s.lights = lights;
+        let want = (orange * k * 255.0).to_array();
+        for mode in ShadingMode::ALL {
+            s.shading.mode = mode;
+            let image = render(&s);
+            let c = image.get_pixel(48, 36);
+            let delta = (0..3)
+                .map(|i| (f64::from(c[i]) - want[i]).abs())
+                .fold(0.0, f64::max);
+            assert!(delta <= 1.0, "{what}, {mode:?}: {c:?}, want {want:?}");
+        }
     }
 }

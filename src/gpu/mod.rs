@@ -52,6 +52,8 @@ pub mod low_level {
     pub mod uniforms {
         pub use crate::gpu::uniforms::*;
     }
+    #[doc(hidden)]
+    pub use super::variants::override_wgsl;
     pub use super::variants::{
         custom_shader_source, mesh_shader_source, preprocess, scene_variants, user_variant_source,
         validate_wgsl, variant_source, FeatureKey, LightBucket, PipelineKind, TargetWrite,

@@ -3,7 +3,7 @@
 //!
 //! Every built-in sphere, torus and plane of a scene is replaced by the true surface (the unit
 //! sphere, the torus of radii [`TORUS_MAJOR_RADIUS`] and [`TORUS_MINOR_RADIUS`] around +y, the
-//! 2×2 square in XZ), placed by its object's transform. Through the centre of each pixel a ray is
+//! 2×2 square in XZ; the cube, exact as a mesh, is cast as itself), placed by its object's transform. Through the centre of each pixel a ray is
 //! cast with the scene's camera; at the nearest hit the exact normal of the true surface (turned to
 //! face the eye, as the GPU lights both sides) is lit by [`shade_clamped`] with the scene's lights,
 //! ambient light, the object's material and the scene's specular form. The result is a linear float
@@ -50,11 +50,12 @@ pub enum Surface {
     Torus,
     /// The square |x| <= 1, |z| <= 1 at y = 0.
     Plane,
+    /// The cube |x|, |y|, |z| <= 1 (the built-in cube is exact: this is its own surface).
+    Cube,
 }
 
 impl Surface {
-    /// The analytic surface a built-in mesh approximates; `None` for the cube (it is exact as a
-    /// mesh) and for model files.
+    /// The analytic surface a built-in mesh approximates; `None` for model files.
     #[must_use]
     pub fn of_mesh(mesh: &MeshSource) -> Option<Surface> {
         match mesh {
@@ -70,6 +71,10 @@ impl Surface {
                 shape: BuiltinMesh::Plane,
                 ..
             } => Some(Surface::Plane),
+            MeshSource::Builtin {
+                shape: BuiltinMesh::Cube,
+                ..
+            } => Some(Surface::Cube),
             _ => None,
         }
     }
@@ -89,8 +94,32 @@ impl Surface {
                 let p = o + t * d;
                 (t > 0.0 && p.x.abs() <= 1.0 && p.z.abs() <= 1.0).then_some((t, DVec3::Y))
             }
+            Surface::Cube => intersect_cube(o, d),
         }
     }
+}
+
+/// The nearest `t > 0` where the ray meets the cube |x|, |y|, |z| <= 1 from outside, with the
+/// outward normal of the face it enters (slabs; a ray from inside sees no face).
+fn intersect_cube(o: DVec3, d: DVec3) -> Option<(f64, DVec3)> {
+    let mut near = (f64::NEG_INFINITY, DVec3::ZERO);
+    let mut far = f64::INFINITY;
+    for axis in 0..3 {
+        let (oa, da) = (o[axis], d[axis]);
+        if da.abs() < 1e-300 {
+            if oa.abs() > 1.0 {
+                return None;
+            }
+            continue;
+        }
+        let (t0, t1) = ((-1.0 - oa) / da, (1.0 - oa) / da);
+        let (enter, leave) = (t0.min(t1), t0.max(t1));
+        if enter > near.0 {
+            near = (enter, DVec3::AXES[axis] * -da.signum());
+        }
+        far = far.min(leave);
+    }
+    (near.0 <= far && near.0 > 0.0).then_some(near)
 }
 
 /// The nearest `t > 0` where the ray meets the sphere of `radius` around the origin.
@@ -185,7 +214,7 @@ impl Placed {
     fn new(object: &Object, index: usize) -> Result<Placed, ReportError> {
         let surface = Surface::of_mesh(&object.mesh).ok_or_else(|| ReportError::Unsupported {
             message: format!(
-                "object {index} is not a built-in sphere, torus or plane ({:?}): it has no \
+                "object {index} is not a built-in mesh ({:?}): it has no \
                  analytic surface",
                 object.mesh
             ),
@@ -241,7 +270,7 @@ pub fn pixel_rays(scene: &Scene) -> Vec<DVec3> {
 /// module documentation), computed on up to `threads` threads.
 ///
 /// # Errors
-/// [`ReportError::Unsupported`] if an object is not a built-in sphere, torus or plane, or its
+/// [`ReportError::Unsupported`] if an object is not a built-in mesh (a model file), or its
 /// transform is singular; [`ReportError::InvalidScene`] if it names a missing material.
 pub fn reference_image_threads(scene: &Scene, threads: usize) -> Result<LinearImage, ReportError> {
     let placed = scene
@@ -323,6 +352,27 @@ fn shade_ray(scene: &Scene, placed: &[Placed], dir: DVec3) -> Option<(DVec3, f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cube_rays_enter_the_face_they_meet() {
+        let hit = |o: DVec3, d: DVec3| Surface::Cube.intersect(o, d.normalize());
+        assert_eq!(
+            hit(DVec3::new(0.2, 0.3, 5.0), -DVec3::Z),
+            Some((4.0, DVec3::Z))
+        );
+        assert_eq!(
+            hit(DVec3::new(-3.0, 0.5, 0.0), DVec3::X),
+            Some((2.0, -DVec3::X))
+        );
+        let (t, n) = hit(DVec3::new(0.0, 4.0, 0.9), DVec3::new(0.0, -1.0, 0.0)).unwrap();
+        assert!((t - 3.0).abs() < 1e-12 && n == DVec3::Y);
+        // Past an edge, parallel outside a slab, and from inside: no hit.
+        assert_eq!(hit(DVec3::new(1.5, 0.0, 5.0), -DVec3::Z), None);
+        assert_eq!(hit(DVec3::new(0.0, 2.0, 5.0), -DVec3::Z), None);
+        assert_eq!(hit(DVec3::ZERO, DVec3::X), None);
+        // Behind the ray's origin.
+        assert_eq!(hit(DVec3::new(0.0, 0.0, 5.0), DVec3::Z), None);
+    }
 
     #[test]
     fn rays_match_the_cameras_pixel_rays() {

@@ -199,13 +199,13 @@ pub fn shade() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_shade"))
 }
 
-/// Two renders of the same scene by different shader variants (specialised and general): within
-/// 1/255, where a closed mesh's back faces, which the specialised Gouraud variant does not colour
-/// separately, may win a rare silhouette pixel (at most 0.05 % of pixels).
+/// Two renders of the same scene by different shader variants (specialised and general): every
+/// channel of every pixel within 1/255, the rounding of f32 sums taken in another order. No pixel
+/// may differ more, not even at a silhouette: the variants draw the same triangles.
 pub const SAME_PICTURE: shade::golden::Tolerance = shade::golden::Tolerance {
     per_channel: 1,
-    max_bad_fraction: 0.0005,
-    hard_max: 255,
+    max_bad_fraction: 0.0,
+    hard_max: 1,
     flip: None,
 };
 

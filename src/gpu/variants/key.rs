@@ -234,7 +234,10 @@ impl FeatureKey {
             };
         }
         let m = scene.material_of(object);
-        let lit = features.directional.0 + features.point.0 + features.spot.0 > 0;
+        // Any light at all (the buckets hold u32::MAX for several: never add them up).
+        let lit = [features.directional, features.point, features.spot]
+            .iter()
+            .any(|b| b.0 > 0);
         Self {
             kind,
             specular: (lit && m.ks.max_element() > 0.0).then_some(scene.shading.specular),

@@ -25,6 +25,43 @@ pub const WGSL_FILES: [(&str, &str); 4] = [
     ("floor.wgsl", FLOOR_WGSL),
 ];
 
+/// Replacement texts of WGSL files, by name: set only by the WGSL mutation test
+/// (`tests/mutations.rs`, through [`crate::gpu::low_level::override_wgsl`]).
+static OVERRIDES: std::sync::RwLock<Vec<(&'static str, String)>> =
+    std::sync::RwLock::new(Vec::new());
+
+/// Replaces the text of the WGSL file `name` (one of [`WGSL_FILES`]) in every shader composed
+/// from now on, or with `None` restores it. Not an interface: it lets the mutation test swap in
+/// mutated shaders without a rebuild. Renderers made before keep the modules they built.
+///
+/// # Panics
+/// If `name` is not one of [`WGSL_FILES`].
+pub fn override_wgsl(name: &str, text: Option<String>) {
+    let name = WGSL_FILES
+        .iter()
+        .map(|(n, _)| *n)
+        .find(|n| *n == name)
+        .unwrap_or_else(|| panic!("{name} is not a WGSL file of shade"));
+    let mut overrides = OVERRIDES
+        .write()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    overrides.retain(|(n, _)| *n != name);
+    if let Some(text) = text {
+        overrides.push((name, text));
+    }
+}
+
+/// The text of the WGSL file `name` as shaders are composed now.
+fn file(name: &str, built_in: &'static str) -> std::borrow::Cow<'static, str> {
+    let overrides = OVERRIDES
+        .read()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    match overrides.iter().find(|(n, _)| *n == name) {
+        Some((_, text)) => std::borrow::Cow::Owned(text.clone()),
+        None => std::borrow::Cow::Borrowed(built_in),
+    }
+}
+
 /// The source of the shader variant for `key`: the composed files with the blocks of the features
 /// the key lacks removed.
 ///
@@ -35,11 +72,11 @@ pub fn variant_source(key: &FeatureKey) -> String {
     let mut source = mesh_shader_source();
     if matches!(key.kind, PipelineKind::Custom | PipelineKind::Fullscreen) {
         source.push('\n');
-        source.push_str(CUSTOM_WGSL);
+        source.push_str(&file("custom.wgsl", CUSTOM_WGSL));
     }
     if let PipelineKind::Floor { .. } = key.kind {
         source.push('\n');
-        source.push_str(FLOOR_WGSL);
+        source.push_str(&file("floor.wgsl", FLOOR_WGSL));
     }
     super::preprocess::specialise(&source, &key.features())
         .expect("the shader directives are well formed (checked by a test)")
@@ -49,10 +86,14 @@ pub fn variant_source(key: &FeatureKey) -> String {
 /// directives are comments).
 #[must_use]
 pub fn mesh_shader_source() -> String {
-    let mut s = String::with_capacity(LIGHTING_WGSL.len() + MESH_WGSL.len() + 1);
-    s.push_str(LIGHTING_WGSL);
+    let (lighting, mesh) = (
+        file("lighting.wgsl", LIGHTING_WGSL),
+        file("mesh.wgsl", MESH_WGSL),
+    );
+    let mut s = String::with_capacity(lighting.len() + mesh.len() + 1);
+    s.push_str(&lighting);
     s.push('\n');
-    s.push_str(MESH_WGSL);
+    s.push_str(&mesh);
     s
 }
 
