@@ -16,12 +16,10 @@ fn root() -> PathBuf {
 }
 
 fn checker(suite: &str) -> Checker {
-    Checker::new(
-        root().join("tests/golden").join(suite),
-        root().join("tests/output").join(suite),
-    )
-    .tolerance(Tolerance::DEFAULT)
-    .adapter_info(common::gpu().describe())
+    Checker::new(root().join("tests/golden").join(suite))
+        .output(root().join("tests/output").join(suite))
+        .tolerance(Tolerance::DEFAULT)
+        .adapter_info(common::gpu().describe())
 }
 
 fn scene(path: &str) -> Scene {
@@ -173,7 +171,8 @@ fn textbook_figures() {
 
 #[test]
 fn the_readme_image_is_the_current_demo_render() {
-    let checker = Checker::new(root().join("assets"), root().join("tests/output/readme"))
+    let checker = Checker::new(root().join("assets"))
+        .output(root().join("tests/output/readme"))
         .tolerance(Tolerance::DEFAULT)
         .adapter_info(common::gpu().describe());
     shade::assert_golden!(checker, "demo", common::render(&Scene::demo()));
@@ -197,7 +196,8 @@ fn mutation_result(
     tolerance: Tolerance,
 ) -> Result<shade::golden::Report, GoldenError> {
     let dir = common::temp_dir(&format!("mutation-{name}"));
-    let checker = Checker::new(dir.join("ref"), dir.join("out"))
+    let checker = Checker::new(dir.join("ref"))
+        .output(dir.join("out"))
         .tolerance(tolerance)
         .bless(BlessPolicy::NEVER);
     checker
@@ -272,11 +272,51 @@ fn identical_renders_pass_exact_and_are_bit_identical() {
 #[test]
 fn a_missing_reference_fails_and_says_how_to_bless() {
     let dir = common::temp_dir("missing-ref");
-    let checker = Checker::new(dir.join("ref"), dir.join("out")).bless(BlessPolicy::NEVER);
+    let checker = Checker::new(dir.join("ref"))
+        .output(dir.join("out"))
+        .bless(BlessPolicy::NEVER);
     let err = checker
         .check("nothing-here", &common::render(&mutation_base()))
         .unwrap_err();
     assert!(matches!(err, GoldenError::MissingReference { .. }), "{err}");
     assert!(err.to_string().contains("SHADE_BLESS"), "{err}");
     assert!(!Path::new(&dir.join("ref/nothing-here.png")).exists());
+}
+
+#[test]
+fn artefacts_default_to_the_target_directory_and_name_the_adapter() {
+    // Integration tests get CARGO_TARGET_TMPDIR at build time; the checker finds the same folder
+    // at run time from the test binary's own location.
+    let want = Path::new(env!("CARGO_TARGET_TMPDIR")).join("shade-golden");
+    assert_eq!(shade::golden::default_output_dir(), want);
+    let dir = common::temp_dir("default-output");
+    let checker = Checker::new(dir.join("ref")).bless(BlessPolicy::NEVER);
+    assert_eq!(checker.output_dir(), want);
+    let image = common::render(&mutation_base());
+    checker
+        .clone()
+        .bless(BlessPolicy::names(["default-output"]))
+        .check("default-output", &image)
+        .unwrap();
+    let mut changed = image.clone();
+    for p in changed.pixels_mut().take(5000) {
+        p.0[0] = p.0[0].wrapping_add(100);
+    }
+    let err = checker.check("default-output", &changed).unwrap_err();
+    let GoldenError::Mismatch { report_json, .. } = &err else {
+        panic!("{err}")
+    };
+    assert!(report_json.starts_with(&want), "{}", report_json.display());
+    // No adapter was given: the report names the one that rendered.
+    let json = std::fs::read_to_string(report_json).unwrap();
+    assert!(
+        json.contains("llvmpipe") || json.contains(&common::gpu().describe()[..8]),
+        "{json}"
+    );
+    // The hint repeats this test's own command.
+    let message = err.to_string();
+    assert!(
+        message.contains("SHADE_BLESS=default-output cargo test --release --test golden"),
+        "{message}"
+    );
 }

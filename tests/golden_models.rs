@@ -17,12 +17,10 @@ fn root() -> PathBuf {
 }
 
 fn checker() -> Checker {
-    Checker::new(
-        root().join("tests/golden/models"),
-        root().join("tests/output/models"),
-    )
-    .tolerance(Tolerance::DEFAULT)
-    .adapter_info(common::gpu().describe())
+    Checker::new(root().join("tests/golden/models"))
+        .output(root().join("tests/output/models"))
+        .tolerance(Tolerance::DEFAULT)
+        .adapter_info(common::gpu().describe())
 }
 
 fn model(rel: &str) -> Scene {

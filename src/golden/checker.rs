@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use super::bless::{BlessPolicy, BLESS_ENV};
 use super::compare::compare;
+use super::defaults::{bless_hint, default_output_dir, last_adapter};
 use super::error::GoldenError;
 use super::heatmap::diff_image;
 use super::report::Report;
@@ -38,7 +39,7 @@ pub struct Checker {
 #[derive(Serialize)]
 struct ReportFile<'a> {
     name: &'a str,
-    adapter_info: Option<&'a str>,
+    adapter_info: Option<String>,
     reference: String,
     actual: String,
     diff: String,
@@ -48,15 +49,23 @@ struct ReportFile<'a> {
 }
 
 impl Checker {
-    /// A checker with [`Tolerance::DEFAULT`] and the bless policy of the environment.
-    pub fn new(reference_dir: impl Into<PathBuf>, output_dir: impl Into<PathBuf>) -> Checker {
+    /// A checker of the references in `reference_dir`, with [`Tolerance::DEFAULT`], the bless
+    /// policy of the environment, and artefacts in [`default_output_dir`] (under the target
+    /// directory).
+    pub fn new(reference_dir: impl Into<PathBuf>) -> Checker {
         Checker {
             reference_dir: reference_dir.into(),
-            output_dir: output_dir.into(),
+            output_dir: default_output_dir(),
             tolerance: Tolerance::DEFAULT,
             adapter_info: None,
             bless: BlessPolicy::from_env(),
         }
+    }
+
+    /// Writes artefacts to `output_dir` instead.
+    pub fn output(mut self, output_dir: impl Into<PathBuf>) -> Checker {
+        self.output_dir = output_dir.into();
+        self
     }
 
     /// Judges against `tolerance` instead.
@@ -65,7 +74,8 @@ impl Checker {
         self
     }
 
-    /// Records `info` (e.g. the GPU adapter's name and driver) in every JSON report.
+    /// Records `info` (e.g. the GPU adapter's name and driver) in every JSON report. Without
+    /// it, reports name the adapter of the device shade last made a renderer on.
     pub fn adapter_info(mut self, info: impl Into<String>) -> Checker {
         self.adapter_info = Some(info.into());
         self
@@ -128,7 +138,12 @@ impl Checker {
                 &reference_path,
                 &encode_png(image, CompressionType::Best, &reference_path)?,
             )?;
-            log::info!("golden `{name}`: blessed {}", reference_path.display());
+            let what = match &old {
+                None => "new reference",
+                Some(_) if report.passed && report.max_delta == 0 => "unchanged reference",
+                Some(_) => "changed reference",
+            };
+            eprintln!("blessed `{name}`: {what} {}", reference_path.display());
             self.remove_artefacts(name, &["actual.png", "diff.png", "report.json"]);
             return Ok(report);
         }
@@ -143,9 +158,9 @@ impl Checker {
                 self.remove_artefacts(name, &["diff.png", "report.json"]);
                 let hint = format!(
                     "the rendered image was written to {} for inspection; if it is right, \
-                     create the reference with `{BLESS_ENV}={name} cargo test` \
-                     (or `{BLESS_ENV}=1 cargo test` to bless every image)",
-                    actual.display()
+                     create the reference: {} ({BLESS_ENV}=1 blesses every image)",
+                    actual.display(),
+                    bless_hint(name)
                 );
                 return Err(GoldenError::MissingReference {
                     name: name.to_owned(),
@@ -168,11 +183,15 @@ impl Checker {
         write_atomic(&actual, &encode_png(image, CompressionType::Fast, &actual)?)?;
         write_atomic(
             &diff,
-            &encode_png(&diff_image(&reference, image), CompressionType::Fast, &diff)?,
+            &encode_png(
+                &diff_image(&reference, image, &self.tolerance),
+                CompressionType::Fast,
+                &diff,
+            )?,
         )?;
         let file = ReportFile {
             name,
-            adapter_info: self.adapter_info.as_deref(),
+            adapter_info: self.adapter_info.clone().or_else(last_adapter),
             reference: reference_path.display().to_string(),
             actual: actual.display().to_string(),
             diff: diff.display().to_string(),

@@ -5,7 +5,8 @@ use image::Rgba;
 
 fn setup(tag: &str) -> (TempDir, Checker) {
     let tmp = TempDir::new(tag);
-    let checker = Checker::new(tmp.0.join("refs"), tmp.0.join("out"))
+    let checker = Checker::new(tmp.0.join("refs"))
+        .output(tmp.0.join("out"))
         .bless(BlessPolicy::NEVER)
         .adapter_info("test adapter".to_owned());
     (tmp, checker)

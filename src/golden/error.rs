@@ -94,10 +94,12 @@ fn mismatch_message(
     }
     let _ = write!(
         s,
-        "\nactual: {}\ndiff:   {}\nreport: {}\nif the change is intended, bless it: SHADE_BLESS={name} cargo test",
+        "\nactual: {}\ndiff:   {} (dark grey: equal; light grey: within the tolerance; red to \
+         yellow: beyond it)\nreport: {}\nif the change is intended, bless it: {}",
         actual.display(),
         diff.display(),
-        report_json.display()
+        report_json.display(),
+        super::defaults::bless_hint(name)
     );
     s
 }

@@ -3,10 +3,12 @@
 //!
 //! - [`compare`]: the pure comparison of two RGBA8 images under a [`Tolerance`], giving a
 //!   [`Report`] (figures, [`Report::passed`] and [`Report::failures`]).
-//! - [`diff_image`]: a heat map of where and how much two images differ.
+//! - [`diff_image`]: a heat map of where and how much two images differ, equal pixels, pixels
+//!   within the tolerance and pixels beyond it each drawn apart.
 //! - [`Checker`]: references in a folder (`<reference_dir>/<name>.png`), artefacts
-//!   (`<name>.actual.png`, `<name>.diff.png`, `<name>.report.json`) in an output folder,
-//!   blessing through `SHADE_BLESS` ([`BlessPolicy`]), refused under `CI`.
+//!   (`<name>.actual.png`, `<name>.diff.png`, `<name>.report.json`) in an output folder (by
+//!   default under the target directory: [`default_output_dir`]), blessing through
+//!   `SHADE_BLESS` ([`BlessPolicy`]), refused under `CI`, each blessed file named on stderr.
 //! - [`assert_golden!`](crate::assert_golden): `Checker::check` that panics with a readable
 //!   message on failure and returns the [`Report`] otherwise.
 //! - With the crate feature `flip`, [`Tolerance::flip`] adds perceptual (NVIDIA FLIP) limits.
@@ -21,7 +23,8 @@
 //! let dir = tempfile::tempdir().unwrap();
 //! let dir = dir.path();
 //! let render = RgbaImage::from_pixel(16, 16, Rgba([30, 60, 90, 255]));
-//! let checker = Checker::new(dir.join("refs"), dir.join("out"))
+//! let checker = Checker::new(dir.join("refs"))
+//!     .output(dir.join("out"))
 //!     .tolerance(Tolerance::DEFAULT)
 //!     .adapter_info("doc example".to_owned())
 //!     .bless(BlessPolicy::NEVER);
@@ -52,6 +55,7 @@
 mod bless;
 mod checker;
 mod compare;
+mod defaults;
 mod error;
 #[cfg(feature = "flip")]
 mod flip;
@@ -62,6 +66,8 @@ mod tolerance;
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
 pub use checker::Checker;
 pub use compare::compare;
+pub use defaults::default_output_dir;
+pub(crate) use defaults::note_adapter;
 pub use error::GoldenError;
 #[cfg(feature = "flip")]
 pub use flip::flip_score;
@@ -82,7 +88,9 @@ pub use tolerance::{FlipThresholds, Tolerance};
 ///
 /// let dir = tempfile::tempdir().unwrap();
 /// let dir = dir.path();
-/// let checker = Checker::new(dir.join("refs"), dir.join("out")).bless(BlessPolicy::ALL);
+/// let checker = Checker::new(dir.join("refs"))
+///     .output(dir.join("out"))
+///     .bless(BlessPolicy::ALL);
 /// let image = RgbaImage::from_pixel(2, 2, Rgba([1, 2, 3, 255]));
 /// let report = shade::assert_golden!(&checker, "tiny", &image); // blesses
 /// assert!(report.passed);

@@ -61,6 +61,8 @@ impl PipelineCache {
         options: RendererOptions,
         program: Program,
     ) -> Result<Self, RenderError> {
+        // Golden reports name the adapter that rendered unless told otherwise.
+        crate::golden::note_adapter(device);
         if let Program::Custom(user) = &program {
             validate_wgsl("user shader", &custom_shader_source(user)).map_err(|message| {
                 RenderError::Shader {

@@ -155,6 +155,11 @@ fn spot_cone_hard_and_smooth() {
     // 180° is a point light; 0° lights only the axis.
     assert_eq!(spot_factor(180.0, 180.0, -1.0), 1.0);
     assert_eq!(spot_factor(0.0, 0.0, 0.999), 0.0);
+    // A hard edge lights a point exactly on it (1, not a 0/0 of the smooth formula), and a
+    // nearly hard one (1e-7 apart in cosine) is taken as hard.
+    assert_eq!(spot_factor(30.0, 30.0, 30f64.to_radians().cos()), 1.0);
+    let nearly = (30f64.to_radians().cos() + 5e-8).acos().to_degrees();
+    assert_eq!(spot_factor(30.0, nearly, 30f64.to_radians().cos()), 1.0);
 }
 
 #[test]

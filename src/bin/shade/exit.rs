@@ -7,6 +7,8 @@ use shade::{RenderError, SceneError};
 
 /// Success.
 pub const OK: u8 = 0;
+/// `shade check`: a scene differs from its reference, or has none.
+pub const MISMATCH: u8 = 1;
 /// A bad scene, model, shader or argument.
 pub const BAD_INPUT: u8 = 2;
 /// No adapter, a device error, a GPU limit or a failed readback.
@@ -18,6 +20,11 @@ pub const IO_FAILURE: u8 = 4;
 pub const HELP: &str = "Exit codes: 0 success; 2 bad input (scene, model, shader or argument; \
 also clap's usage errors); 3 GPU failure (no adapter, device error, limit, readback); \
 4 I/O failure (a file could not be read or written). Errors go to stderr: one line, then details.";
+
+/// The exit-code table of `shade check --help`.
+pub const CHECK_HELP: &str = "Exit codes: 0 every scene within the tolerance of its reference \
+(or blessed); 1 a scene differs or has no reference; 2 bad input (scene, argument, or --bless \
+under CI without --force); 3 GPU failure; 4 I/O failure.";
 
 /// A bad command-line value.
 #[derive(Debug, thiserror::Error)]

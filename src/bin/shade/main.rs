@@ -2,6 +2,7 @@
 //! measure error against cost and speed against the floor, print the adapter.
 
 mod bench;
+mod check;
 mod exit;
 mod render;
 mod report;
@@ -36,6 +37,10 @@ enum Command {
     /// Print the final WGSL of every pipeline a scene uses, with its feature key.
     #[command(after_help = exit::HELP)]
     Shader(ShaderArgs),
+    /// Render scenes and compare each with its reference PNG: artefacts, an HTML report
+    /// (index.html), JUnit XML, shards. Exit code 1 when a scene fails or lacks its reference.
+    #[command(after_help = exit::CHECK_HELP)]
+    Check(check::CheckArgs),
     /// Print the adapter shade renders on.
     Info,
     /// Measure each shading mode's error against the exact image, and its cost, on this machine.
@@ -56,7 +61,15 @@ struct ShaderArgs {
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    if let Command::Check(args) = &cli.command {
+        return match check::run(args) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::from(exit::MISMATCH),
+            Err(e) => exit::report(&e),
+        };
+    }
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => exit::report(&e),
     }
@@ -64,6 +77,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Check(_) => unreachable!("handled in main"),
         Command::Render(args) => render::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Shader(args) => shader(&args),

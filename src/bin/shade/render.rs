@@ -253,7 +253,7 @@ fn write_error(path: &Path, message: &str) -> shade::RenderError {
 
 /// The scene files named by `paths`: files as given, folders as their scene and model files in
 /// name order.
-fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for p in paths {
         if p.is_dir() {

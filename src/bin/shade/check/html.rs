@@ -1,0 +1,255 @@
+//! `<out>/index.html`: one self-contained page (inline style and script, images by relative
+//! path, nothing fetched) that shows failures first, each with reference, actual and heat map
+//! side by side, a slider and a blink between reference and actual, a zoom on the worst pixel,
+//! and the figures and rules it broke; passing scenes are collapsed.
+
+use std::fmt::Write as _;
+
+use super::junit::escape;
+use super::results::{Case, Results, Status};
+
+/// How many times the zoom magnifies, and the side of the region it shows, in image pixels.
+const ZOOM: u32 = 8;
+const ZOOM_SIDE: u32 = 24;
+
+const STYLE: &str = r#"
+body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; color: #222; background: #fafafa; }
+h1 { margin: 0 0 .2em; } h2 { margin: 0 0 .4em; font-size: 1.15em; }
+.summary { font-size: 1.1em; }
+.case { background: #fff; border: 1px solid #ddd; border-left: 6px solid #c00; padding: 1em;
+        margin: 1em 0; border-radius: 4px; }
+.case[data-status=missing] { border-left-color: #e80; }
+.case[data-status=blessed] { border-left-color: #06c; }
+.badge { font-size: .8em; padding: .1em .5em; border-radius: 3px; color: #fff; background: #c00;
+         vertical-align: middle; }
+[data-status=missing] .badge { background: #e80; } [data-status=blessed] .badge { background: #06c; }
+.row { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
+figure { margin: 0; } figcaption { font-size: .85em; color: #555; }
+img { image-rendering: pixelated; border: 1px solid #ccc; background: #000; max-width: 480px; }
+.slider { position: relative; display: inline-block; line-height: 0; }
+.slider img { max-width: none; }
+.slider .over { position: absolute; top: 0; left: 0; bottom: 0; overflow: hidden; width: 50%;
+                border-right: 2px solid #fff; }
+.slider.blink .over { width: 100% !important; border: 0; animation: blink 1s steps(1) infinite; }
+@keyframes blink { 50% { visibility: hidden; } }
+.zoom { width: calc(var(--side) * 1px); height: calc(var(--side) * 1px); border: 1px solid #ccc;
+        image-rendering: pixelated; background-repeat: no-repeat; }
+table.figures td { padding: 0 1em 0 0; } .why li { color: #900; }
+.legend span { display: inline-block; width: 1em; height: 1em; vertical-align: middle;
+               border: 1px solid #999; }
+details.passed { background: #fff; border: 1px solid #ddd; border-left: 6px solid #2a2;
+                 padding: .6em 1em; border-radius: 4px; }
+"#;
+
+/// Marks every image decoded or not once the page has loaded (`data-decoded`), and counts them
+/// on the body, so a headless browser's DOM says whether the report really shows its images;
+/// drives the sliders and blink toggles.
+const SCRIPT: &str = r#"
+for (const s of document.querySelectorAll('input.slide')) {
+  s.addEventListener('input', () => {
+    document.getElementById(s.dataset.for).querySelector('.over').style.width = s.value + '%';
+  });
+}
+for (const b of document.querySelectorAll('input.blink')) {
+  b.addEventListener('change', () => {
+    document.getElementById(b.dataset.for).classList.toggle('blink', b.checked);
+  });
+}
+window.addEventListener('load', () => {
+  const images = [...document.querySelectorAll('img')];
+  let decoded = 0;
+  for (const i of images) {
+    const ok = i.complete && i.naturalWidth > 0;
+    i.dataset.decoded = ok ? 'yes' : 'no';
+    if (ok) decoded++;
+  }
+  document.body.dataset.imagesTotal = images.length;
+  document.body.dataset.imagesDecoded = decoded;
+});
+"#;
+
+/// The report page of `results`.
+pub fn html(results: &Results) -> String {
+    let mut h = String::new();
+    let title = format!("shade check: {}", results.summary());
+    let t = &results.tolerance;
+    let _ = write!(
+        h,
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <title>{}</title><style>{STYLE}</style></head>\n<body data-cases=\"{}\">\n\
+         <h1>shade check</h1>\n<p class=\"summary\">{}</p>\n\
+         <p>Tolerance: deltas up to {} ignored, at most {:.4} % of pixels beyond that, none beyond {}. \
+         Adapter: {}.{}</p>\n\
+         <p class=\"legend\">Heat map: <span style=\"background:#333\"></span> equal · \
+         <span style=\"background:#a0a0a0\"></span> light grey: within the tolerance (delta ≤ {}) · \
+         <span style=\"background:linear-gradient(90deg,#a00000,#ffe600)\"></span> red to yellow: \
+         beyond it (delta {} to 255).</p>\n",
+        escape(&title),
+        results.cases.len(),
+        escape(&results.summary()),
+        t.per_channel,
+        t.max_bad_fraction * 100.0,
+        t.hard_max,
+        escape(&results.adapter),
+        results
+            .shard
+            .map(|(k, n)| format!(" Shard {k} of {n}."))
+            .unwrap_or_default(),
+        t.per_channel,
+        u32::from(t.per_channel) + 1,
+    );
+    let order = [
+        Status::Fail,
+        Status::Error,
+        Status::Missing,
+        Status::Blessed,
+    ];
+    for status in order {
+        for case in results.cases.iter().filter(|c| c.status == status) {
+            shown_case(&mut h, case);
+        }
+    }
+    let passed: Vec<&Case> = results
+        .cases
+        .iter()
+        .filter(|c| c.status == Status::Pass)
+        .collect();
+    if !passed.is_empty() {
+        let _ = writeln!(
+            h,
+            "<details class=\"passed\"><summary>{} passed</summary><ul>",
+            passed.len()
+        );
+        for case in passed {
+            let _ = writeln!(
+                h,
+                "<li class=\"case-passed\" data-name=\"{}\" data-status=\"pass\">{} <small>({}; {})</small></li>",
+                escape(&case.name),
+                escape(&case.name),
+                escape(&case.scene),
+                case.figures
+                    .as_ref()
+                    .map(|f| f.summary())
+                    .unwrap_or_default()
+            );
+        }
+        h.push_str("</ul></details>\n");
+    }
+    let _ = write!(h, "<script>{SCRIPT}</script>\n</body></html>\n");
+    h
+}
+
+/// A failing, missing or blessed case, shown open.
+fn shown_case(h: &mut String, case: &Case) {
+    let id = format!("case-{}", case.name);
+    let name = escape(&case.name);
+    let _ = writeln!(
+        h,
+        "<section class=\"case\" id=\"{}\" data-name=\"{name}\" data-status=\"{}\">\n\
+         <h2>{name} <span class=\"badge\">{}</span></h2>\n<p><code>{}</code></p>",
+        escape(&id),
+        status_word(case.status),
+        case.status.label(),
+        escape(&case.scene)
+    );
+    if !case.message.is_empty() {
+        h.push_str("<ul class=\"why\">");
+        for line in case.message.lines() {
+            let _ = write!(h, "<li>{}</li>", escape(line));
+        }
+        h.push_str("</ul>\n");
+    }
+    if let Some(f) = &case.figures {
+        let _ = writeln!(
+            h,
+            "<table class=\"figures\"><tr><td>size</td><td>{}×{}</td></tr>\
+             <tr><td>max delta</td><td>{}</td></tr>\
+             <tr><td>bad pixels</td><td>{} ({:.4} %)</td></tr>\
+             <tr><td>where</td><td>{}</td></tr></table>",
+            f.size.0,
+            f.size.1,
+            f.max_delta,
+            f.bad_pixels,
+            f.bad_fraction * 100.0,
+            f.bad_bbox
+                .map(|[x0, y0, x1, y1]| format!("x {x0}–{x1}, y {y0}–{y1}"))
+                .unwrap_or_else(|| "—".to_owned())
+        );
+    }
+    h.push_str("<div class=\"row\">\n");
+    let images = &case.images;
+    for (label, src) in [
+        ("reference", &images.reference),
+        ("actual", &images.actual),
+        ("heat map", &images.diff),
+    ] {
+        if let Some(src) = src {
+            let _ = writeln!(
+                h,
+                "<figure><figcaption>{label}</figcaption><img src=\"{}\" alt=\"{label} of {name}\"></figure>",
+                escape(src)
+            );
+        }
+    }
+    h.push_str("</div>\n");
+    if let (Some(reference), Some(actual)) = (&images.reference, &images.actual) {
+        let slider = format!("{id}-slider");
+        let _ = writeln!(
+            h,
+            "<p>Reference (left) against actual (right of the line):</p>\n\
+             <div class=\"slider\" id=\"{s}\"><img src=\"{r}\" alt=\"reference of {name}\">\
+             <div class=\"over\"><img src=\"{a}\" alt=\"actual of {name}\"></div></div>\n\
+             <p><input type=\"range\" class=\"slide\" data-for=\"{s}\" min=\"0\" max=\"100\" value=\"50\" \
+             aria-label=\"slider between reference and actual\"> \
+             <label><input type=\"checkbox\" class=\"blink\" data-for=\"{s}\"> blink</label></p>",
+            s = escape(&slider),
+            r = escape(reference),
+            a = escape(actual),
+        );
+        if let Some((x, y)) = case.figures.as_ref().and_then(|f| f.worst) {
+            zoom(h, case, (x, y), reference, actual);
+        }
+    }
+    h.push_str("</section>\n");
+}
+
+/// The region around the worst pixel, magnified, in the reference and the actual image.
+fn zoom(h: &mut String, case: &Case, (x, y): (u32, u32), reference: &str, actual: &str) {
+    let (w, hgt) = case.figures.as_ref().map_or((0, 0), |f| f.size);
+    let x0 = x
+        .saturating_sub(ZOOM_SIDE / 2)
+        .min(w.saturating_sub(ZOOM_SIDE));
+    let y0 = y
+        .saturating_sub(ZOOM_SIDE / 2)
+        .min(hgt.saturating_sub(ZOOM_SIDE));
+    let side = ZOOM_SIDE * ZOOM;
+    let region = |src: &str| {
+        format!(
+            "style=\"--side:{side};background-image:url('{}');background-size:{}px {}px;\
+             background-position:-{}px -{}px\"",
+            escape(src),
+            w * ZOOM,
+            hgt * ZOOM,
+            x0 * ZOOM,
+            y0 * ZOOM
+        )
+    };
+    let _ = writeln!(
+        h,
+        "<p>The worst pixel, ({x}, {y}), ×{ZOOM}:</p><div class=\"row\">\
+         <figure><figcaption>reference</figcaption><div class=\"zoom\" {}></div></figure>\
+         <figure><figcaption>actual</figcaption><div class=\"zoom\" {}></div></figure></div>",
+        region(reference),
+        region(actual)
+    );
+}
+
+fn status_word(status: Status) -> &'static str {
+    match status {
+        Status::Pass => "pass",
+        Status::Fail => "fail",
+        Status::Missing => "missing",
+        Status::Blessed => "blessed",
+        Status::Error => "error",
+    }
+}

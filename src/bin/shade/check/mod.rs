@@ -1,0 +1,336 @@
+//! `shade check`: render a folder of scenes in one process and compare each with its reference
+//! PNG, writing artefacts, `results.json`, an HTML report and optionally JUnit XML; or merge the
+//! results of several shards into one report.
+
+mod html;
+mod junit;
+mod results;
+mod shard;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, ValueEnum};
+use shade::golden::{BlessPolicy, Checker, GoldenError, Tolerance};
+use shade::gpu::ImageRenderer;
+use shade::{HeadlessGpu, Renderer, RendererOptions};
+
+use crate::exit::BadInput;
+use crate::render;
+use results::{to_url, Case, Figures, Images, Results, Status};
+use shard::Shard;
+
+#[derive(Parser)]
+pub struct CheckArgs {
+    /// Scene files (TOML), model files or folders of them; each scene `NAME.toml` is compared
+    /// with `<refs>/NAME.png`.
+    scenes: Vec<PathBuf>,
+    /// The folder of reference PNGs.
+    #[arg(long, value_name = "DIR", required_unless_present = "merge")]
+    refs: Option<PathBuf>,
+    /// Where artefacts (`NAME.actual.png`, `NAME.diff.png`, `NAME.report.json`,
+    /// `NAME.reference.png`), `results.json` and `index.html` go.
+    #[arg(long, value_name = "DIR", default_value = "shade-check")]
+    out: PathBuf,
+    /// The tolerance preset of shade::golden (exact: no difference; default: deltas up to 2
+    /// ignored, 0.1 % of pixels beyond, none beyond 32; loose: 8, 1 %, 64).
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    tolerance: Preset,
+    /// Overrides the preset: a pixel whose largest channel delta is above this is bad (0-255).
+    #[arg(long, value_name = "DELTA")]
+    per_channel: Option<u8>,
+    /// Overrides the preset: the largest fraction of bad pixels allowed (0.0-1.0).
+    #[arg(long, value_name = "FRACTION")]
+    max_bad_fraction: Option<f64>,
+    /// Overrides the preset: no pixel may differ by more than this (0-255).
+    #[arg(long, value_name = "DELTA")]
+    hard_max: Option<u8>,
+    /// Write the references that are missing or differ, naming each; refused when CI is set,
+    /// unless --force.
+    #[arg(long)]
+    bless: bool,
+    /// Bless even when CI is set.
+    #[arg(long, requires = "bless")]
+    force: bool,
+    /// Also write JUnit XML (one testcase per scene) to FILE.
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+    /// Check only shard K of N: the scenes whose name hashes to it (a stable hash, so N jobs
+    /// with K = 1..N check every scene exactly once).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<Shard>,
+    /// Merge the results of shards (their --out folders) into one report in --out, instead of
+    /// checking scenes.
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["refs", "scenes", "bless", "shard"])]
+    merge: Vec<PathBuf>,
+    /// Confine every file a scene reads to DIR (as `shade render --root`).
+    #[arg(long, value_name = "DIR")]
+    root: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Preset {
+    Exact,
+    Default,
+    Loose,
+}
+
+/// Runs `shade check`; `Ok(false)` when a scene failed or lacks its reference.
+pub fn run(args: &CheckArgs) -> Result<bool> {
+    let results = if args.merge.is_empty() {
+        check(args)?
+    } else {
+        merge(args)?
+    };
+    results.write(&args.out)?;
+    let index = args.out.join("index.html");
+    shade::output::write_atomically(&index, html::html(&results).as_bytes())
+        .with_context(|| format!("cannot write {}", index.display()))?;
+    if let Some(path) = &args.junit {
+        shade::output::write_atomically(path, junit::junit(&results).as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    for case in results.cases.iter().filter(|c| c.status.is_failure()) {
+        eprintln!(
+            "{}: {}: {}",
+            case.name,
+            case.status.label(),
+            case.message.lines().next().unwrap_or("")
+        );
+    }
+    println!("{}; report: {}", results.summary(), index.display());
+    Ok(!results.failed())
+}
+
+fn tolerance(args: &CheckArgs) -> Result<Tolerance> {
+    let mut t = match args.tolerance {
+        Preset::Exact => Tolerance::EXACT,
+        Preset::Default => Tolerance::DEFAULT,
+        Preset::Loose => Tolerance::LOOSE,
+    };
+    if let Some(v) = args.per_channel {
+        t.per_channel = v;
+    }
+    if let Some(v) = args.hard_max {
+        t.hard_max = v;
+    }
+    if let Some(v) = args.max_bad_fraction {
+        if !(0.0..=1.0).contains(&v) {
+            bail!(BadInput(format!(
+                "--max-bad-fraction {v}: must lie in 0.0..=1.0"
+            )));
+        }
+        t.max_bad_fraction = v;
+    }
+    Ok(t)
+}
+
+/// The scenes of this run, by name, in name order.
+fn scenes(args: &CheckArgs) -> Result<Vec<(String, PathBuf)>> {
+    if args.scenes.is_empty() {
+        bail!(BadInput(
+            "name the scenes to check (files or folders)".to_owned()
+        ));
+    }
+    if let Some(missing) = args.scenes.iter().find(|p| !p.exists()) {
+        bail!(BadInput(format!(
+            "{}: no such scene file or folder",
+            missing.display()
+        )));
+    }
+    let mut seen = HashMap::new();
+    let mut out = Vec::new();
+    for path in render::expand(&args.scenes)? {
+        let name = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        if let Some(first) = seen.insert(name.clone(), path.clone()) {
+            bail!(BadInput(format!(
+                "{} and {}: two scenes named `{name}` would share one reference",
+                first.display(),
+                path.display()
+            )));
+        }
+        if args.shard.is_none_or(|s| s.holds(&name)) {
+            out.push((name, path));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+fn check(args: &CheckArgs) -> Result<Results> {
+    let refs = args
+        .refs
+        .clone()
+        .expect("clap requires --refs without --merge");
+    let tolerance = tolerance(args)?;
+    let ci = BlessPolicy::from_env().ci;
+    if args.bless && ci && !args.force {
+        bail!(BadInput(
+            "refusing to bless: CI is set (references are blessed locally; --force overrides)"
+                .to_owned()
+        ));
+    }
+    let scenes = scenes(args)?;
+    // Every scene is read before anything is rendered or written: a bad one stops the run.
+    for (_, path) in &scenes {
+        render::load(Some(path), (None, None), args.root.as_deref())?;
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let gpu = HeadlessGpu::new()?;
+    let checker = Checker::new(&refs)
+        .output(&args.out)
+        .tolerance(tolerance)
+        .adapter_info(gpu.describe())
+        .bless(BlessPolicy::NEVER);
+    let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
+    let mut cases = Vec::with_capacity(scenes.len());
+    for (name, path) in &scenes {
+        let start = Instant::now();
+        let scene = render::load(Some(path), (None, None), args.root.as_deref())?;
+        let options = RendererOptions::for_encoding(scene.image.encoding);
+        let images = renderers.entry(options).or_insert_with(|| {
+            ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options))
+        });
+        let image = images
+            .render(&gpu.device, &gpu.queue, &scene)
+            .with_context(|| format!("{}: cannot render the scene", path.display()))?;
+        let mut case = compare(&checker, name, &image, args.bless)?;
+        case.scene = path.display().to_string();
+        case.seconds = start.elapsed().as_secs_f64();
+        cases.push(case);
+    }
+    Ok(Results {
+        adapter: gpu.describe(),
+        tolerance,
+        shard: args.shard.map(|s| (s.index, s.count)),
+        cases,
+    })
+}
+
+/// Checks one image; with `bless`, writes a missing or differing reference.
+fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool) -> Result<Case> {
+    let out = checker.output_dir();
+    let file = |suffix: &str| format!("{name}.{suffix}");
+    let mut case = Case {
+        name: name.to_owned(),
+        scene: String::new(),
+        status: Status::Pass,
+        message: String::new(),
+        figures: None,
+        images: Images::default(),
+        seconds: 0.0,
+    };
+    let outcome = checker.check(name, image);
+    if bless
+        && matches!(
+            outcome,
+            Err(GoldenError::MissingReference { .. } | GoldenError::Mismatch { .. })
+        )
+    {
+        let report = checker
+            .clone()
+            .bless(BlessPolicy::names([name]))
+            .check(name, image)?;
+        case.status = Status::Blessed;
+        case.message = match outcome {
+            Err(GoldenError::MissingReference { .. }) => {
+                format!("new reference {}", checker.reference_path(name).display())
+            }
+            _ => format!(
+                "changed reference {} (it differed: {})",
+                checker.reference_path(name).display(),
+                Figures::of(&report).summary()
+            ),
+        };
+        case.figures = Some(Figures::of(&report));
+        case.images.actual = Some(copy_reference(checker, name, out, "actual.png")?);
+        return Ok(case);
+    }
+    match outcome {
+        Ok(report) => case.figures = Some(Figures::of(&report)),
+        Err(GoldenError::MissingReference { .. }) => {
+            case.status = Status::Missing;
+            case.message = format!(
+                "no reference at {}; if the actual image is right, bless it with --bless",
+                checker.reference_path(name).display()
+            );
+            case.images.actual = Some(file("actual.png"));
+        }
+        Err(GoldenError::Mismatch { report, .. }) => {
+            case.status = Status::Fail;
+            case.message = report.failures().join("\n");
+            case.figures = Some(Figures::of(&report));
+            case.images = Images {
+                reference: Some(copy_reference(checker, name, out, "reference.png")?),
+                actual: Some(file("actual.png")),
+                diff: Some(file("diff.png")),
+            };
+        }
+        Err(e) => {
+            case.status = Status::Error;
+            case.message = e.to_string();
+        }
+    }
+    Ok(case)
+}
+
+/// Copies the reference of `name` beside the artefacts (so the output folder shows everything on
+/// its own, uploaded as a CI artefact), returning its file name.
+fn copy_reference(checker: &Checker, name: &str, out: &Path, suffix: &str) -> Result<String> {
+    let to = format!("{name}.{suffix}");
+    let from = checker.reference_path(name);
+    std::fs::copy(&from, out.join(&to))
+        .with_context(|| format!("cannot copy {} into {}", from.display(), out.display()))?;
+    Ok(to_url(Path::new(&to)))
+}
+
+fn merge(args: &CheckArgs) -> Result<Results> {
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let mut all: Option<Results> = None;
+    let mut names = HashMap::new();
+    for dir in &args.merge {
+        let part = Results::read_relative_to(dir, &args.out)?;
+        for case in &part.cases {
+            if let Some(other) = names.insert(case.name.clone(), dir.clone()) {
+                bail!(BadInput(format!(
+                    "`{}` is in both {} and {}: the shards overlap",
+                    case.name,
+                    other.display(),
+                    dir.display()
+                )));
+            }
+        }
+        match &mut all {
+            None => {
+                all = Some(Results {
+                    shard: None,
+                    ..part
+                })
+            }
+            Some(all) => {
+                if all.tolerance != part.tolerance {
+                    bail!(BadInput(format!(
+                        "{}: checked with another tolerance than {}",
+                        dir.display(),
+                        args.merge[0].display()
+                    )));
+                }
+                if !all.adapter.split("; ").any(|a| a == part.adapter) {
+                    all.adapter = format!("{}; {}", all.adapter, part.adapter);
+                }
+                all.cases.extend(part.cases);
+            }
+        }
+    }
+    let mut all = all.expect("clap requires at least one --merge folder");
+    all.cases.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(all)
+}
