@@ -8,7 +8,8 @@
 //                                 | specular form, image size, tone map, tile)|
 // Light                           | one light, 64 bytes (src/gpu/uniforms.rs) | camera-relative world
 // Object                          | per-object uniform: model, normal matrix, | model → cam-rel world
-//                                 | material k_a k_d k_s n, facing sign       |
+//                                 | material k_a k_d k_s n, facing sign, the  |
+//                                 | maps' texture-coordinate transforms       | texture coordinates
 // LIGHT_POINT/SPOT/DIRECTIONAL    | Light.kind values                         | —
 // SPECULAR_PHONG/BLINN_PHONG      | Frame.specular_form values                | —
 // TONE_CLAMP/REINHARD/NONE        | Frame.tone_map values                     | —
@@ -83,6 +84,8 @@ struct Object {
     ks: vec3<f32>,               // k_s
     shininess: f32,              // n
     facing: vec4<f32>,           // x: +1, or -1 when the model matrix flips winding
+    uv: array<vec4<f32>, 6>,     // texture-coordinate transforms of the k_a, k_d, k_s maps:
+                                 // rows u, v (xyz) of a 2×3 matrix on (u, v, 1) (mesh.wgsl)
 }
 
 fn safe_normalize(v: vec3<f32>) -> vec3<f32> {

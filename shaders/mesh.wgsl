@@ -11,7 +11,17 @@
 // light_counts()          | (directional, point, spot) light counts          | —
 // light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
+// ka_map … ks_sampler     | group 2: texture and sampler of each map (map_*)  | texture coordinates
+// tinted(tint)            | the object's material, tint × k_a, k_d            | —
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
+// light_sum(p, n, obj)    | ambient + Σ lights for material obj, not tone     | camera-relative world
+//                         | mapped                                            |
+// map_uv(k, uv)           | uv through map k's transform (Object.uv rows)     | texture coordinates
+// map_values(uv)          | the maps' linear values at uv (1 without a map)   | texture coordinates
+// mapped(obj, m)          | obj's factors × the maps' values (Phong)          | —
+// light_parts(p, n, tint) | ambient, diffuse, specular terms without maps     | camera-relative world
+//                         | (Gouraud per vertex, flat per polygon)            |
+// combine(parts, m)       | Σ part × its map, tone mapped (per pixel)         | —
 // tone_map(c)             | clamp / Reinhard / nothing, as frame.tone_map says| —
 // vs_flat / fs_flat       | flat: model once per polygon, at its centroid     | inputs: model space
 //                         | with its plane's normal; @interpolate(flat)      |
@@ -28,13 +38,18 @@
 // normal; faceted meshes (flat) give @location(0) position, @location(1) polygon normal,
 // @location(2) polygon centroid — each polygon's vertices carry the same normal and centroid.
 // With vertex colours, a second buffer gives @location(3) colour (flat: the polygon's mean).
+// With texture maps (`textured`), the next buffer gives @location(4) texture coordinates (per
+// corner for flat; the smooth vertices are split where coordinates differ across a seam).
+// Interpolated values are declared @interpolate(perspective) (perspective-correct); a variant
+// for `interpolation = "screen"` has each of those attributes replaced by @interpolate(linear),
+// linear in screen space (src/gpu/variants/sources.rs).
 //
 // Fragment entry points come in two forms: `fs_*` writes the colour, `fs_*_bits` (target_bits)
 // its f32 bit pattern into a Rgba32Uint target. That is the float target where the adapter cannot
 // render to Rgba32Float (wgpu's GL backend): the bits are read back as f32, exactly.
 //
 // Specialisation features used here (see lighting.wgsl): lights_overflow, ambient,
-// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
+// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, map_ka, map_kd, map_ks, textured, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 //#if directional || point || spot
@@ -71,6 +86,19 @@ fn light_at(i: u32) -> Light {
 }
 //#endif
 @group(1) @binding(0) var<uniform> object: Object;
+// Texture maps (src/gpu/textures.rs): only those of the key are declared.
+//#if map_ka
+@group(2) @binding(0) var ka_map: texture_2d<f32>;
+@group(2) @binding(1) var ka_sampler: sampler;
+//#endif
+//#if map_kd
+@group(2) @binding(2) var kd_map: texture_2d<f32>;
+@group(2) @binding(3) var kd_sampler: sampler;
+//#endif
+//#if map_ks
+@group(2) @binding(4) var ks_map: texture_2d<f32>;
+@group(2) @binding(5) var ks_sampler: sampler;
+//#endif
 
 fn to_world(p: vec3<f32>) -> vec3<f32> {
     return (object.model * vec4<f32>(p, 1.0)).xyz;
@@ -80,14 +108,23 @@ fn normal_to_world(n: vec3<f32>) -> vec3<f32> {
     return safe_normalize((object.normal_matrix * vec4<f32>(n, 0.0)).xyz);
 }
 
-// The whole equation at `p` with unit normal `n`; `tint` (the vertex colour, or 1) multiplies the
-// material's k_a and k_d.
-fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
-    let v = safe_normalize(-p);
-    let form = frame.specular_form;
+// The object's material with `tint` (the vertex colour, or 1) multiplying k_a and k_d.
+fn tinted(tint: vec3<f32>) -> Object {
     var obj = object;
     obj.ka = vec4<f32>(obj.ka.rgb * tint, obj.ka.a);
     obj.kd = vec4<f32>(obj.kd.rgb * tint, obj.kd.a);
+    return obj;
+}
+
+// The whole equation at `p` with unit normal `n`, `tint` multiplying k_a and k_d, tone mapped.
+fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
+    return tone_map(light_sum(p, n, tinted(tint)));
+}
+
+// The whole equation at `p` with unit normal `n` for the material `obj`, before the tone map.
+fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
+    let v = safe_normalize(-p);
+    let form = frame.specular_form;
     var color = vec3<f32>(0.0);
     //#if directional || point || spot
     let counts = light_counts();
@@ -143,8 +180,79 @@ fn illuminate(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> vec3<f32> {
     }
     //#endif
     //#endif
-    return tone_map(color);
+    return color;
 }
+
+//#if textured
+// Texture coordinates through map `k`'s transform (k_a 0, k_d 1, k_s 2): rows Object.uv[2k]
+// and uv[2k + 1] of a 2×3 matrix acting on (u, v, 1).
+fn map_uv(k: u32, uv: vec2<f32>) -> vec2<f32> {
+    let h = vec3<f32>(uv, 1.0);
+    return vec2<f32>(dot(object.uv[2u * k].xyz, h), dot(object.uv[2u * k + 1u].xyz, h));
+}
+
+// The maps' linear values at `uv`, 1 where a factor has none. Alpha is ignored.
+struct MapValues {
+    ka: vec3<f32>,
+    kd: vec3<f32>,
+    ks: vec3<f32>,
+}
+
+fn map_values(uv: vec2<f32>) -> MapValues {
+    var m = MapValues(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(1.0));
+    //#if map_ka
+    m.ka = textureSample(ka_map, ka_sampler, map_uv(0u, uv)).rgb;
+    //#endif
+    //#if map_kd
+    m.kd = textureSample(kd_map, kd_sampler, map_uv(1u, uv)).rgb;
+    //#endif
+    //#if map_ks
+    m.ks = textureSample(ks_map, ks_sampler, map_uv(2u, uv)).rgb;
+    //#endif
+    return m;
+}
+
+// `obj` with its factors multiplied by the maps' values: what a Phong fragment lights with.
+fn mapped(obj: Object, m: MapValues) -> Object {
+    var o = obj;
+    o.ka = vec4<f32>(o.ka.rgb * m.ka, o.ka.a);
+    o.kd = vec4<f32>(o.kd.rgb * m.kd, o.kd.a);
+    o.ks = o.ks * m.ks;
+    return o;
+}
+
+// The equation's three terms at a vertex (Gouraud) or a polygon (flat), each with its factor
+// but without its map: the fragment multiplies each by its map and adds them (`combine`). The
+// model is linear in k_a, k_d and k_s, so this is the model with the mapped factors, the maps
+// sampled per pixel while the light is evaluated where the mode evaluates it.
+struct Parts {
+    ambient: vec3<f32>,
+    diffuse: vec3<f32>,
+    specular: vec3<f32>,
+}
+
+fn light_parts(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> Parts {
+    let obj = tinted(tint);
+    var diffuse_only = obj;
+    diffuse_only.ka = vec4<f32>(0.0);
+    diffuse_only.ks = vec3<f32>(0.0);
+    var parts = Parts(vec3<f32>(0.0), light_sum(p, n, diffuse_only), vec3<f32>(0.0));
+    //#if ambient
+    parts.ambient = frame.ambient.rgb * obj.ka.rgb;
+    //#endif
+    //#if specular
+    var specular_only = obj;
+    specular_only.ka = vec4<f32>(0.0);
+    specular_only.kd = vec4<f32>(0.0);
+    parts.specular = light_sum(p, n, specular_only);
+    //#endif
+    return parts;
+}
+
+fn combine(parts: Parts, m: MapValues) -> vec3<f32> {
+    return tone_map(parts.ambient * m.ka + parts.diffuse * m.kd + parts.specular * m.ks);
+}
+//#endif
 
 // Brings a lit value into the output range: clamp (the model's rule), Reinhard, or nothing (HDR).
 fn tone_map(c: vec3<f32>) -> vec3<f32> {
@@ -183,7 +291,12 @@ fn shows_front(front_facing: bool) -> bool {
 //#if mode_flat
 struct FlatOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) @interpolate(flat) color: vec3<f32>,
+    @location(0) @interpolate(flat) color: vec3<f32>,   // textured: the ambient part
+    //#if textured
+    @location(1) @interpolate(flat) diffuse: vec3<f32>,
+    @location(2) @interpolate(flat) specular: vec3<f32>,
+    @location(3) @interpolate(perspective) uv: vec2<f32>,
+    //#endif
 }
 
 @vertex
@@ -193,6 +306,9 @@ fn vs_flat(
     @location(2) face_center: vec3<f32>,
     //#if vertex_color
     @location(3) color: vec3<f32>,
+    //#endif
+    //#if textured
+    @location(4) uv: vec2<f32>,
     //#endif
 ) -> FlatOut {
     var tint = vec3<f32>(1.0);
@@ -208,28 +324,52 @@ fn vs_flat(
     }
     var out: FlatOut;
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
+    //#if textured
+    let parts = light_parts(c, n, tint);
+    out.color = parts.ambient;
+    out.diffuse = parts.diffuse;
+    out.specular = parts.specular;
+    out.uv = uv;
+    //#else
     out.color = illuminate(c, n, tint);
+    //#endif
     return out;
+}
+
+fn flat_color(in: FlatOut) -> vec3<f32> {
+    //#if textured
+    return combine(Parts(in.color, in.diffuse, in.specular), map_values(in.uv));
+    //#else
+    return in.color;
+    //#endif
 }
 
 @fragment
 fn fs_flat(in: FlatOut) -> @location(0) vec4<f32> {
-    return target_value(in.color);
+    return target_value(flat_color(in));
 }
 
 //#if target_bits
 @fragment
 fn fs_flat_bits(in: FlatOut) -> @location(0) vec4<u32> {
-    return target_bits(in.color);
+    return target_bits(flat_color(in));
 }
 //#endif
 //#endif
 
 //#if mode_gouraud
+// Textured: front and back hold the ambient part, the other parts have their own varyings.
 struct GouraudOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) front: vec3<f32>,
-    @location(1) back: vec3<f32>,
+    @location(0) @interpolate(perspective) front: vec3<f32>,
+    @location(1) @interpolate(perspective) back: vec3<f32>,
+    //#if textured
+    @location(2) @interpolate(perspective) front_diffuse: vec3<f32>,
+    @location(3) @interpolate(perspective) front_specular: vec3<f32>,
+    @location(4) @interpolate(perspective) back_diffuse: vec3<f32>,
+    @location(5) @interpolate(perspective) back_specular: vec3<f32>,
+    @location(6) @interpolate(perspective) uv: vec2<f32>,
+    //#endif
 }
 
 @vertex
@@ -238,6 +378,9 @@ fn vs_gouraud(
     @location(1) normal: vec3<f32>,
     //#if vertex_color
     @location(3) color: vec3<f32>,
+    //#endif
+    //#if textured
+    @location(4) uv: vec2<f32>,
     //#endif
 ) -> GouraudOut {
     var tint = vec3<f32>(1.0);
@@ -248,16 +391,39 @@ fn vs_gouraud(
     let n = normal_to_world(normal);
     var out: GouraudOut;
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
+    //#if textured
+    let front = light_parts(p, n, tint);
+    out.front = front.ambient;
+    out.back = front.ambient;
+    out.front_diffuse = front.diffuse;
+    out.front_specular = front.specular;
+    out.back_diffuse = front.diffuse;
+    out.back_specular = front.specular;
+    //#if two_sided
+    let back = light_parts(p, -n, tint);
+    out.back_diffuse = back.diffuse;
+    out.back_specular = back.specular;
+    //#endif
+    out.uv = uv;
+    //#else
     out.front = illuminate(p, n, tint);
     out.back = out.front;
     //#if two_sided
     out.back = illuminate(p, -n, tint);
     //#endif
+    //#endif
     return out;
 }
 
 fn gouraud_color(in: GouraudOut, front_facing: bool) -> vec3<f32> {
+    //#if textured
+    let front = shows_front(front_facing);
+    let diffuse = select(in.back_diffuse, in.front_diffuse, front);
+    let specular = select(in.back_specular, in.front_specular, front);
+    return combine(Parts(in.front, diffuse, specular), map_values(in.uv));
+    //#else
     return select(in.back, in.front, shows_front(front_facing));
+    //#endif
 }
 
 @fragment
@@ -276,10 +442,13 @@ fn fs_gouraud_bits(in: GouraudOut, @builtin(front_facing) front_facing: bool) ->
 //#if mode_phong
 struct PhongOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) normal: vec3<f32>,
+    @location(0) @interpolate(perspective) world: vec3<f32>,
+    @location(1) @interpolate(perspective) normal: vec3<f32>,
     //#if vertex_color
-    @location(2) tint: vec3<f32>,
+    @location(2) @interpolate(perspective) tint: vec3<f32>,
+    //#endif
+    //#if textured
+    @location(3) @interpolate(perspective) uv: vec2<f32>,
     //#endif
 }
 
@@ -290,11 +459,17 @@ fn vs_phong(
     //#if vertex_color
     @location(3) color: vec3<f32>,
     //#endif
+    //#if textured
+    @location(4) uv: vec2<f32>,
+    //#endif
 ) -> PhongOut {
     let p = to_world(position);
     var out: PhongOut;
     //#if vertex_color
     out.tint = color;
+    //#endif
+    //#if textured
+    out.uv = uv;
     //#endif
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
     out.world = p;
@@ -333,7 +508,12 @@ fn phong_color(in: PhongOut, front_facing: bool) -> vec3<f32> {
     //#if vertex_color
     tint = in.tint;
     //#endif
+    //#if textured
+    let obj = mapped(tinted(tint), map_values(in.uv));
+    return tone_map(light_sum(in.world, phong_normal(in.world, in.normal, front_facing), obj));
+    //#else
     return illuminate(in.world, phong_normal(in.world, in.normal, front_facing), tint);
+    //#endif
 }
 
 @fragment

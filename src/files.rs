@@ -16,6 +16,8 @@ pub struct Limits {
     pub max_triangles: usize,
     /// Objects (mesh instances) in the scene (default 100 000).
     pub max_objects: usize,
+    /// Texels of one texture, from its header before it is decoded (default 2²⁶, 8192 × 8192).
+    pub max_texture_texels: u64,
 }
 
 impl Default for Limits {
@@ -25,6 +27,7 @@ impl Default for Limits {
             max_vertices: 1 << 24,
             max_triangles: 1 << 26,
             max_objects: 100_000,
+            max_texture_texels: 1 << 26,
         }
     }
 }

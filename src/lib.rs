@@ -46,6 +46,7 @@ pub mod output;
 #[cfg(feature = "report")]
 pub mod report;
 pub mod scene;
+pub mod texture;
 
 pub use gpu::{render_image, HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
 

@@ -25,7 +25,10 @@ fn wgsl_type(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
             rows,
             scalar: s,
         } => format!("mat{}x{}<{}>", n(*columns), n(*rows), scalar(*s)),
-        T::Array { base, .. } => format!("array<{}>", wgsl_type(module, *base)),
+        T::Array { base, size, .. } => match size {
+            naga::ArraySize::Constant(n) => format!("array<{}, {n}>", wgsl_type(module, *base)),
+            _ => format!("array<{}>", wgsl_type(module, *base)),
+        },
         T::Struct { .. } => module.types[ty].name.clone().unwrap_or_default(),
         other => format!("{other:?}"),
     }

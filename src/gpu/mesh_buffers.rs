@@ -58,6 +58,9 @@ pub struct IndexedBuffers {
     pub index_count: u32,
     /// Vertex colours (`[f32; 3]` per vertex, slot 1), if the mesh has them.
     pub colors: Option<wgpu::Buffer>,
+    /// Texture coordinates (`[f32; 2]` per vertex, the slot after the colours), if the mesh
+    /// has them and some object draws it with a texture map.
+    pub uvs: Option<wgpu::Buffer>,
 }
 
 /// What the renderer needs to know of a mesh's shape.
@@ -73,6 +76,8 @@ pub struct MeshInfo {
     pub triangles: u32,
     /// It has vertex colours.
     pub has_colors: bool,
+    /// It has texture coordinates.
+    pub has_uvs: bool,
     /// Every triangle's three smooth (vertex) normals point to the side its winding faces
     /// (a positive dot product with its geometric normal, with margin): an interpolated normal
     /// then never vanishes nor turns away from a front face, so a Phong fragment of a front face
@@ -119,6 +124,7 @@ impl MeshInfo {
             radius,
             triangles: mesh.triangle_count() as u32,
             has_colors: mesh.colors.is_some(),
+            has_uvs: mesh.uvs.is_some(),
             normals_face_out: false,
         }
     }
@@ -192,6 +198,48 @@ pub fn smooth_vertices(mesh: &Mesh, weighting: NormalWeighting) -> (Vec<SmoothVe
         .collect();
     let indices = mesh.triangles().flatten().collect();
     (vertices, indices)
+}
+
+/// The smooth form with texture coordinates: a vertex for each distinct (position, texture
+/// coordinate) pair, so that seams (a vertex with other coordinates in other polygons) split,
+/// while normals and colours stay those of the position (averaged across the seam). Returns the
+/// vertices, their coordinates, the triangle indices and, for each new vertex, its position's
+/// index.
+#[must_use]
+pub fn smooth_vertices_with_uvs(
+    mesh: &Mesh,
+    weighting: NormalWeighting,
+) -> (Vec<SmoothVertex>, Vec<[f32; 2]>, Vec<u32>, Vec<u32>) {
+    let (base, base_indices) = smooth_vertices(mesh, weighting);
+    let Some(uvs) = mesh.uvs.as_ref().filter(|u| u.len() == mesh.corner_count()) else {
+        let origin = (0..base.len() as u32).collect();
+        let coords = vec![[0.0; 2]; base.len()];
+        return (base, coords, base_indices, origin);
+    };
+    let mut seen: std::collections::HashMap<(u32, [u32; 2]), u32> =
+        std::collections::HashMap::with_capacity(mesh.vertex_count());
+    let (mut vertices, mut coords, mut origin) = (Vec::new(), Vec::new(), Vec::new());
+    let mut corners = Vec::with_capacity(mesh.corner_count());
+    for (&p, uv) in mesh.polygons().flatten().zip(uvs) {
+        let key = (p, [uv.x.to_bits(), uv.y.to_bits()]);
+        let index = *seen.entry(key).or_insert_with(|| {
+            vertices.push(base[p as usize]);
+            coords.push(uv.to_array());
+            origin.push(p);
+            vertices.len() as u32 - 1
+        });
+        corners.push(index);
+    }
+    let mut indices = Vec::with_capacity(mesh.triangle_count() * 3);
+    let mut at = 0usize;
+    for polygon in mesh.polygons() {
+        let c = &corners[at..at + polygon.len()];
+        for k in 1..c.len() - 1 {
+            indices.extend_from_slice(&[c[0], c[k], c[k + 1]]);
+        }
+        at += polygon.len();
+    }
+    (vertices, coords, indices, origin)
 }
 
 /// The colour of each faceted vertex: its polygon's mean vertex colour.
@@ -278,16 +326,20 @@ pub(crate) fn buffer_with(
     buffer
 }
 
+/// Vertex colours and texture coordinates, each if the form has them.
+type Extras = (Option<Vec<[f32; 3]>>, Option<Vec<[f32; 2]>>);
+
 fn upload<V: bytemuck::Pod>(
     (device, queue): (&wgpu::Device, &wgpu::Queue),
     label: &str,
     v: &[V],
     i: &[u32],
-    colors: Option<Vec<[f32; 3]>>,
+    (colors, uvs): Extras,
 ) -> IndexedBuffers {
     let vertex = wgpu::BufferUsages::VERTEX;
     IndexedBuffers {
         colors: colors.map(|c| buffer_with(device, queue, label, bytemuck::cast_slice(&c), vertex)),
+        uvs: uvs.map(|c| buffer_with(device, queue, label, bytemuck::cast_slice(&c), vertex)),
         vertices: buffer_with(device, queue, label, bytemuck::cast_slice(v), vertex),
         indices: buffer_with(
             device,
@@ -336,7 +388,9 @@ fn check_limits(
 }
 
 impl GpuMesh {
-    /// Uploads the forms of `mesh` that are asked for.
+    /// Uploads the forms of `mesh` that are asked for; with `textured` (some object draws it
+    /// with a map) and texture coordinates in the mesh, each form also gets its coordinates,
+    /// the smooth one with its vertices split at seams ([`smooth_vertices_with_uvs`]).
     ///
     /// # Errors
     /// [`RenderError::TooLarge`] if a buffer would exceed the device's `max_buffer_size`.
@@ -344,26 +398,50 @@ impl GpuMesh {
         (device, queue): (&wgpu::Device, &wgpu::Queue),
         mesh: &Mesh,
         weighting: NormalWeighting,
-        smooth: bool,
-        faceted: bool,
+        (smooth, faceted): (bool, bool),
+        textured: bool,
     ) -> Result<Self, RenderError> {
         check_limits(device, mesh, smooth, faceted)?;
+        let textured = textured && mesh.uvs.is_some();
         let mut normals_face_out = false;
         let mut gpu = Self {
             smooth: smooth.then(|| {
+                let colors = |origin: Option<&[u32]>| {
+                    mesh.colors.as_ref().map(|c| match origin {
+                        Some(o) => o.iter().map(|&p| c[p as usize].to_array()).collect(),
+                        None => c.iter().map(|c| c.to_array()).collect(),
+                    })
+                };
+                if textured {
+                    // Split vertices keep the mesh's order (reordering is for vertex reuse of
+                    // scattered meshes; the seams' copies are few).
+                    let (v, uvs, i, origin) = smooth_vertices_with_uvs(mesh, weighting);
+                    normals_face_out = normals_agree(&v, &i);
+                    let colors = colors(Some(&origin));
+                    return upload(
+                        (device, queue),
+                        "shade smooth mesh",
+                        &v,
+                        &i,
+                        (colors, Some(uvs)),
+                    );
+                }
                 let (v, i) = smooth_vertices(mesh, weighting);
                 normals_face_out = normals_agree(&v, &i);
-                let colors = mesh
-                    .colors
-                    .as_ref()
-                    .map(|c| c.iter().map(|c| c.to_array()).collect());
-                let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors);
-                upload((device, queue), "shade smooth mesh", &v, &i, colors)
+                let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors(None));
+                upload((device, queue), "shade smooth mesh", &v, &i, (colors, None))
             }),
             faceted: faceted.then(|| {
                 let (v, i) = facet_vertices(mesh);
                 let colors = mesh.colors.as_ref().map(|c| facet_colors(mesh, c));
-                upload((device, queue), "shade faceted mesh", &v, &i, colors)
+                let uvs = textured
+                    .then(|| {
+                        mesh.uvs
+                            .as_ref()
+                            .map(|u| u.iter().map(|c| c.to_array()).collect())
+                    })
+                    .flatten();
+                upload((device, queue), "shade faceted mesh", &v, &i, (colors, uvs))
             }),
             info: MeshInfo::of(mesh),
         };

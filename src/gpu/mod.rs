@@ -20,6 +20,7 @@ mod prepared;
 mod readback;
 mod renderer;
 mod texels;
+mod textures;
 mod tiles;
 mod timer;
 pub(crate) mod uniforms;

@@ -20,6 +20,13 @@ const COLOR_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout
     attributes: &wgpu::vertex_attr_array![3 => Float32x3],
 };
 
+/// The texture-coordinate buffer (the slot after the colours, `@location(4)`).
+const UV_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: 8,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &wgpu::vertex_attr_array![4 => Float32x2],
+};
+
 /// Layouts, modules and pipelines of one renderer. Holds no device: every method that creates
 /// GPU objects borrows the caller's.
 #[derive(Debug)]
@@ -29,6 +36,8 @@ pub(crate) struct PipelineCache {
     frame_layout: wgpu::BindGroupLayout,
     object_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
+    /// Group 2 (texture maps) and the layout with it, made when a textured key first needs them.
+    textured: Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>,
     modules: HashMap<FeatureKey, wgpu::ShaderModule>,
     pipelines: HashMap<FeatureKey, wgpu::RenderPipeline>,
 }
@@ -97,6 +106,7 @@ impl PipelineCache {
             frame_layout,
             object_layout,
             pipeline_layout,
+            textured: None,
             modules: HashMap::new(),
             pipelines: HashMap::new(),
         })
@@ -127,6 +137,23 @@ impl PipelineCache {
         (&self.frame_layout, &self.object_layout)
     }
 
+    /// The layout of group 2 (texture maps), made on first use.
+    pub(crate) fn texture_layout(&mut self, device: &wgpu::Device) -> &wgpu::BindGroupLayout {
+        let (frame, object) = (&self.frame_layout, &self.object_layout);
+        &self
+            .textured
+            .get_or_insert_with(|| {
+                let maps = super::textures::texture_layout(device);
+                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("shade textured"),
+                    bind_group_layouts: &[Some(frame), Some(object), Some(&maps)],
+                    immediate_size: 0,
+                });
+                (maps, layout)
+            })
+            .0
+    }
+
     pub(crate) fn len(&self) -> usize {
         self.pipelines.len()
     }
@@ -142,7 +169,7 @@ impl PipelineCache {
         }
         let source_key = key.source_key();
         let program = &self.program;
-        let module = self.modules.entry(source_key).or_insert_with(|| {
+        self.modules.entry(source_key).or_insert_with(|| {
             let source = match program {
                 Program::Custom(user) => user_variant_source(&source_key, user),
                 _ => variant_source(&source_key),
@@ -152,7 +179,15 @@ impl PipelineCache {
                 source: wgpu::ShaderSource::Wgsl(source.into()),
             })
         });
-        let pipeline = create(device, &self.pipeline_layout, module, self.options, key);
+        if key.textured() {
+            self.texture_layout(device);
+        }
+        let module = &self.modules[&source_key];
+        let layout = match (&self.textured, key.textured()) {
+            (Some((_, textured)), true) => textured,
+            _ => &self.pipeline_layout,
+        };
+        let pipeline = create(device, layout, module, self.options, key);
         self.pipelines.insert(key, pipeline);
     }
 }
@@ -203,6 +238,9 @@ fn create(
         buffers.into_iter().map(Some).collect();
     if key.vertex_color && !buffers.is_empty() {
         buffers.push(Some(COLOR_LAYOUT));
+    }
+    if key.textured() && !buffers.is_empty() {
+        buffers.push(Some(UV_LAYOUT));
     }
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(&fs),

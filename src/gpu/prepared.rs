@@ -6,6 +6,7 @@ use super::budget;
 use super::error::RenderError;
 use super::mesh_buffers::{buffer_with, load_mesh, GpuMesh, MeshInfo};
 use super::pipeline_cache::PipelineCache;
+use super::textures::GpuTextures;
 use super::uniforms::{
     sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, Viewport, UNIFORM_LIGHTS,
 };
@@ -29,6 +30,8 @@ pub struct PreparedScene {
     meshes: Vec<GpuMesh>,
     /// The source of each mesh, and whether its smooth and faceted forms were built.
     sources: Vec<(MeshSource, bool, bool)>,
+    /// Texture maps and the objects' groups of them.
+    textures: GpuTextures,
     normals: NormalWeighting,
     draws: Vec<Draw>,
     scratch: Vec<u8>,
@@ -48,26 +51,35 @@ struct Draw {
 struct Sources<'a> {
     list: Vec<(&'a MeshSource, bool, bool)>,
     of_object: Vec<usize>,
+    /// Whether some object draws the mesh with a texture map.
+    textured: Vec<bool>,
 }
 
 impl<'a> Sources<'a> {
     fn of(scene: &'a Scene, drawn_as: Option<PipelineKind>) -> Self {
         let mut list: Vec<(&MeshSource, bool, bool)> = Vec::new();
         let mut of_object = Vec::with_capacity(scene.objects.len());
+        let mut textured = Vec::new();
         for o in &scene.objects {
             let i = match list.iter().position(|(s, _, _)| *s == &o.mesh) {
                 Some(i) => i,
                 None => {
                     list.push((&o.mesh, false, false));
+                    textured.push(false);
                     list.len() - 1
                 }
             };
             let flat = draws_faceted(scene, o, drawn_as);
             list[i].1 |= !flat;
             list[i].2 |= flat;
+            textured[i] |= maps_drawn(scene, o, drawn_as);
             of_object.push(i);
         }
-        Self { list, of_object }
+        Self {
+            list,
+            of_object,
+            textured,
+        }
     }
 }
 
@@ -80,6 +92,16 @@ fn draws_faceted(
 ) -> bool {
     matches!(drawn_as, None | Some(PipelineKind::Floor { .. }))
         && scene.mode_of(object) == ShadingMode::Flat
+}
+
+/// Whether `object`'s material maps are drawn: it has some, and the program is the
+/// illumination model (a user's shader and the floor sample none).
+fn maps_drawn(
+    scene: &Scene,
+    object: &crate::scene::Object,
+    drawn_as: Option<PipelineKind>,
+) -> bool {
+    drawn_as.is_none() && !scene.material_of(object).maps.is_empty()
 }
 
 impl PreparedScene {
@@ -112,11 +134,22 @@ impl PreparedScene {
                 (device, queue),
                 &mesh,
                 scene.shading.normals,
-                *smooth,
-                *faceted,
+                (*smooth, *faceted),
+                sources.textured[i],
             )?);
         }
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
+        let textured: Vec<bool> = scene
+            .objects
+            .iter()
+            .zip(&infos)
+            .map(|(o, info)| info.has_uvs && maps_drawn(scene, o, drawing.drawn_as))
+            .collect();
+        let layout = textured
+            .iter()
+            .any(|&t| t)
+            .then(|| cache.texture_layout(device).clone());
+        let textures = GpuTextures::new((device, queue), layout.as_ref(), scene, &textured);
         let draws: Vec<Draw> = object_keys(scene, &infos, drawing)
             .into_iter()
             .enumerate()
@@ -214,6 +247,7 @@ impl PreparedScene {
                 .map(|(s, smooth, faceted)| ((*s).clone(), *smooth, *faceted))
                 .collect(),
             normals: scene.shading.normals,
+            textures,
             draws,
             scratch: Vec::new(),
             viewport: Viewport::whole((scene.image.width, scene.image.height)),
@@ -228,6 +262,7 @@ impl PreparedScene {
     /// lights than the buffers hold. Allocates nothing.
     pub(crate) fn fits(&self, scene: &Scene, drawn_as: Option<PipelineKind>) -> bool {
         scene.objects.len() == self.draws.len()
+            && self.textures.fits(scene)
             && scene.lights.len() <= self.light_capacity
             && scene.shading.normals == self.normals
             && scene.objects.iter().zip(&self.draws).all(|(o, d)| {
@@ -300,7 +335,7 @@ impl PreparedScene {
         scratch.clear();
         let stride = self.object_stride as usize;
         for o in &scene.objects {
-            let raw = ObjectRaw::new(o, scene.material_of(o), eye);
+            let raw = ObjectRaw::new(o, scene.material_of(o), &scene.textures, eye);
             scratch.extend_from_slice(bytemuck::bytes_of(&raw));
             let padded = scratch.len().next_multiple_of(stride);
             scratch.resize(padded, 0);
@@ -365,6 +400,14 @@ impl PreparedScene {
             pass.set_vertex_buffer(0, buffers.vertices.slice(..));
             if let (true, Some(colors)) = (draw.key.vertex_color, &buffers.colors) {
                 pass.set_vertex_buffer(1, colors.slice(..));
+            }
+            if draw.key.textured() {
+                let (Some(uvs), Some(group)) = (&buffers.uvs, self.textures.group(draw.object))
+                else {
+                    continue;
+                };
+                pass.set_vertex_buffer(1 + u32::from(draw.key.vertex_color), uvs.slice(..));
+                pass.set_bind_group(2, group, &[]);
             }
             pass.set_index_buffer(buffers.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..buffers.index_count, 0, 0..1);

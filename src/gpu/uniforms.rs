@@ -188,6 +188,9 @@ pub struct ObjectRaw {
     pub shininess: f32,
     /// x: +1, or -1 when the model matrix flips winding.
     pub facing: [f32; 4],
+    /// The texture-coordinate transforms of the k_a, k_d and k_s maps, two rows each (u, then
+    /// v) of the 2×3 affine matrix acting on (u, v, 1); identity where there is no map.
+    pub uv: [[f32; 4]; 6],
 }
 
 fn v3(v: DVec3) -> [f32; 3] {
@@ -265,9 +268,15 @@ impl LightRaw {
 }
 
 impl ObjectRaw {
-    /// An object's transform (made camera-relative in f64) and material.
+    /// An object's transform (made camera-relative in f64) and material, whose maps index
+    /// `textures`.
     #[must_use]
-    pub fn new(object: &Object, material: &Material, eye: DVec3) -> Self {
+    pub fn new(
+        object: &Object,
+        material: &Material,
+        textures: &[crate::texture::TextureMap],
+        eye: DVec3,
+    ) -> Self {
         let model = object.transform.matrix();
         let relative = DMat4::from_translation(-eye) * model;
         let n = object.transform.normal_matrix();
@@ -286,8 +295,22 @@ impl ObjectRaw {
             ks: v3(material.ks),
             shininess: material.n as f32,
             facing: [if flips { -1.0 } else { 1.0 }, 0.0, 0.0, 0.0],
+            uv: uv_rows(material, textures),
         }
     }
+}
+
+/// The rows of [`ObjectRaw::uv`].
+fn uv_rows(material: &Material, textures: &[crate::texture::TextureMap]) -> [[f32; 4]; 6] {
+    let mut rows = [[0.0; 4]; 6];
+    for (k, slot) in material.maps.slots().into_iter().enumerate() {
+        let m = slot
+            .and_then(|t| textures.get(t))
+            .map_or(glam::DMat3::IDENTITY, |t| t.transform.matrix());
+        rows[2 * k] = [m.x_axis.x as f32, m.y_axis.x as f32, m.z_axis.x as f32, 0.0];
+        rows[2 * k + 1] = [m.x_axis.y as f32, m.y_axis.y as f32, m.z_axis.y as f32, 0.0];
+    }
+    rows
 }
 
 /// The vertex of a smooth (Gouraud or Phong) mesh.

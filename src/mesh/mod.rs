@@ -17,7 +17,7 @@ pub use normals::{
 };
 pub use shapes::{cube, plane, sphere, torus, TORUS_MAJOR_RADIUS, TORUS_MINOR_RADIUS};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// Why a mesh is unusable, as reported by [`Mesh::validate`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -51,6 +51,20 @@ pub enum MeshError {
         /// The number of positions.
         positions: usize,
     },
+    /// The texture coordinates do not match the polygon corners one to one.
+    #[error("{uvs} texture coordinates for {corners} polygon corners")]
+    UvCountMismatch {
+        /// Number of texture coordinates.
+        uvs: usize,
+        /// Number of polygon corners.
+        corners: usize,
+    },
+    /// A texture coordinate is NaN or infinite.
+    #[error("polygon corner {corner} has a non-finite texture coordinate")]
+    NonFiniteUv {
+        /// The corner index (into the polygons' index lists).
+        corner: usize,
+    },
     /// A vertex position has a NaN or infinite coordinate.
     #[error("vertex {vertex} has a non-finite position")]
     NonFinitePosition {
@@ -70,6 +84,11 @@ pub struct Mesh {
     /// Per-vertex linear RGB colours (glTF `COLOR_0`), one per position, multiplying the
     /// material's k_a and k_d; `None` for none.
     pub colors: Option<Vec<Vec3>>,
+    /// Texture coordinates per polygon corner (one per entry of the polygons' index lists, in
+    /// polygon order), so that a vertex may have different coordinates in different polygons:
+    /// the seams of the built-in sphere and torus, OBJ `vt` indices. `None`: no coordinates, and
+    /// a material's maps are not applied. glTF `v` grows downward from the image's top row.
+    pub uvs: Option<Vec<Vec2>>,
     /// All polygons' vertex indices, one polygon after another.
     polygon_indices: Vec<u32>,
     /// Where each polygon starts in `polygon_indices`; polygon count + 1 entries, starting at 0.
@@ -93,6 +112,7 @@ impl Mesh {
             positions,
             normals: None,
             colors: None,
+            uvs: None,
             polygon_indices: Vec::new(),
             polygon_offsets: vec![0],
         };
@@ -107,6 +127,44 @@ impl Mesh {
     pub fn with_normals(mut self, normals: Vec<Vec3>) -> Self {
         self.normals = Some(normals);
         self
+    }
+
+    /// Returns the mesh with texture coordinates per polygon corner (see [`Mesh::uvs`]).
+    #[must_use]
+    pub fn with_corner_uvs(mut self, uvs: Vec<Vec2>) -> Self {
+        self.uvs = Some(uvs);
+        self
+    }
+
+    /// Returns the mesh with texture coordinates per vertex (one per position), stored per
+    /// corner. Indices past `uvs` get (0, 0); [`Mesh::validate`] reports those of the polygons.
+    #[must_use]
+    pub fn with_vertex_uvs(mut self, uvs: &[Vec2]) -> Self {
+        let corners = self
+            .polygon_indices
+            .iter()
+            .map(|&i| uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO))
+            .collect();
+        self.uvs = Some(corners);
+        self
+    }
+
+    /// The number of polygon corners (the sum of the polygons' vertex counts).
+    #[must_use]
+    pub fn corner_count(&self) -> usize {
+        self.polygon_indices.len()
+    }
+
+    /// The texture coordinates of polygon `i`'s corners, if the mesh has them.
+    ///
+    /// # Panics
+    ///
+    /// If `i >= self.polygon_count()`.
+    #[must_use]
+    pub fn polygon_uvs(&self, i: usize) -> Option<&[Vec2]> {
+        let start = self.polygon_offsets[i] as usize;
+        let end = self.polygon_offsets[i + 1] as usize;
+        self.uvs.as_ref().and_then(|uvs| uvs.get(start..end))
     }
 
     /// A built-in shape (see [`shapes`]); `segments` is clamped up to `shape.min_segments()`.
@@ -200,6 +258,17 @@ impl Mesh {
                     colors: colors.len(),
                     positions: self.positions.len(),
                 });
+            }
+        }
+        if let Some(uvs) = &self.uvs {
+            if uvs.len() != self.polygon_indices.len() {
+                return Err(MeshError::UvCountMismatch {
+                    uvs: uvs.len(),
+                    corners: self.polygon_indices.len(),
+                });
+            }
+            if let Some(corner) = uvs.iter().position(|uv| !uv.is_finite()) {
+                return Err(MeshError::NonFiniteUv { corner });
             }
         }
         if let Some(vertex) = self.positions.iter().position(|p| !p.is_finite()) {

@@ -6,10 +6,17 @@
 //! right across seams; the cube's faces share no vertices because its edges are creases. All
 //! quads are planar (squares, or isosceles trapezoids on the sphere and torus), which matters
 //! for flat shading. Each function clamps `segments` up to the shape's minimum.
+//!
+//! Texture coordinates (per polygon corner, so seams get both ends): the plane `u = (x + 1)/2`,
+//! `v = (z + 1)/2`; each cube face 0..1 over its square, unmirrored seen from outside (see
+//! [`cube`]); the sphere
+//! `u` = longitude / 360° (0 at +z, growing toward +x), `v` = latitude from the north pole (0)
+//! to the south (1); the torus `u` = angle round the axis / 360°, `v` = angle round the tube /
+//! 360° (0 on the outer equator). `v = 0` is the image's top row, as in glTF.
 
 use std::f64::consts::{PI, TAU};
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 
 use super::BuiltinMesh;
 use super::Mesh;
@@ -30,8 +37,10 @@ fn no_polygons() -> [[u32; 3]; 0] {
 fn grid(
     positions: &mut Vec<Vec3>,
     quads: &mut Vec<[u32; 4]>,
+    uvs: &mut Vec<Vec2>,
     s: u32,
     point: impl Fn(f64, f64) -> DVec3,
+    uv: impl Fn(f64, f64) -> Vec2,
 ) {
     let base = positions.len() as u32;
     let side = s + 1;
@@ -43,9 +52,13 @@ fn grid(
         }
     }
     let at = |i: u32, j: u32| base + j * side + i;
+    let coord = |k: u32| -1.0 + 2.0 * f64::from(k) / f64::from(s);
     for j in 0..s {
         for i in 0..s {
             quads.push([at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]);
+            for (ci, cj) in [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)] {
+                uvs.push(uv(coord(ci), coord(cj)));
+            }
         }
     }
 }
@@ -53,12 +66,15 @@ fn grid(
 /// Cube from −1 to 1; each of the 6 faces is split into `segments`×`segments` quads.
 ///
 /// Faces come in the order +x, −x, +y, −y, +z, −z, each with its own `(segments + 1)²`
-/// vertices: `6 (s + 1)²` vertices and `6 s²` quads.
+/// vertices: `6 (s + 1)²` vertices and `6 s²` quads. Each face's texture coordinates span
+/// 0..1: `u = (a + 1)/2`, `v = (1 − b)/2` over the face's grid `normal + a·t + b·b̂` (`t × b̂`
+/// the outward normal), so the image is unmirrored seen from outside.
 #[must_use]
 pub fn cube(segments: u32) -> Mesh {
     let s = segments.max(BuiltinMesh::Cube.min_segments());
     let mut positions = Vec::with_capacity(6 * ((s + 1) * (s + 1)) as usize);
     let mut quads = Vec::with_capacity(6 * (s * s) as usize);
+    let mut uvs = Vec::with_capacity(24 * (s * s) as usize);
     for axis in 0..3 {
         for sign in [1.0, -1.0] {
             let normal = DVec3::AXES[axis] * sign;
@@ -67,22 +83,38 @@ pub fn cube(segments: u32) -> Mesh {
             if sign < 0.0 {
                 std::mem::swap(&mut u, &mut v);
             }
-            grid(&mut positions, &mut quads, s, |a, b| normal + u * a + v * b);
+            grid(
+                &mut positions,
+                &mut quads,
+                &mut uvs,
+                s,
+                |a, b| normal + u * a + v * b,
+                |a, b| Vec2::new((a + 1.0) as f32 * 0.5, (1.0 - b) as f32 * 0.5),
+            );
         }
     }
-    Mesh::new(positions, quads)
+    Mesh::new(positions, quads).with_corner_uvs(uvs)
 }
 
 /// Plane 2×2 in XZ (x, z in −1..1) at y = 0 facing +y, split into `segments`×`segments`
-/// quads: `(s + 1)²` vertices and `s²` quads.
+/// quads: `(s + 1)²` vertices and `s²` quads. Texture coordinates `u = (x + 1)/2`,
+/// `v = (z + 1)/2`: seen from above with −z up, the image is upright.
 #[must_use]
 pub fn plane(segments: u32) -> Mesh {
     let s = segments.max(BuiltinMesh::Plane.min_segments());
     let mut positions = Vec::with_capacity(((s + 1) * (s + 1)) as usize);
     let mut quads = Vec::with_capacity((s * s) as usize);
+    let mut uvs = Vec::with_capacity(4 * (s * s) as usize);
     // ẑ × x̂ = ŷ, so stepping along z first winds counter-clockwise seen from +y.
-    grid(&mut positions, &mut quads, s, |a, b| DVec3::new(b, 0.0, a));
-    Mesh::new(positions, quads)
+    grid(
+        &mut positions,
+        &mut quads,
+        &mut uvs,
+        s,
+        |a, b| DVec3::new(b, 0.0, a),
+        |a, b| Vec2::new((b + 1.0) as f32 * 0.5, (a + 1.0) as f32 * 0.5),
+    );
+    Mesh::new(positions, quads).with_corner_uvs(uvs)
 }
 
 /// UV sphere of radius 1 around the +y axis: `n = max(segments, 3)` vertices around the axis
@@ -109,20 +141,44 @@ pub fn sphere(segments: u32) -> Mesh {
     // Vertex `j` (wrapping round the seam) of ring `i` (1 ..= rings − 1, from the north).
     let at = |i: u32, j: u32| 1 + (i - 1) * n + j % n;
 
+    // Texture coordinates of ring `i` (0: north pole, `rings`: south pole), column `j` (not
+    // wrapped: column n is the seam's other side, u = 1).
+    let uv = |i: u32, j: f64| {
+        Vec2::new(
+            (j / f64::from(n)) as f32,
+            (f64::from(i) / f64::from(rings)) as f32,
+        )
+    };
+    let mut uvs = Vec::new();
     // Stepping south (+φ) then east (+azimuth) winds counter-clockwise seen from outside.
     let mut mesh = Mesh::new(positions, no_polygons());
     for j in 0..n {
         mesh.push_polygon(&[0, at(1, j), at(1, j + 1)]);
+        let jf = f64::from(j);
+        uvs.extend([uv(0, jf + 0.5), uv(1, jf), uv(1, jf + 1.0)]);
     }
     for i in 1..rings - 1 {
         for j in 0..n {
             mesh.push_polygon(&[at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]);
+            let jf = f64::from(j);
+            uvs.extend([
+                uv(i, jf),
+                uv(i + 1, jf),
+                uv(i + 1, jf + 1.0),
+                uv(i, jf + 1.0),
+            ]);
         }
     }
     for j in 0..n {
         mesh.push_polygon(&[at(rings - 1, j), south, at(rings - 1, j + 1)]);
+        let jf = f64::from(j);
+        uvs.extend([
+            uv(rings - 1, jf),
+            uv(rings, jf + 0.5),
+            uv(rings - 1, jf + 1.0),
+        ]);
     }
-    mesh
+    mesh.with_corner_uvs(uvs)
 }
 
 /// Torus around the +y axis with major radius [`TORUS_MAJOR_RADIUS`] and minor radius
@@ -149,13 +205,21 @@ pub fn torus(segments: u32) -> Mesh {
     }
     let at = |i: u32, k: u32| (i % n) * m + k % m;
     // Stepping round the axis then round the tube winds counter-clockwise seen from outside.
+    let uv = |i: u32, k: u32| {
+        Vec2::new(
+            (f64::from(i) / f64::from(n)) as f32,
+            (f64::from(k) / f64::from(m)) as f32,
+        )
+    };
+    let mut uvs = Vec::with_capacity(4 * (n * m) as usize);
     let mut mesh = Mesh::new(positions, no_polygons());
     for i in 0..n {
         for k in 0..m {
             mesh.push_polygon(&[at(i, k), at(i + 1, k), at(i + 1, k + 1), at(i, k + 1)]);
+            uvs.extend([uv(i, k), uv(i + 1, k), uv(i + 1, k + 1), uv(i, k + 1)]);
         }
     }
-    mesh
+    mesh.with_corner_uvs(uvs)
 }
 
 #[cfg(test)]

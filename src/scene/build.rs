@@ -215,6 +215,7 @@ impl Material {
             kd: color,
             ks: DVec3::ZERO,
             n: 0.0,
+            maps: crate::scene::Maps::NONE,
         }
     }
 

@@ -10,8 +10,8 @@ use toml::Spanned;
 
 use super::error::{invalid_at, line_column, with_suggestion};
 use super::values::{
-    Coefficient, Color, ConeAngle, Direction, FieldOfView, ImageSize, NonNegative, Positive, Scale,
-    Segments, Vec3,
+    Color, ConeAngle, Direction, FieldOfView, ImageSize, NonNegative, Positive, Scale, Segments,
+    Vec3,
 };
 use super::{
     dvec3, Ambient, Attenuation, BuiltinMesh, Camera, Encoding, ImageSettings, Light, Material,
@@ -37,7 +37,7 @@ struct SceneFile {
     #[serde(default)]
     light: Vec<Spanned<LightFile>>,
     #[serde(default)]
-    material: BTreeMap<String, MaterialFile>,
+    material: BTreeMap<String, super::material_file::MaterialFile>,
     #[serde(default)]
     object: Vec<Spanned<ObjectFile>>,
 }
@@ -107,6 +107,14 @@ struct ShadingFile {
     mode: Option<ModeName>,
     specular: Option<SpecularName>,
     normals: Option<NormalsName>,
+    interpolation: Option<InterpolationName>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum InterpolationName {
+    Perspective,
+    Screen,
 }
 
 #[derive(Deserialize)]
@@ -139,15 +147,6 @@ struct LightFile {
 
 #[derive(Deserialize, Clone, Copy)]
 struct AttenuationFile([NonNegative; 3]);
-
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct MaterialFile {
-    ka: Option<Coefficient>,
-    kd: Option<Coefficient>,
-    ks: Option<Coefficient>,
-    n: Option<NonNegative>,
-}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -207,14 +206,14 @@ pub(crate) fn parse_scene_within(
     Builder { text, path, root }.scene(file)
 }
 
-struct Builder<'a> {
-    text: &'a str,
-    path: &'a Path,
-    root: Option<&'a Path>,
+pub(super) struct Builder<'a> {
+    pub(super) text: &'a str,
+    pub(super) path: &'a Path,
+    pub(super) root: Option<&'a Path>,
 }
 
 impl Builder<'_> {
-    fn err<T>(
+    pub(super) fn err<T>(
         &self,
         span: std::ops::Range<usize>,
         msg: impl Into<String>,
@@ -239,8 +238,9 @@ impl Builder<'_> {
             .map(|l| self.light(l))
             .collect::<Result<Vec<_>, _>>()?;
         let mut materials = vec![(DEFAULT_MATERIAL.to_string(), Material::default())];
+        let mut textures = Vec::new();
         for (name, m) in &f.material {
-            let mat = material(m);
+            let mat = self.material(name, m, &mut textures)?;
             match materials.iter_mut().find(|(n, _)| n == name) {
                 Some(slot) => slot.1 = mat,
                 None => materials.push((name.clone(), mat)),
@@ -258,6 +258,7 @@ impl Builder<'_> {
             ambient,
             lights,
             materials,
+            textures,
             objects,
             limits: crate::files::Limits::default(),
             root: self.root.map(Path::to_path_buf),
@@ -524,15 +525,9 @@ fn shading(f: &ShadingFile) -> Shading {
             Some(NormalsName::Area) => NormalWeighting::Area,
             Some(NormalsName::Angle) => NormalWeighting::Angle,
         },
-    }
-}
-
-fn material(f: &MaterialFile) -> Material {
-    let d = Material::default();
-    Material {
-        ka: f.ka.map_or(d.ka, |v| dvec3(v.0)),
-        kd: f.kd.map_or(d.kd, |v| dvec3(v.0)),
-        ks: f.ks.map_or(d.ks, |v| dvec3(v.0)),
-        n: f.n.map_or(d.n, |v| v.0),
+        interpolation: match f.interpolation {
+            None | Some(InterpolationName::Perspective) => super::Interpolation::Perspective,
+            Some(InterpolationName::Screen) => super::Interpolation::Screen,
+        },
     }
 }

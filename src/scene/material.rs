@@ -14,6 +14,41 @@ pub struct Material {
     pub ks: DVec3,
     /// Specular exponent n (>= 0; 0 makes the specular term the constant k_s).
     pub n: f64,
+    /// Texture maps multiplying k_a, k_d and k_s per channel (`k_d(u, v) = k_d · map(u, v)`).
+    pub maps: Maps,
+}
+
+/// Which of the scene's textures ([`Scene::textures`](crate::Scene::textures)) multiply a
+/// material's factors; `None` leaves a factor constant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Maps {
+    /// Multiplies k_a.
+    pub ka: Option<usize>,
+    /// Multiplies k_d.
+    pub kd: Option<usize>,
+    /// Multiplies k_s.
+    pub ks: Option<usize>,
+}
+
+impl Maps {
+    /// No maps.
+    pub const NONE: Maps = Maps {
+        ka: None,
+        kd: None,
+        ks: None,
+    };
+
+    /// Whether no factor has a map.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        *self == Self::NONE
+    }
+
+    /// The three slots: k_a, k_d, k_s.
+    #[must_use]
+    pub fn slots(&self) -> [Option<usize>; 3] {
+        [self.ka, self.kd, self.ks]
+    }
 }
 
 impl Default for Material {
@@ -24,6 +59,7 @@ impl Default for Material {
             kd: DVec3::splat(0.8),
             ks: DVec3::splat(0.2),
             n: 10.0,
+            maps: Maps::NONE,
         }
     }
 }

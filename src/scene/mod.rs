@@ -9,6 +9,7 @@ mod error;
 mod file;
 mod light;
 mod material;
+mod material_file;
 mod object;
 mod validate;
 mod values;
@@ -22,7 +23,7 @@ pub use camera::Camera;
 pub use error::SceneError;
 pub use file::{parse_scene, DEMO_SCENE};
 pub use light::{Ambient, Attenuation, Light};
-pub use material::Material;
+pub use material::{Maps, Material};
 pub use object::{cofactor_normal_matrix, BuiltinMesh, MeshSource, Object, SharedMesh, Transform};
 pub use values::MAX_IMAGE_SIDE;
 
@@ -159,6 +160,32 @@ pub struct Shading {
     pub specular: SpecularForm,
     /// How vertex normals are averaged.
     pub normals: NormalWeighting,
+    /// How values are interpolated across a triangle: Gouraud colours, Phong positions and
+    /// normals, texture coordinates.
+    pub interpolation: Interpolation,
+}
+
+/// How a triangle's vertex values are interpolated across its pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Interpolation {
+    /// Perspective-correct, as GPUs do by default: linear over the surface in 3-D.
+    #[default]
+    Perspective,
+    /// Linear in screen space (along the edges, then along the scan line), as the classic
+    /// Gouraud formulas state it; for textures, the classic affine texture mapping, which bends
+    /// on surfaces receding in depth.
+    Screen,
+}
+
+impl Interpolation {
+    /// The name scene files use.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Perspective => "perspective",
+            Interpolation::Screen => "screen",
+        }
+    }
 }
 
 /// A whole scene: what to draw, how it is lit and how it is seen.
@@ -179,6 +206,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Named materials; objects refer to them by index.
     pub materials: Vec<(String, Material)>,
+    /// Texture maps; materials refer to them by index ([`Material::maps`]).
+    pub textures: Vec<crate::texture::TextureMap>,
     /// The objects.
     pub objects: Vec<Object>,
     /// Bounds on the meshes the scene builds and reads, over all objects: built-in meshes count
@@ -201,6 +230,7 @@ impl Default for Scene {
             ambient: Ambient::NONE,
             lights: Vec::new(),
             materials: vec![(file::DEFAULT_MATERIAL.to_string(), Material::default())],
+            textures: Vec::new(),
             objects: Vec::new(),
             limits: crate::files::Limits::default(),
             root: None,

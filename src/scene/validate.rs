@@ -96,6 +96,33 @@ impl Scene {
             vector(&key("kd"), m.kd, unit, COEFFICIENT)?;
             vector(&key("ks"), m.ks, unit, COEFFICIENT)?;
             number(&key("n"), m.n, non_negative, NON_NEGATIVE)?;
+            for (slot, map) in ["ka_map", "kd_map", "ks_map"].iter().zip(m.maps.slots()) {
+                if let Some(t) = map.filter(|&t| t >= self.textures.len()) {
+                    return Err(bad(
+                        key(slot),
+                        format!(
+                            "texture index {t} is out of range: the scene has {} textures",
+                            self.textures.len()
+                        ),
+                    ));
+                }
+            }
+        }
+        for (i, t) in self.textures.iter().enumerate() {
+            let key = |field: &str| format!("textures[{i}].{field}");
+            let finite = |v: glam::DVec2| v.is_finite() && v.abs().max_element() <= 1e6;
+            if !finite(t.transform.offset) || !finite(t.transform.scale) {
+                return Err(bad(
+                    key("transform"),
+                    "offset and scale must be finite, within ±1e6",
+                ));
+            }
+            number(
+                &key("transform.rotation"),
+                t.transform.rotation,
+                any,
+                FINITE,
+            )?;
         }
         for (i, o) in self.objects.iter().enumerate() {
             let key = |field: &str| format!("object[{i}].{field}");

@@ -191,6 +191,7 @@ pub fn material(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
         kd: DVec3::splat(kd),
         ks: DVec3::splat(ks),
         n,
+        maps: shade::scene::Maps::NONE,
     }
 }
 

@@ -73,7 +73,7 @@ fn object_matches_wgsl() {
     check(
         "Object",
         size_of::<ObjectRaw>(),
-        fields!(ObjectRaw: model, normal_matrix, ka, kd, ks, shininess, facing),
+        fields!(ObjectRaw: model, normal_matrix, ka, kd, ks, shininess, facing, uv),
     );
 }
 

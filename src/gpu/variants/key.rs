@@ -159,6 +159,16 @@ pub struct FeatureKey {
     pub geometric_normal: bool,
     /// The mesh has vertex colours (a second vertex buffer).
     pub vertex_color: bool,
+    /// A texture map multiplies k_a (bind group 2, binding 0 and 1; the mesh's texture
+    /// coordinates as a vertex buffer).
+    pub map_ka: bool,
+    /// A texture map multiplies k_d (bind group 2, bindings 2 and 3).
+    pub map_kd: bool,
+    /// A texture map multiplies k_s (bind group 2, bindings 4 and 5).
+    pub map_ks: bool,
+    /// Values are interpolated linearly in screen space (`[shading] interpolation = "screen"`),
+    /// not with perspective correction.
+    pub screen: bool,
     /// The tone map compiled in.
     pub tone: ToneMap,
     /// How fragments are written into the target (the renderer's colour format decides).
@@ -209,6 +219,13 @@ impl FeatureKey {
         (general, target): (bool, TargetWrite),
     ) -> Self {
         let vertex_color = mesh.has_colors;
+        let screen = scene.shading.interpolation == crate::scene::Interpolation::Screen;
+        // Maps apply to the illumination model's modes, on meshes with texture coordinates.
+        let maps = scene.material_of(object).maps;
+        let mapped = |slot: Option<usize>| {
+            slot.is_some() && mesh.has_uvs && matches!(kind, PipelineKind::Mode(_))
+        };
+        let (map_ka, map_kd, map_ks) = (mapped(maps.ka), mapped(maps.kd), mapped(maps.ks));
         let two_sided = back_faces_visible(scene, object, mesh);
         // Culling and the vertex layout are the mesh's, not choices of the shader: the general
         // shader gets them too.
@@ -220,6 +237,7 @@ impl FeatureKey {
                 vertex_color,
                 cull_back,
                 mirrored,
+                screen,
                 target,
                 ..Self::floor()
             };
@@ -229,6 +247,10 @@ impl FeatureKey {
                 vertex_color,
                 cull_back,
                 mirrored,
+                map_ka,
+                map_kd,
+                map_ks,
+                screen,
                 target,
                 ..Self::general(kind)
             };
@@ -238,22 +260,29 @@ impl FeatureKey {
         let lit = [features.directional, features.point, features.spot]
             .iter()
             .any(|b| b.0 > 0);
+        let specular = (lit && m.ks.max_element() > 0.0).then_some(scene.shading.specular);
+        let ambient = features.ambient && m.ka.max_element() > 0.0;
         Self {
             kind,
-            specular: (lit && m.ks.max_element() > 0.0).then_some(scene.shading.specular),
+            specular,
             directional: features.directional,
             point: features.point,
             spot: features.spot,
             lights_overflow: features.lights_overflow,
             attenuation: features.attenuation,
             spot_smooth: features.spot_smooth,
-            ambient: features.ambient && m.ka.max_element() > 0.0,
+            ambient,
             two_sided: two_sided && kind == PipelineKind::Mode(ShadingMode::Gouraud),
             cull_back,
             mirrored,
             geometric_normal: kind == PipelineKind::Mode(ShadingMode::Phong)
                 && !(cull_back && mesh.normals_face_out),
             vertex_color,
+            // A map whose term is left out is not bound either.
+            map_ka: map_ka && ambient,
+            map_kd: map_kd && lit && m.kd.max_element() > 0.0,
+            map_ks: map_ks && specular.is_some(),
+            screen,
             tone: scene.image.tone_map,
             target,
             general: false,
@@ -279,6 +308,10 @@ impl FeatureKey {
             mirrored: false,
             geometric_normal: true,
             vertex_color: false,
+            map_ka: false,
+            map_kd: false,
+            map_ks: false,
+            screen: false,
             tone: ToneMap::Clamp,
             target: TargetWrite::Value,
             general: true,
@@ -304,6 +337,10 @@ impl FeatureKey {
             mirrored: false,
             geometric_normal: false,
             vertex_color: false,
+            map_ka: false,
+            map_kd: false,
+            map_ks: false,
+            screen: false,
             tone: ToneMap::None,
             target: TargetWrite::Value,
             general: false,
@@ -340,6 +377,10 @@ impl FeatureKey {
         add(self.two_sided, "two_sided");
         add(self.geometric_normal, "geometric_normal");
         add(self.vertex_color, "vertex_color");
+        add(self.map_ka, "map_ka");
+        add(self.map_kd, "map_kd");
+        add(self.map_ks, "map_ks");
+        add(self.textured(), "textured");
         add(self.target == TargetWrite::HalfClamped, "target_half");
         add(self.target == TargetWrite::F32Bits, "target_bits");
         add(self.tone == ToneMap::Clamp, "tone_clamp");
@@ -375,8 +416,17 @@ impl FeatureKey {
                 super::preprocess::KNOWN_FEATURES.iter().copied().collect();
             // The vertex layout and the target are the mesh's and the renderer's, not choices of
             // the shader.
-            if !self.vertex_color {
-                all.remove("vertex_color");
+            // Nor are the texture bindings and the interpolation: they are the object's.
+            for (on, name) in [
+                (self.vertex_color, "vertex_color"),
+                (self.map_ka, "map_ka"),
+                (self.map_kd, "map_kd"),
+                (self.map_ks, "map_ks"),
+                (self.textured(), "textured"),
+            ] {
+                if !on {
+                    all.remove(name);
+                }
             }
             if self.target != TargetWrite::HalfClamped {
                 all.remove("target_half");
@@ -387,6 +437,12 @@ impl FeatureKey {
             return all;
         }
         f
+    }
+
+    /// Whether some texture map is bound (bind group 2 and the texture-coordinate buffer).
+    #[must_use]
+    pub fn textured(&self) -> bool {
+        self.map_ka || self.map_kd || self.map_ks
     }
 
     /// The part of the key that decides the WGSL source (all but the loop bounds' values).
@@ -413,6 +469,14 @@ impl fmt::Display for FeatureKey {
             return write!(f, "{kind} general (every feature)");
         }
         let spec = self.specular.map_or("none", SpecularForm::name);
+        let maps: Vec<&str> = [
+            (self.map_ka, "ka"),
+            (self.map_kd, "kd"),
+            (self.map_ks, "ks"),
+        ]
+        .iter()
+        .filter_map(|&(on, name)| on.then_some(name))
+        .collect();
         write!(
             f,
             "{kind} specular={spec} directional={} point={} spot={}{} attenuation={} spot_smooth={} ambient={} two_sided={} cull_back={} geometric_normal={} vertex_color={} tone_map={}{}",
@@ -424,7 +488,14 @@ impl fmt::Display for FeatureKey {
                 TargetWrite::HalfClamped => " target=half",
                 TargetWrite::F32Bits => " target=f32-bits",
             }
-        )
+        )?;
+        if !maps.is_empty() {
+            write!(f, " maps={}", maps.join(","))?;
+        }
+        if self.screen {
+            write!(f, " interpolation=screen")?;
+        }
+        Ok(())
     }
 }
 

@@ -49,6 +49,11 @@ fn every_variant_validates() {
                     mirrored: on(2),
                     geometric_normal: bits % 4 != 3,
                     vertex_color: on(7),
+                    // Maps and screen interpolation in varied combinations with the rest.
+                    map_ka: bits % 5 == 1 || bits % 11 == 0,
+                    map_kd: bits % 4 == 1 || bits % 7 == 0,
+                    map_ks: bits % 6 == 2 || bits % 13 == 0,
+                    screen: bits % 5 == 3 || bits % 9 == 0,
                     tone: [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None][(bits % 3) as usize],
                     target: [
                         TargetWrite::Value,

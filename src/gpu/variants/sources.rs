@@ -78,8 +78,14 @@ pub fn variant_source(key: &FeatureKey) -> String {
         source.push('\n');
         source.push_str(&file("floor.wgsl", FLOOR_WGSL));
     }
-    super::preprocess::specialise(&source, &key.features())
-        .expect("the shader directives are well formed (checked by a test)")
+    let source = super::preprocess::specialise(&source, &key.features())
+        .expect("the shader directives are well formed (checked by a test)");
+    if key.screen {
+        // Screen-space interpolation: the one attribute the preprocessor's blocks cannot
+        // switch without declaring each varying twice.
+        return source.replace("@interpolate(perspective)", "@interpolate(linear)");
+    }
+    source
 }
 
 /// The complete source of the mesh shader module, every feature included (the general shader;

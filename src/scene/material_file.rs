@@ -1,0 +1,153 @@
+//! `[material.NAME]` in scene files: the factors, and the texture maps that multiply them
+//! (`ka_map`, `kd_map`, `ks_map`, paths relative to the scene file, with the `map_*` sampler
+//! and transform keys shared by a material's maps).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::file::Builder;
+use super::values::{Coefficient, NonNegative};
+use super::{dvec3, Maps, Material, SceneError};
+use crate::texture::{ColorSpace, Filter, Sampler, TextureMap, UvTransform, Wrap};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MaterialFile {
+    ka: Option<Coefficient>,
+    kd: Option<Coefficient>,
+    ks: Option<Coefficient>,
+    n: Option<NonNegative>,
+    ka_map: Option<Spanned<String>>,
+    kd_map: Option<Spanned<String>>,
+    ks_map: Option<Spanned<String>>,
+    map_wrap: Option<WrapName>,
+    map_filter: Option<FilterName>,
+    map_mipmaps: Option<bool>,
+    map_scale: Option<Spanned<[f64; 2]>>,
+    map_offset: Option<Spanned<[f64; 2]>>,
+    map_rotation_deg: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum WrapName {
+    Repeat,
+    MirroredRepeat,
+    Clamp,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum FilterName {
+    Linear,
+    Nearest,
+}
+
+impl Builder<'_> {
+    /// The material `name` of `f`; its maps are read and appended to `textures` (a file named
+    /// twice is read once). A map that cannot be read is a warning naming the file and the
+    /// material, and its factor is used alone; one outside the root is an error.
+    pub(super) fn material(
+        &self,
+        name: &str,
+        f: &MaterialFile,
+        textures: &mut Vec<TextureMap>,
+    ) -> Result<Material, SceneError> {
+        let d = Material::default();
+        let sampler = self.sampler(f);
+        let transform = self.uv_transform(f)?;
+        let mut map = |file: &Option<Spanned<String>>| -> Result<Option<usize>, SceneError> {
+            let Some(file) = file else { return Ok(None) };
+            let full = self
+                .path
+                .parent()
+                .unwrap_or(Path::new(""))
+                .join(file.get_ref());
+            if let Some(root) = self.root {
+                if let Err(outside) = crate::files::confine(root, &full) {
+                    return self.err(file.span(), outside.to_string());
+                }
+            }
+            let source = full.display().to_string();
+            if let Some(i) = textures.iter().position(|t| {
+                t.source == source && t.sampler == sampler && t.transform == transform
+            }) {
+                return Ok(Some(i));
+            }
+            let limits = crate::files::Limits::default();
+            match crate::texture::read_file(&full, ColorSpace::Srgb, &limits, self.root) {
+                Ok(image) => {
+                    textures.push(TextureMap {
+                        image: Arc::new(image),
+                        sampler,
+                        transform,
+                        set: 0,
+                        source,
+                    });
+                    Ok(Some(textures.len() - 1))
+                }
+                Err(e) => {
+                    log::warn!("material `{name}`: {e}; the factor is used without the map");
+                    Ok(None)
+                }
+            }
+        };
+        let maps = Maps {
+            ka: map(&f.ka_map)?,
+            kd: map(&f.kd_map)?,
+            ks: map(&f.ks_map)?,
+        };
+        Ok(Material {
+            ka: f.ka.map_or(d.ka, |v| dvec3(v.0)),
+            kd: f.kd.map_or(d.kd, |v| dvec3(v.0)),
+            ks: f.ks.map_or(d.ks, |v| dvec3(v.0)),
+            n: f.n.map_or(d.n, |v| v.0),
+            maps,
+        })
+    }
+
+    fn sampler(&self, f: &MaterialFile) -> Sampler {
+        let wrap = match f.map_wrap {
+            None | Some(WrapName::Repeat) => Wrap::Repeat,
+            Some(WrapName::MirroredRepeat) => Wrap::MirroredRepeat,
+            Some(WrapName::Clamp) => Wrap::ClampToEdge,
+        };
+        let filter = match f.map_filter {
+            None | Some(FilterName::Linear) => Filter::Linear,
+            Some(FilterName::Nearest) => Filter::Nearest,
+        };
+        Sampler {
+            wrap_u: wrap,
+            wrap_v: wrap,
+            mag: filter,
+            min: filter,
+            mip: f.map_mipmaps.unwrap_or(true).then_some(filter),
+        }
+    }
+
+    fn uv_transform(&self, f: &MaterialFile) -> Result<UvTransform, SceneError> {
+        let pair = |v: &Option<Spanned<[f64; 2]>>, default: [f64; 2], key: &str| match v {
+            None => Ok(glam::DVec2::from(default)),
+            Some(s) if s.get_ref().iter().all(|x| x.is_finite() && x.abs() <= 1e6) => {
+                Ok(glam::DVec2::from(*s.get_ref()))
+            }
+            Some(s) => self.err(
+                s.span(),
+                format!("`{key}` must be two finite numbers within ±1e6"),
+            ),
+        };
+        let rotation = match &f.map_rotation_deg {
+            None => 0.0,
+            Some(r) if r.get_ref().is_finite() => r.get_ref().to_radians(),
+            Some(r) => return self.err(r.span(), "`map_rotation_deg` must be finite"),
+        };
+        Ok(UvTransform {
+            offset: pair(&f.map_offset, [0.0, 0.0], "map_offset")?,
+            rotation,
+            scale: pair(&f.map_scale, [1.0, 1.0], "map_scale")?,
+        })
+    }
+}

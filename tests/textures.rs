@@ -1,0 +1,394 @@
+//! Texture maps against the f64 reference: a textured plane (a checker and a gradient) under
+//! light whose value is known at every pixel, for every wrap mode, filter, map slot, shading
+//! mode and both interpolations; and the wrong references a renderer could match instead (a
+//! wrong texture coordinate, a swapped map, a missing sRGB decode) are shown not to match.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::*;
+use glam::{DVec2, DVec3};
+use shade::scene::{Ambient, Interpolation, Light, ShadingMode, SpecularForm};
+use shade::texture::{
+    lod, sample, ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap,
+};
+use shade::Scene;
+
+/// Interior pixels within 2/255 of the reference, as the other probes.
+const TOLERANCE: f64 = 2.0;
+
+/// `n`×`n` texels, cells of one texel alternating between two colours.
+fn checker(n: u32) -> TextureImage {
+    let texels = (0..n * n)
+        .map(|i| {
+            if (i % n + i / n).is_multiple_of(2) {
+                [230, 40, 30, 255]
+            } else {
+                [40, 200, 90, 255]
+            }
+        })
+        .collect();
+    TextureImage::new(n, n, texels, ColorSpace::Srgb)
+}
+
+/// Red grows along u, green along v, blue constant.
+fn gradient(n: u32) -> TextureImage {
+    let texels = (0..n * n)
+        .map(|i| {
+            let (x, y) = (i % n, i / n);
+            [
+                (x * 255 / (n - 1)) as u8,
+                (y * 255 / (n - 1)) as u8,
+                128,
+                255,
+            ]
+        })
+        .collect();
+    TextureImage::new(n, n, texels, ColorSpace::Srgb)
+}
+
+fn map(image: TextureImage, sampler: Sampler, scale: f64) -> TextureMap {
+    TextureMap {
+        sampler,
+        transform: UvTransform {
+            offset: DVec2::new(-0.37, -0.21),
+            rotation: 0.0,
+            scale: DVec2::splat(scale),
+        },
+        ..TextureMap::new(Arc::new(image), "probe texture")
+    }
+}
+
+fn sampler(wrap: Wrap, filter: Filter, mip: Option<Filter>) -> Sampler {
+    Sampler {
+        wrap_u: wrap,
+        wrap_v: wrap,
+        mag: filter,
+        min: filter,
+        mip,
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Slot {
+    Ka,
+    Kd,
+    Ks,
+}
+
+/// The probe plane with `map` on `slot`. Lit so that the light is the same at every point for
+/// k_a and k_d (ambient, and a directional light straight down: all three modes evaluate the
+/// same light), or, for k_s, a point light with a Phong highlight (Phong mode).
+fn textured(map: TextureMap, slot: Slot, mode: ShadingMode) -> Scene {
+    let (lights, m) = match slot {
+        Slot::Ks => (
+            vec![point(
+                DVec3::new(0.4, 3.0, -0.3),
+                DVec3::ONE,
+                [1.0, 0.0, 0.0],
+            )],
+            material(0.0, 0.3, 0.9, 6.0),
+        ),
+        _ => (
+            vec![Light::Directional {
+                direction: DVec3::NEG_Y,
+                color: DVec3::ONE,
+                intensity: 0.7,
+            }],
+            material(0.9, 0.9, 0.0, 1.0),
+        ),
+    };
+    let mut scene = plane_scene(lights, m, SpecularForm::Phong, mode);
+    scene.ambient = Ambient {
+        color: DVec3::ONE,
+        intensity: 0.3,
+    };
+    scene.textures = vec![map];
+    let maps = &mut scene.materials[0].1.maps;
+    match slot {
+        Slot::Ka => maps.ka = Some(0),
+        Slot::Kd => maps.kd = Some(0),
+        Slot::Ks => maps.ks = Some(0),
+    }
+    scene
+}
+
+/// The built-in plane's texture coordinates at `p` (scaled by `PLANE_HALF`).
+fn plane_uv(p: DVec3) -> DVec2 {
+    DVec2::new(p.x / PLANE_HALF + 1.0, p.z / PLANE_HALF + 1.0) * 0.5
+}
+
+/// The f64 reference of a textured [`plane_scene`]: per pixel the plane's point and texture
+/// coordinates, the level of detail from the coordinates' differences between neighbouring
+/// pixels (through the map's transform), each map sampled by the reference sampler and
+/// multiplied into its factor, and the equation per pixel. `None` pixels miss the plane.
+fn reference(scene: &Scene) -> Vec<DVec3> {
+    let (w, h) = (scene.image.width, scene.image.height);
+    let m = scene.materials[0].1;
+    let hit = |x: i64, y: i64| {
+        let (x, y) = (x.clamp(0, i64::from(w) - 1), y.clamp(0, i64::from(h) - 1));
+        plane_hit(scene, x as u32, y as u32)
+    };
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let (xi, yi) = (i64::from(x), i64::from(y));
+            let p = hit(xi, yi);
+            let (_, d) = scene.camera.pixel_ray(x, y, w, h);
+            if d.y >= 0.0 || p.x.abs().max(p.z.abs()) > PLANE_HALF {
+                return scene.image.background;
+            }
+            let uv = plane_uv(p);
+            let dx = (plane_uv(hit(xi + 1, yi)) - plane_uv(hit(xi - 1, yi))) * 0.5;
+            let dy = (plane_uv(hit(xi, yi + 1)) - plane_uv(hit(xi, yi - 1))) * 0.5;
+            let value = |slot: Option<usize>| {
+                slot.map_or(DVec3::ONE, |t| {
+                    let t: &TextureMap = &scene.textures[t];
+                    let linear = t.transform.matrix();
+                    let along = |d: DVec2| (linear * d.extend(0.0)).truncate();
+                    let lambda = lod(along(dx), along(dy), t.image.width(), t.image.height());
+                    sample(t, uv, lambda).truncate()
+                })
+            };
+            let mut mapped = m;
+            mapped.ka *= value(m.maps.ka);
+            mapped.kd *= value(m.maps.kd);
+            mapped.ks *= value(m.maps.ks);
+            shade::lighting::shade_clamped(
+                &scene.ambient,
+                &scene.lights,
+                &mapped,
+                scene.shading.specular,
+                p,
+                DVec3::Y,
+                scene.camera.eye,
+            )
+        })
+        .collect()
+}
+
+fn assert_matches(name: &str, scene: &Scene) {
+    let image = render(scene);
+    let c = compare_linear(&image, &reference(scene), TOLERANCE);
+    assert!(c.compared > 2000, "{name}: too few pixels compared: {c:?}");
+    assert_eq!(c.over, 0, "{name}: {c:?}");
+}
+
+fn assert_differs(name: &str, scene: &Scene, wrong: &Scene) {
+    let image = render(scene);
+    let c = compare_linear(&image, &reference(wrong), TOLERANCE);
+    assert!(
+        c.over > 100,
+        "{name}: a wrong reference was not detected: {c:?}"
+    );
+}
+
+#[test]
+fn every_wrap_mode_and_filter_in_every_mode_and_interpolation() {
+    for mode in ShadingMode::ALL {
+        for wrap in Wrap::ALL {
+            for filter in [Filter::Nearest, Filter::Linear] {
+                for interpolation in [Interpolation::Perspective, Interpolation::Screen] {
+                    let name = format!("{mode:?} {wrap:?} {filter:?} {interpolation:?}");
+                    let t = map(checker(8), sampler(wrap, filter, Some(filter)), 20.0);
+                    let mut scene = textured(t, Slot::Kd, mode);
+                    scene.shading.interpolation = interpolation;
+                    assert_matches(&name, &scene);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn minified_gradients_choose_mip_levels() {
+    for mip in [None, Some(Filter::Nearest), Some(Filter::Linear)] {
+        // About 2.6 texels per pixel: level of detail near 1.4.
+        let t = map(
+            gradient(64),
+            sampler(Wrap::Repeat, Filter::Linear, mip),
+            3.3,
+        );
+        assert_matches(
+            &format!("mip {mip:?}"),
+            &textured(t, Slot::Kd, ShadingMode::Phong),
+        );
+    }
+}
+
+#[test]
+fn each_factor_has_its_map() {
+    for (slot, mode) in [
+        (Slot::Ka, ShadingMode::Phong),
+        (Slot::Ka, ShadingMode::Gouraud),
+        (Slot::Ka, ShadingMode::Flat),
+        (Slot::Ks, ShadingMode::Phong),
+    ] {
+        let t = map(gradient(16), Sampler::default(), 30.0);
+        assert_matches(&format!("{slot:?} {mode:?}"), &textured(t, slot, mode));
+    }
+}
+
+#[test]
+fn wrong_coordinates_swapped_maps_and_a_missing_srgb_decode_are_caught() {
+    let t = map(gradient(16), Sampler::default(), 30.0);
+    let scene = textured(t.clone(), Slot::Kd, ShadingMode::Phong);
+    // A wrong texture coordinate: v mirrored.
+    let mut flipped = scene.clone();
+    flipped.textures[0].transform.scale.y = -30.0;
+    assert_differs("v mirrored", &scene, &flipped);
+    // A swapped map: the texture on k_a instead of k_d.
+    let mut swapped = scene.clone();
+    swapped.materials[0].1.maps.kd = None;
+    swapped.materials[0].1.maps.ka = Some(0);
+    assert_differs("k_a for k_d", &scene, &swapped);
+    // No sRGB decode: the bytes read as linear values.
+    let mut raw = scene.clone();
+    let mut image = (*t.image).clone();
+    image.color = ColorSpace::Linear;
+    raw.textures[0].image = Arc::new(image);
+    assert_differs("sRGB not decoded", &scene, &raw);
+    // And the scene without the map is far from it.
+    let mut plain = scene.clone();
+    plain.materials[0].1.maps.kd = None;
+    assert_differs("map dropped", &scene, &plain);
+}
+
+/// A plane receding in depth seen at a grazing angle: screen-space interpolation bends the
+/// checker (affine texture mapping), perspective-correct interpolation matches the reference.
+fn receding(interpolation: Interpolation) -> Scene {
+    let t = map(
+        checker(8),
+        sampler(Wrap::Repeat, Filter::Nearest, None),
+        6.0,
+    );
+    let mut scene = textured(t, Slot::Kd, ShadingMode::Phong);
+    // Looking down at about 40°: the top rows meet the plane some 30 units away.
+    scene.camera.eye = DVec3::new(0.0, 2.5, 2.5);
+    scene.camera.target = DVec3::new(0.0, 0.0, -0.5);
+    scene.camera.up = DVec3::Y;
+    scene.shading.interpolation = interpolation;
+    scene
+}
+
+#[test]
+fn screen_interpolation_differs_on_a_receding_plane_and_agrees_facing_the_camera() {
+    let perspective = receding(Interpolation::Perspective);
+    assert_matches("receding, perspective", &perspective);
+    let screen = render(&receding(Interpolation::Screen));
+    let c = compare_linear(&screen, &reference(&perspective), TOLERANCE);
+    assert!(
+        c.over > 500,
+        "screen interpolation matched perspective: {c:?}"
+    );
+
+    // Facing the camera, screen space is linear in the plane: the two agree.
+    let facing = |i: Interpolation| {
+        let t = map(checker(8), Sampler::default(), 40.0);
+        let mut s = textured(t, Slot::Kd, ShadingMode::Gouraud);
+        s.shading.interpolation = i;
+        render(&s)
+    };
+    let (a, b) = (
+        facing(Interpolation::Perspective),
+        facing(Interpolation::Screen),
+    );
+    let worst = a
+        .pixels()
+        .zip(b.pixels())
+        .flat_map(|(p, q)| (0..3).map(move |i| p[i].abs_diff(q[i])))
+        .max()
+        .unwrap_or(0);
+    assert!(
+        worst <= 1,
+        "facing plane: interpolations differ by {worst}/255"
+    );
+}
+
+#[test]
+fn untextured_variants_sample_nothing() {
+    let scene = shade::Scene::demo();
+    let listing = shade::gpu::low_level::scene_variants(&scene, &shade::gpu::Program::Lit).unwrap();
+    assert!(!listing.is_empty());
+    for (key, source) in &listing {
+        assert!(!source.contains("textureSample"), "{key}");
+        assert!(!source.contains("@group(2)"), "{key}");
+    }
+    let t = map(checker(8), Sampler::default(), 40.0);
+    let textured = textured(t, Slot::Kd, ShadingMode::Phong);
+    let listing =
+        shade::gpu::low_level::scene_variants(&textured, &shade::gpu::Program::Lit).unwrap();
+    assert!(listing
+        .iter()
+        .any(|(_, s)| s.contains("textureSample(kd_map")));
+    assert!(listing.iter().all(|(_, s)| !s.contains("var ka_map")));
+}
+
+#[test]
+fn scene_files_name_maps_relative_to_themselves() {
+    let dir = temp_dir("texture-scene");
+    let image = gradient(16);
+    let l = &image.levels[0];
+    let png = image::RgbaImage::from_raw(l.width, l.height, l.texels.concat()).unwrap();
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    png.save(dir.join("maps/gradient.png")).unwrap();
+    let text = r#"
+        [image]
+        width = 96
+        height = 72
+        encoding = "linear"
+        [camera]
+        eye = [0, 4, 0]
+        target = [0, 0, 0]
+        up = [0, 0, -1]
+        fov_y_deg = 70
+        [ambient]
+        intensity = 0.3
+        [[light]]
+        kind = "directional"
+        direction = [0, -1, 0]
+        intensity = 0.7
+        [material.probe]
+        ka = 0.9
+        kd = 0.9
+        ks = 0
+        kd_map = "maps/gradient.png"
+        ka_map = "maps/missing.png"
+        map_scale = [30, 30]
+        map_offset = [-0.37, -0.21]
+        [[object]]
+        mesh = "plane"
+        material = "probe"
+        scale = 50
+    "#;
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let m = scene
+        .materials
+        .iter()
+        .find(|(n, _)| n == "probe")
+        .unwrap()
+        .1;
+    // The missing k_a map is a warning: the factor is used alone.
+    assert_eq!((m.maps.ka, m.maps.kd), (None, Some(0)));
+    assert_eq!(*scene.textures[0].image, image);
+    let mut probe = textured(
+        map(gradient(16), Sampler::default(), 30.0),
+        Slot::Kd,
+        ShadingMode::Phong,
+    );
+    probe.materials[0].1.ka = DVec3::splat(0.9);
+    let c = compare_linear(&render(&scene), &reference(&probe), TOLERANCE);
+    assert!(c.compared > 2000 && c.over == 0, "{c:?}");
+
+    // A bad sampler name is an error naming the key and the choices.
+    let bad = text.replace("ks = 0\n", "ks = 0\n        map_wrap = \"tile\"\n");
+    std::fs::write(&path, bad).unwrap();
+    let err = Scene::load(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("scene.toml") && err.contains("map_wrap") && err.contains("mirrored-repeat"),
+        "{err}"
+    );
+}
