@@ -246,6 +246,27 @@ impl Material {
         self.n = n;
         self
     }
+
+    /// k_a multiplied by the scene's texture `index` ([`Scene::add_texture`](super::Scene::add_texture)).
+    #[must_use]
+    pub fn ka_map(mut self, index: usize) -> Self {
+        self.maps.ka = Some(index);
+        self
+    }
+
+    /// k_d multiplied by the scene's texture `index`.
+    #[must_use]
+    pub fn kd_map(mut self, index: usize) -> Self {
+        self.maps.kd = Some(index);
+        self
+    }
+
+    /// k_s multiplied by the scene's texture `index`.
+    #[must_use]
+    pub fn ks_map(mut self, index: usize) -> Self {
+        self.maps.ks = Some(index);
+        self
+    }
 }
 
 impl MeshSource {

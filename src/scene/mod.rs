@@ -301,6 +301,23 @@ impl Scene {
         self.materials.len() - 1
     }
 
+    /// Adds a texture map and returns its index, for [`Material::kd_map`] and its kin.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use shade::texture::{ColorSpace, TextureImage, TextureMap};
+    /// let mut scene = shade::Scene::new();
+    /// let white = Arc::new(TextureImage::solid([255; 4], ColorSpace::Srgb));
+    /// let t = scene.add_texture(TextureMap::new(white, "white"));
+    /// let m = scene.add_material("mapped", shade::scene::Material::default().kd_map(t));
+    /// let scene = scene.object(shade::scene::Object::new(shade::scene::MeshSource::sphere(16)).material(m));
+    /// assert!(scene.validate().is_ok());
+    /// ```
+    pub fn add_texture(&mut self, map: crate::texture::TextureMap) -> usize {
+        self.textures.push(map);
+        self.textures.len() - 1
+    }
+
     /// The aspect ratio of the output image.
     #[must_use]
     pub fn aspect(&self) -> f64 {
