@@ -89,3 +89,36 @@ fn obj_with_mtl_materials() {
     check("suzanne-mtl", &model("three-d/examples/assets/suzanne.obj"));
     check("cube-mtl", &model("tinyobjloader/models/cube.obj"));
 }
+
+#[test]
+fn textured_models() {
+    for (name, rel) in [
+        (
+            "box-textured",
+            "khronos-sample-assets/BoxTextured/glTF/BoxTextured.gltf",
+        ),
+        (
+            "cesium-milk-truck",
+            "khronos-sample-assets/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf",
+        ),
+        ("cube-textured", "khronos-sample-assets/Cube/glTF/Cube.gltf"),
+        (
+            "suzanne-textured",
+            "khronos-sample-assets/Suzanne/glTF/Suzanne.gltf",
+        ),
+        (
+            "texture-transform",
+            "khronos-sample-assets/TextureTransformTest/glTF/TextureTransformTest.gltf",
+        ),
+        (
+            "multi-uv",
+            "khronos-sample-assets/MultiUVTest/glTF/MultiUVTest.gltf",
+        ),
+        (
+            "crate-obj",
+            "PyWavefront/examples/data/box/box-T2F_N3F_V3F.obj",
+        ),
+    ] {
+        check(name, &model(rel));
+    }
+}

@@ -5,393 +5,34 @@
 //!
 //! The probes are planes (one quad, or 2×2 quads) seen from above or from below, under each kind
 //! of light, in every shading mode, with vertex colours, lights behind the surface, 300 lights,
-//! tone maps, and the general shader; the oracle of each is `shade::lighting` in f64: per pixel
-//! (Phong), at each polygon's centroid (flat), or interpolated from the vertices (Gouraud).
+//! tone maps, the general shader, and texture maps on k_a, k_d and k_s (each its own texture and
+//! transform); the oracle of each is `shade::lighting` in f64: per pixel (Phong), at each
+//! polygon's centroid (flat), or interpolated from the vertices (Gouraud), the maps sampled per
+//! pixel by `shade::texture::sample` and multiplying the ambient, diffuse and specular terms.
 
 mod common;
+#[path = "mutations/probes.rs"]
+mod probes;
 
-use common::{material, plane_hit, plane_scene, point};
-use glam::{DVec3, Vec3Swizzles};
+use common::plane_hit;
+use glam::{DVec2, DVec3, Vec3Swizzles};
+use probes::{probes, HALF};
 use shade::gpu::low_level::override_wgsl;
 use shade::gpu::Program;
 use shade::lighting::{shade as shade_f64, tone_map};
 use shade::mesh::Mesh;
-use shade::scene::{
-    Ambient, Attenuation, BuiltinMesh, Light, Material, MeshSource, Scene, ShadingMode, SharedMesh,
-    SpecularForm, ToneMap,
-};
+use shade::scene::{Ambient, Material, MeshSource, Scene, ShadingMode};
+use shade::texture::sample;
 
 const MUTATIONS: &str = include_str!("../shaders/mutations.txt");
 const TOLERANCE: f64 = 2.0;
 
 /// One probe: a scene, the program it is drawn with, and the vertex colour of its quad.
-struct Probe {
-    name: &'static str,
-    scene: Scene,
-    program: Program,
-    tint: DVec3,
-}
-
-/// Side of the probe quad in world units (it fills the view of the 4-unit-high camera).
-const HALF: f64 = 4.0;
-
-fn quad(
-    lights: Vec<Light>,
-    m: Material,
-    form: SpecularForm,
-    mode: ShadingMode,
-    segments: u32,
-) -> Scene {
-    let mut s = plane_scene(lights, m, form, mode);
-    (s.image.width, s.image.height) = (64, 48);
-    s.camera.fov_y_deg = 50.0;
-    s.objects[0].mesh = MeshSource::Builtin {
-        shape: BuiltinMesh::Plane,
-        segments,
-    };
-    s.objects[0].transform.scale = DVec3::splat(HALF);
-    s.ambient = Ambient {
-        color: DVec3::new(1.0, 0.8, 0.6),
-        intensity: 0.1,
-    };
-    s
-}
-
-fn lit(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
-    material(ka, kd, ks, n)
-}
-
-fn spot(position: DVec3, direction: DVec3, cone: f64, inner: f64, color: DVec3) -> Light {
-    Light::Spot {
-        position,
-        direction,
-        cone_deg: cone,
-        inner_cone_deg: inner,
-        color,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-    }
-}
-
-fn directional(direction: DVec3, color: DVec3) -> Light {
-    Light::Directional {
-        direction,
-        color,
-        intensity: 1.0,
-    }
-}
-
-/// The scene seen from below (the quad's back face), with its lights mirrored below too.
-fn from_below(mut s: Scene) -> Scene {
-    s.camera.eye.y = -s.camera.eye.y;
-    for l in &mut s.lights {
-        match l {
-            Light::Point { position, .. } => position.y = -position.y,
-            Light::Spot {
-                position,
-                direction,
-                ..
-            } => {
-                position.y = -position.y;
-                direction.y = -direction.y;
-            }
-            Light::Directional { direction, .. } => direction.y = -direction.y,
-        }
-    }
-    s
-}
-
-/// With a quad whose every vertex has colour `tint` (a second vertex buffer).
-fn tinted(mut s: Scene, tint: DVec3) -> Scene {
-    let MeshSource::Builtin { shape, segments } = s.objects[0].mesh else {
-        unreachable!()
-    };
-    let mut mesh = Mesh::builtin(shape, segments);
-    mesh.colors = Some(vec![tint.as_vec3(); mesh.positions.len()]);
-    s.objects[0].mesh = MeshSource::Shared(SharedMesh::new(mesh));
-    s
-}
-
-/// Lengths and tilts of the vertex normals of [`bent`], by vertex.
-const BENT: [(f32, f32, f32); 4] = [
-    (0.5, 0.5, 0.2),
-    (3.0, -0.4, 0.3),
-    (1.0, 0.3, -0.5),
-    (2.0, -0.2, -0.3),
-];
-
-/// With a quad whose vertex normals are tilted apart and of different lengths.
-fn bent(mut s: Scene) -> Scene {
-    let mut mesh = Mesh::builtin(BuiltinMesh::Plane, 1);
-    assert_eq!(mesh.positions.len(), BENT.len());
-    mesh.normals = Some(
-        BENT.iter()
-            .map(|(len, x, z)| glam::Vec3::new(*x, 1.0, *z).normalize() * *len)
-            .collect(),
-    );
-    s.objects[0].mesh = MeshSource::Shared(SharedMesh::new(mesh));
-    s
-}
-
-fn probes() -> Vec<Probe> {
-    let white = DVec3::ONE;
-    let phong = |s: Scene| Probe {
-        name: "",
-        scene: s,
-        program: Program::Lit,
-        tint: DVec3::ONE,
-    };
-    let p = |x, y, z| DVec3::new(x, y, z);
-    let mut out = Vec::new();
-    let mut add = |name: &'static str, probe: Probe| out.push(Probe { name, ..probe });
-    let many_kinds = vec![
-        directional(p(-0.3, -1.0, -0.2), p(0.3, 0.2, 0.1)),
-        directional(p(0.4, -1.0, 0.3), p(0.1, 0.2, 0.3)),
-        point(p(1.5, 2.0, 0.5), p(0.5, 0.4, 0.3), [1.0, 0.1, 0.05]),
-        point(p(-1.5, 1.5, -1.0), p(0.3, 0.5, 0.2), [1.0, 0.0, 0.1]),
-        spot(
-            p(0.5, 3.0, 0.0),
-            p(0.1, -1.0, 0.1),
-            30.0,
-            20.0,
-            p(0.3, 0.3, 0.6),
-        ),
-        spot(
-            p(-1.0, 3.0, 1.0),
-            p(-0.2, -1.0, 0.2),
-            25.0,
-            25.0,
-            p(0.4, 0.2, 0.2),
-        ),
-    ];
-    add(
-        "point light, Phong specular, attenuation, ambient",
-        phong(quad(
-            // c1 < 1: near the light the bound f_at <= 1 holds the light back.
-            vec![point(p(1.0, 2.0, 0.5), white, [0.3, 0.1, 0.05])],
-            lit(0.3, 0.6, 0.4, 20.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    add(
-        "directional light, Blinn-Phong",
-        phong(quad(
-            vec![directional(p(-0.3, -1.0, -0.2), white)],
-            lit(0.2, 0.7, 0.5, 40.0),
-            SpecularForm::BlinnPhong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    add(
-        "spotlight with a soft edge",
-        phong(quad(
-            vec![spot(p(0.0, 3.0, 0.0), p(0.2, -1.0, 0.1), 35.0, 20.0, white)],
-            lit(0.3, 0.7, 0.3, 15.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    add(
-        "spotlight with a hard edge, n = 0",
-        phong(quad(
-            vec![spot(
-                p(0.5, 3.0, -0.5),
-                p(-0.1, -1.0, 0.2),
-                30.0,
-                30.0,
-                white,
-            )],
-            lit(0.3, 0.6, 0.2, 0.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    add(
-        "two lights of each kind (the loops)",
-        phong(quad(
-            many_kinds.clone(),
-            lit(0.3, 0.6, 0.4, 20.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    // Exactly one of a kind beside several of another (the buckets' sum once overflowed and
-    // dropped the specular term).
-    add(
-        "one directional light and two point lights",
-        phong(quad(
-            vec![many_kinds[0], many_kinds[2], many_kinds[3]],
-            lit(0.3, 0.6, 0.4, 20.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    let mut general = phong(quad(
-        many_kinds.clone(),
-        lit(0.3, 0.6, 0.4, 20.0),
-        SpecularForm::Phong,
-        ShadingMode::Phong,
-        1,
-    ));
-    general.program = Program::General;
-    add("two lights of each kind, general shader", general);
-    let mut general_one = phong(quad(
-        vec![
-            directional(p(-0.3, -1.0, -0.2), p(0.5, 0.4, 0.3)),
-            point(p(1.0, 2.0, 0.5), p(0.4, 0.4, 0.4), [1.0, 0.1, 0.0]),
-            spot(
-                p(0.0, 3.0, 0.0),
-                p(0.2, -1.0, 0.1),
-                35.0,
-                20.0,
-                p(0.3, 0.3, 0.5),
-            ),
-        ],
-        lit(0.3, 0.6, 0.4, 20.0),
-        SpecularForm::BlinnPhong,
-        ShadingMode::Phong,
-        1,
-    ));
-    general_one.program = Program::General;
-    add(
-        "one light of each kind, general shader, Blinn-Phong",
-        general_one,
-    );
-    add(
-        "a light behind the surface: ambient only",
-        phong(quad(
-            vec![point(p(0.5, -2.0, 0.0), white, [1.0, 0.0, 0.0])],
-            lit(0.6, 0.6, 1.0, 1.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    // Lights 255, 256 (the first past the uniform array) and 299 lit, the rest dark.
-    let mut lights: Vec<Light> = (0..300)
-        .map(|_| point(p(0.0, 5.0, 0.0), DVec3::ZERO, [1.0, 0.0, 0.0]))
-        .collect();
-    lights[255] = point(p(-1.5, 1.5, 0.0), p(0.5, 0.0, 0.0), [1.0, 0.0, 0.0]);
-    lights[256] = point(p(1.5, 1.5, 0.0), p(0.0, 0.5, 0.0), [1.0, 0.0, 0.0]);
-    lights[299] = point(p(0.0, 1.5, 1.5), p(0.0, 0.0, 0.5), [1.0, 0.0, 0.0]);
-    add(
-        "300 lights: 255, 256 and 299 lit",
-        phong(quad(
-            lights,
-            lit(0.3, 0.8, 0.0, 1.0),
-            SpecularForm::Phong,
-            ShadingMode::Phong,
-            1,
-        )),
-    );
-    let mut reinhard = quad(
-        vec![point(p(1.0, 1.5, 0.5), p(3.0, 3.0, 3.0), [1.0, 0.0, 0.0])],
-        lit(0.3, 0.7, 0.4, 10.0),
-        SpecularForm::Phong,
-        ShadingMode::Phong,
-        1,
-    );
-    reinhard.image.tone_map = ToneMap::Reinhard;
-    add("Reinhard's tone map", phong(reinhard));
-    let bright = quad(
-        vec![point(p(1.0, 1.0, 0.5), p(2.0, 2.0, 2.0), [1.0, 0.0, 0.0])],
-        lit(0.3, 0.7, 0.4, 10.0),
-        SpecularForm::Phong,
-        ShadingMode::Phong,
-        1,
-    );
-    add("clamped highlights", phong(bright));
-    let near = vec![point(p(1.0, 1.5, 0.5), white, [1.0, 0.0, 0.05])];
-    for (name, mode, segments) in [
-        ("flat, 2×2 quads", ShadingMode::Flat, 2),
-        ("Gouraud, one quad", ShadingMode::Gouraud, 1),
-    ] {
-        add(
-            name,
-            phong(quad(
-                near.clone(),
-                lit(0.3, 0.7, 0.4, 5.0),
-                SpecularForm::Phong,
-                mode,
-                segments,
-            )),
-        );
-    }
-    // Vertex normals tilted apart and of lengths 0.5 to 3: the picture must be that of the unit
-    // normals, interpolated and normalised again per pixel.
-    for (name, mode) in [
-        (
-            "normals of any length, interpolated, Phong",
-            ShadingMode::Phong,
-        ),
-        ("normals of any length, Gouraud", ShadingMode::Gouraud),
-    ] {
-        let s = quad(
-            near.clone(),
-            lit(0.3, 0.7, 0.5, 8.0),
-            SpecularForm::Phong,
-            mode,
-            1,
-        );
-        add(name, phong(bent(s)));
-    }
-    let s = quad(
-        near.clone(),
-        lit(0.3, 0.7, 0.5, 8.0),
-        SpecularForm::Phong,
-        ShadingMode::Phong,
-        1,
-    );
-    add(
-        "back face, normals interpolated, Phong",
-        phong(from_below(bent(s))),
-    );
-    let tint = p(1.0, 0.5, 0.25);
-    for (name, mode) in [
-        ("vertex colours under a light, Phong", ShadingMode::Phong),
-        (
-            "vertex colours under a light, Gouraud",
-            ShadingMode::Gouraud,
-        ),
-        ("vertex colours under a light, flat", ShadingMode::Flat),
-    ] {
-        let s = quad(
-            near.clone(),
-            lit(0.4, 0.7, 0.3, 5.0),
-            SpecularForm::Phong,
-            mode,
-            2,
-        );
-        add(
-            name,
-            Probe {
-                tint,
-                ..phong(tinted(s, tint))
-            },
-        );
-    }
-    for (name, mode) in [
-        ("back face, Phong", ShadingMode::Phong),
-        ("back face, Gouraud", ShadingMode::Gouraud),
-        ("back face, flat", ShadingMode::Flat),
-    ] {
-        let s = quad(
-            near.clone(),
-            lit(0.3, 0.7, 0.4, 5.0),
-            SpecularForm::Phong,
-            mode,
-            2,
-        );
-        add(name, phong(from_below(s)));
-    }
-    out
+pub struct Probe {
+    pub name: &'static str,
+    pub scene: Scene,
+    pub program: Program,
+    pub tint: DVec3,
 }
 
 /// The f64 value of `probe` at world point `at` with normal `n`.
@@ -412,6 +53,59 @@ fn model_at(probe: &Probe, at: DVec3, n: DVec3) -> DVec3 {
         n,
         s.camera.eye,
     );
+    tone_map(c, s.image.tone_map)
+}
+
+/// The maps' values at world point `at` of the probe plane (the built-in plane's texture
+/// coordinates), 1 for a factor without a map: k_a, k_d, k_s.
+fn map_values(s: &Scene, at: DVec3) -> [DVec3; 3] {
+    let m = s.materials[0].1;
+    let uv = DVec2::new(at.x / HALF + 1.0, at.z / HALF + 1.0) * 0.5;
+    [m.maps.ka, m.maps.kd, m.maps.ks]
+        .map(|slot| slot.map_or(DVec3::ONE, |t| sample(&s.textures[t], uv, 0.0).truncate()))
+}
+
+/// The ambient, diffuse and specular terms of `probe` at `at` with normal `n`, without maps.
+fn parts_at(probe: &Probe, at: DVec3, n: DVec3) -> [DVec3; 3] {
+    let s = &probe.scene;
+    let m = s.materials[0].1;
+    let m = Material {
+        ka: m.ka * probe.tint,
+        kd: m.kd * probe.tint,
+        ..m
+    };
+    let dark = Ambient {
+        color: DVec3::ZERO,
+        intensity: 0.0,
+    };
+    let only = |kd: DVec3, ks: DVec3| {
+        let m = Material {
+            ka: DVec3::ZERO,
+            kd,
+            ks,
+            ..m
+        };
+        shade_f64(
+            &dark,
+            &s.lights,
+            &m,
+            s.shading.specular,
+            at,
+            n,
+            s.camera.eye,
+        )
+    };
+    [
+        s.ambient.radiance() * m.ka,
+        only(m.kd, DVec3::ZERO),
+        only(DVec3::ZERO, m.ks),
+    ]
+}
+
+/// The terms multiplied by the maps at `at`, summed and tone mapped, as the fragment does.
+fn combined(s: &Scene, parts: [DVec3; 3], at: DVec3) -> DVec3 {
+    let maps = map_values(s, at);
+    let c = parts[0] * maps[0] + parts[1] * maps[1] + parts[2] * maps[2];
     tone_map(c, s.image.tone_map)
 }
 
@@ -467,7 +161,37 @@ fn oracle(probe: &Probe) -> Vec<Option<DVec3>> {
                 let wc = 1.0 - wa - wb;
                 (wa > margin && wb > margin && wc > margin).then_some(([a, b, c], [wa, wb, wc]))
             });
+            let textured = !s.materials[0].1.maps.is_empty();
             let value = inside.map(|(ids, weights)| match s.shading.mode {
+                _ if textured => {
+                    // The light where the mode evaluates it, the maps at the pixel.
+                    let parts = match s.shading.mode {
+                        ShadingMode::Phong => {
+                            let interpolated: DVec3 = ids
+                                .iter()
+                                .zip(weights)
+                                .map(|(i, w)| normals[*i as usize] * w)
+                                .sum();
+                            parts_at(probe, hit, interpolated.normalize())
+                        }
+                        ShadingMode::Gouraud => {
+                            let mut sum = [DVec3::ZERO; 3];
+                            for (i, w) in ids.iter().zip(weights) {
+                                let i = *i as usize;
+                                let at = parts_at(probe, corners[i], normals[i]);
+                                (0..3).for_each(|k| sum[k] += at[k] * w);
+                            }
+                            sum
+                        }
+                        ShadingMode::Flat => {
+                            let centre = |v: f64| {
+                                ((v + HALF) / cell).floor().mul_add(cell, cell / 2.0) - HALF
+                            };
+                            parts_at(probe, DVec3::new(centre(hit.x), 0.0, centre(hit.z)), n)
+                        }
+                    };
+                    combined(s, parts, hit)
+                }
                 ShadingMode::Phong => {
                     let interpolated: DVec3 = ids
                         .iter()

@@ -172,9 +172,15 @@ pub fn frame_camera(scene: &mut Scene) {
     scene.camera = framing_camera(centre, radius, scene.aspect());
 }
 
-/// The default light rig, fixed to `camera`: a key light from the upper left (intensity 0.8), a
-/// fill light from the right (0.3) and a back light from above behind the model (0.3), all
-/// directional, so that their effect does not depend on the model's size. Used with
+/// The brightest a white Lambertian surface (`k_a = k_d = 1`) gets under the default rig and
+/// [`DEFAULT_AMBIENT`], at the best-lit normal: below 1, so that diffuse light never clips and
+/// specular highlights have headroom (see "Exposure" in `docs/models.md`).
+pub const RIG_WHITE_PEAK: f64 = 0.9;
+
+/// The default light rig, fixed to `camera`: a key light from the upper left, a fill light from
+/// the right and a back light from above behind the model, in the ratio 0.8 : 0.3 : 0.3, all
+/// directional, so that their effect does not depend on the model's size. They are scaled
+/// together so that a white surface peaks at [`RIG_WHITE_PEAK`] (key about 0.67). Used with
 /// [`DEFAULT_AMBIENT`] when a file has no lights.
 ///
 /// ```
@@ -188,16 +194,37 @@ pub fn default_light_rig(camera: &Camera) -> Vec<Light> {
     let up = right.cross(forward);
     // Directions towards each light in camera space: x right, y up, z towards the viewer.
     let basis = DMat3::from_cols(right, up, -forward);
-    let light = |towards: DVec3, intensity: f64| Light::Directional {
-        direction: -(basis * towards.normalize()),
-        color: DVec3::ONE,
-        intensity,
-    };
-    vec![
-        light(DVec3::new(-0.6, 0.7, 0.6), 0.8),
-        light(DVec3::new(0.8, 0.1, 0.5), 0.3),
-        light(DVec3::new(0.2, 0.8, -0.6), 0.3),
-    ]
+    let rig = [
+        (DVec3::new(-0.6, 0.7, 0.6), 0.8),
+        (DVec3::new(0.8, 0.1, 0.5), 0.3),
+        (DVec3::new(0.2, 0.8, -0.6), 0.3),
+    ];
+    let scale = (RIG_WHITE_PEAK - DEFAULT_AMBIENT) / diffuse_peak(&rig);
+    rig.iter()
+        .map(|&(towards, intensity)| Light::Directional {
+            direction: -(basis * towards.normalize()),
+            color: DVec3::ONE,
+            intensity: intensity * scale,
+        })
+        .collect()
+}
+
+/// `max_N Σ_i w_i max(0, l_i·N)` over unit normals N for directional lights towards `l_i` with
+/// weights `w_i`: the largest `|Σ_{i∈S} w_i l_i|` over the subsets S of the lights (on the region
+/// of normals where exactly S is lit the sum is `(Σ_S w_i l_i)·N`; the best such N lights at
+/// least S).
+fn diffuse_peak(lights: &[(DVec3, f64)]) -> f64 {
+    (1u32..1 << lights.len())
+        .map(|subset| {
+            lights
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| subset & (1 << i) != 0)
+                .map(|(_, &(l, w))| l.normalize() * w)
+                .sum::<DVec3>()
+                .length()
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Illuminance of one file light at `p` with normal `n`, both sides lit, in the file's units
@@ -368,6 +395,37 @@ mod tests {
         assert_eq!(image_size(&o(Some(100), None), Some(2.0)), (100, 50));
         assert_eq!(image_size(&o(Some(100), Some(10)), Some(2.0)), (100, 10));
         assert_eq!(image_size(&o(None, Some(30)), None), (40, 30));
+    }
+
+    #[test]
+    fn a_white_surface_peaks_below_one_under_the_rig() {
+        let cam = Camera::default();
+        let rig = default_light_rig(&cam);
+        // Brute force over many normals: the peak is RIG_WHITE_PEAK, never more.
+        let mut peak = 0.0f64;
+        for i in 0..20_000 {
+            let z = 1.0 - 2.0 * (f64::from(i) + 0.5) / 20_000.0;
+            let phi = f64::from(i) * 2.399_963_229_728_653;
+            let r = (1.0 - z * z).sqrt();
+            let n = DVec3::new(r * phi.cos(), r * phi.sin(), z);
+            let e: f64 = rig
+                .iter()
+                .map(|l| {
+                    let Light::Directional {
+                        direction,
+                        intensity,
+                        ..
+                    } = *l
+                    else {
+                        panic!()
+                    };
+                    intensity * n.dot(-direction).max(0.0)
+                })
+                .sum();
+            peak = peak.max(DEFAULT_AMBIENT + e);
+        }
+        assert!(peak <= RIG_WHITE_PEAK + 1e-12, "{peak}");
+        assert!(peak > RIG_WHITE_PEAK - 1e-3, "{peak}");
     }
 
     #[test]

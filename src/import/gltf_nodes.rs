@@ -8,6 +8,7 @@ use glam::{DMat4, DVec3, DVec4, EulerRot};
 
 use super::buffers::Buffer;
 use super::framing::FileLight;
+use super::textures::{self, Images};
 use super::{gltf_primitive, merge, phong_from_metallic_roughness, ImportError, Imported, Reader};
 use crate::scene::{Attenuation, Camera, Light, MeshSource, Object, Scene, SharedMesh, Transform};
 
@@ -29,6 +30,7 @@ pub(super) fn build(
         lights: Vec::new(),
         meshes: HashMap::new(),
         materials: HashMap::new(),
+        images: Images::default(),
     };
     if nodes.is_empty() && doc.scenes().len() == 0 {
         // Neither scenes nor nodes: draw every mesh once, untransformed.
@@ -120,6 +122,7 @@ struct Builder {
     meshes: HashMap<(usize, usize, Option<usize>), Option<SharedMesh>>,
     /// glTF material index → scene material index.
     materials: HashMap<usize, usize>,
+    images: Images,
 }
 
 impl Builder {
@@ -192,15 +195,27 @@ impl Builder {
             let shared = match self.meshes.get(&key) {
                 Some(built) => built.clone(),
                 None => {
-                    let built =
-                        gltf_primitive::build(reader, doc, &prim, mesh.index(), weights, buffers)?
-                            .map(SharedMesh::new);
+                    let uv_set = prim
+                        .material()
+                        .pbr_metallic_roughness()
+                        .base_color_texture()
+                        .map(|info| textures::gltf_set(&info));
+                    let built = gltf_primitive::build(
+                        reader,
+                        doc,
+                        &prim,
+                        mesh.index(),
+                        weights,
+                        uv_set,
+                        buffers,
+                    )?
+                    .map(SharedMesh::new);
                     self.meshes.insert(key, built.clone());
                     built
                 }
             };
             if let Some(shared) = shared {
-                let material = self.material(&prim.material());
+                let material = self.material(reader, &prim.material(), buffers);
                 self.place(reader, shared, world, material)?;
             }
         }
@@ -238,7 +253,7 @@ impl Builder {
 
     /// The scene material for a glTF material (see `docs/models.md`); a primitive without one
     /// gets shade's default material.
-    fn material(&mut self, m: &gltf::Material) -> usize {
+    fn material(&mut self, reader: &mut Reader, m: &gltf::Material, buffers: &[Buffer]) -> usize {
         let Some(index) = m.index() else {
             return 0;
         };
@@ -247,14 +262,14 @@ impl Builder {
         }
         let pbr = m.pbr_metallic_roughness();
         let [r, g, b, _] = pbr.base_color_factor().map(f64::from);
-        // Textures are not sampled; a metallic-roughness texture usually marks most of a
-        // surface dielectric, so its presence makes the material dielectric.
+        // The metallic-roughness texture is not sampled (see docs/models.md); it usually marks
+        // most of a surface dielectric, so its presence makes the material dielectric.
         let metallic = if pbr.metallic_roughness_texture().is_some() {
             0.0
         } else {
             f64::from(pbr.metallic_factor())
         };
-        let material = phong_from_metallic_roughness(
+        let mut material = phong_from_metallic_roughness(
             DVec3::new(r, g, b),
             metallic,
             f64::from(pbr.roughness_factor()),
@@ -263,6 +278,23 @@ impl Builder {
             Some(n) => format!("{n} (materials[{index}])"),
             None => format!("materials[{index}]"),
         };
+        // baseColorTexture multiplies the base colour, so k_a and k_d (both are the base colour
+        // times a constant), in sRGB.
+        if let Some(info) = pbr.base_color_texture() {
+            let texture = info.texture();
+            let image = texture.source().and_then(|image| {
+                self.images
+                    .gltf(reader, &image, buffers, &name)
+                    .map(|texels| (texels, format!("images[{}]", image.index())))
+            });
+            if let Some((texels, source)) = image {
+                let map = self
+                    .scene
+                    .add_texture(textures::gltf_map(&info, texels, source));
+                material.maps.ka = Some(map);
+                material.maps.kd = Some(map);
+            }
+        }
         let i = self.scene.add_material(name, material);
         self.materials.insert(index, i);
         i

@@ -1,9 +1,9 @@
 //! One glTF mesh primitive into a shade [`Mesh`] in the mesh's own space: triangles, strips and
 //! fans (other modes are skipped with a warning), indexed or not, morph targets at the node's or
 //! mesh's default weights, normals (flat ones, as glTF requires, where the file has none or
-//! unusable ones) and `COLOR_0`.
+//! unusable ones), `COLOR_0` and the `TEXCOORD_n` set the material's base colour texture reads.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::{Mode, Semantic};
 
@@ -19,6 +19,7 @@ pub(super) fn build(
     prim: &gltf::Primitive,
     mesh_index: usize,
     weights: &[f32],
+    uv_set: Option<u32>,
     buffers: &[Buffer],
 ) -> Result<Option<Mesh>, ImportError> {
     let at = format!("meshes[{mesh_index}].primitives[{}]", prim.index());
@@ -97,6 +98,31 @@ pub(super) fn build(
                     .map(|c| Vec3::new(c[0], c[1], c[2]))
                     .collect::<Vec<_>>(),
             )
+        }
+        None => None,
+    };
+    let uvs = match uv_set.map(|set| (set, prim.get(&Semantic::TexCoords(set)))) {
+        Some((_, Some(acc))) => {
+            let name = format!("TEXCOORD_{}", uv_set.unwrap_or(0));
+            let types = [DataType::F32, DataType::U8, DataType::U16];
+            accessor::expect(&acc, &name, &[Dimensions::Vec2], &types, true).map_err(fail)?;
+            let raw = accessor::read_f32(&acc, buffers, false, max).map_err(fail)?;
+            let uvs: Vec<Vec2> = raw.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect();
+            if let Some(v) = uvs.iter().position(|uv| !uv.is_finite()) {
+                return Err(reader.invalid(format!(
+                    "{at}: {name} of vertex {v} is not finite ({})",
+                    uvs[v]
+                )));
+            }
+            Some(uvs)
+        }
+        Some((set, None)) => {
+            log::warn!(
+                "{}: {at}: the material's base colour texture reads TEXCOORD_{set}, which the \
+                 primitive does not have; it is drawn with the factors alone",
+                reader.path.display()
+            );
+            None
         }
         None => None,
     };
@@ -230,7 +256,7 @@ pub(super) fn build(
             normals = None;
         }
     }
-    let mesh = match normals {
+    let mut mesh = match normals {
         Some(n) => {
             let mut mesh = Mesh::new(positions, &triangles).with_normals(n);
             mesh.colors = colors;
@@ -241,6 +267,15 @@ pub(super) fn build(
             flat(&positions, colors.as_deref(), &triangles)
         }
     };
+    if let Some(uvs) = uvs {
+        // Per polygon corner, in the order of `triangles` (which `flat` keeps).
+        let corners: Vec<Vec2> = triangles
+            .iter()
+            .flatten()
+            .map(|&i| uvs[i as usize])
+            .collect();
+        mesh = mesh.with_corner_uvs(corners);
+    }
     mesh.validate()
         .map_err(|e| reader.invalid(format!("{at}: {e}")))?;
     Ok(Some(mesh))

@@ -25,6 +25,7 @@ mod gltf_primitive;
 mod materials;
 mod merge;
 mod obj;
+mod textures;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -33,7 +34,9 @@ use crate::mesh::Mesh;
 use crate::scene::Scene;
 
 pub use crate::files::{confine, Limits, Outside};
-pub use framing::{default_light_rig, frame_camera, DEFAULT_AMBIENT, FILE_LIGHTS_AMBIENT};
+pub use framing::{
+    default_light_rig, frame_camera, DEFAULT_AMBIENT, FILE_LIGHTS_AMBIENT, RIG_WHITE_PEAK,
+};
 pub use materials::{exponent_from_roughness, phong_from_metallic_roughness, phong_from_mtl};
 pub use merge::merge_scene;
 

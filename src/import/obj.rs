@@ -1,16 +1,19 @@
 //! Wavefront OBJ (with MTL material libraries) through `tobj`: one object per group/material
 //! run, n-gon faces kept as polygons (flat shading lights each polygon once), `vn` normals and
-//! `v x y z r g b` vertex colours where every vertex of a group has them.
+//! `v x y z r g b` vertex colours where every vertex of a group has them, `vt` texture
+//! coordinates, and `map_Ka`/`map_Kd`/`map_Ks` maps (see `docs/models.md`).
 
 use std::io::{BufReader, Cursor};
 
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{DVec2, Vec2, Vec3};
 
+use super::textures::{mtl_sampler, parse_mtl_map, Images};
 use super::{phong_from_mtl, ImportError, Imported, Reader};
 use crate::mesh::Mesh;
-use crate::scene::{MeshSource, Object, Scene, SharedMesh, Transform};
+use crate::scene::{Material, MeshSource, Object, Scene, SharedMesh, Transform};
+use crate::texture::{ColorSpace, TextureMap, UvTransform};
 
 pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
     let path = reader.path.clone();
@@ -31,8 +34,13 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
     let mtl_budget = reader.limits.max_bytes.saturating_sub(bytes.len() as u64);
     let root = reader.root.clone();
     let escaped = std::cell::RefCell::new(None);
+    // Texture paths in an MTL file are relative to its folder: the first library's.
+    let mtl_dir = std::cell::RefCell::new(None);
     let load_mtl = |name: &Path| -> tobj::MTLLoadResult {
         let file = base.join(name);
+        mtl_dir
+            .borrow_mut()
+            .get_or_insert_with(|| file.parent().map(Path::to_path_buf).unwrap_or_default());
         if let Some(root) = &root {
             if let Err(outside) = super::confine(root, &file) {
                 *escaped.borrow_mut() = Some(outside);
@@ -65,7 +73,9 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
             Vec::new()
         }
     };
+    let mtl_dir = mtl_dir.into_inner().unwrap_or_else(|| base.clone());
     let mut scene = Scene::default();
+    let mut images = Images::default();
     let first = scene.materials.len();
     for (i, m) in materials.iter().enumerate() {
         if m.illumination_model.is_some_and(|n| n > 2) {
@@ -76,7 +86,7 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
                 m.illumination_model.unwrap_or(2)
             );
         }
-        let material = phong_from_mtl(
+        let mut material = phong_from_mtl(
             m.ambient,
             m.diffuse,
             m.specular,
@@ -88,6 +98,15 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
         } else {
             m.name.clone()
         };
+        add_maps(
+            reader,
+            &mut scene,
+            &mut images,
+            &mtl_dir,
+            m,
+            &name,
+            &mut material,
+        );
         scene.add_material(name, material);
     }
     for model in &models {
@@ -113,6 +132,56 @@ pub(super) fn load(reader: &mut Reader) -> Result<Imported, ImportError> {
         camera: None,
         lights: Vec::new(),
     })
+}
+
+/// The `map_Ka`, `map_Kd` and `map_Ks` maps of MTL material `m`, each multiplying its factor;
+/// without a `map_Ka` statement, `map_Kd` stands for it (as glTF's base colour texture
+/// multiplies both); a `map_Ka` that cannot be read leaves k_a alone.
+fn add_maps(
+    reader: &mut Reader,
+    scene: &mut Scene,
+    images: &mut Images,
+    mtl_dir: &Path,
+    m: &tobj::Material,
+    name: &str,
+    material: &mut Material,
+) {
+    let mut map = |text: &Option<String>| -> Option<usize> {
+        let text = text.as_deref()?;
+        let Some(parsed) = parse_mtl_map(text) else {
+            log::warn!(
+                "{}: material {name:?}: a map statement {text:?} names no file; ignored",
+                reader.path.display()
+            );
+            return None;
+        };
+        let file = mtl_dir.join(&parsed.file);
+        let image = images.file(reader, &file, ColorSpace::Srgb, name)?;
+        // OBJ's v runs up from the bottom of the image, shade's down from the top (the mesh's
+        // coordinates are flipped on import): v_img = 1 − (s v_obj + o) = s v + (1 − s − o).
+        let t = parsed.transform;
+        let transform = UvTransform {
+            offset: DVec2::new(t.offset.x, 1.0 - t.scale.y - t.offset.y),
+            rotation: 0.0,
+            scale: t.scale,
+        };
+        Some(scene.add_texture(TextureMap {
+            image,
+            sampler: mtl_sampler(parsed.clamp),
+            transform,
+            set: 0,
+            source: file.display().to_string(),
+        }))
+    };
+    let kd = map(&m.diffuse_texture);
+    let ka = match &m.ambient_texture {
+        Some(_) => map(&m.ambient_texture),
+        None => kd,
+    };
+    let ks = map(&m.specular_texture);
+    material.maps.ka = ka;
+    material.maps.kd = kd;
+    material.maps.ks = ks;
 }
 
 /// The OBJ text with its `l` (polyline) and `p` (point) statements blanked: shade draws
@@ -211,6 +280,22 @@ fn mesh_of(reader: &mut Reader, model: &tobj::Model) -> Result<Option<Mesh>, Imp
                 reader.path.display()
             );
         }
+    }
+    if !m.texcoords.is_empty() && m.texcoords.len() / 2 == count {
+        // OBJ's v points up the image; shade's (glTF's) down from its top row.
+        let uvs: Vec<Vec2> = m
+            .texcoords
+            .chunks_exact(2)
+            .map(|t| {
+                let uv = Vec2::new(t[0], 1.0 - t[1]);
+                if uv.is_finite() {
+                    uv
+                } else {
+                    Vec2::ZERO
+                }
+            })
+            .collect();
+        mesh = mesh.with_vertex_uvs(&uvs);
     }
     if m.vertex_color.len() == m.positions.len() {
         mesh.colors = Some(

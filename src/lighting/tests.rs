@@ -204,9 +204,11 @@ fn spot_light_lights_inside_only() {
 #[test]
 fn light_behind_surface_contributes_nothing() {
     let light = point(DVec3::new(0.0, -1.0, 0.0), DVec3::ONE, Attenuation::NONE);
+    // n = 10, not 0: with n = 0 the constant k_s would cancel the negative diffuse term of a
+    // renderer that forgot the L·N test (cargo-mutants found that blind spot).
     let c = light_contribution(
         &light,
-        &mat(1.0, 1.0, 1.0, 0.0),
+        &mat(1.0, 1.0, 1.0, 10.0),
         SpecularForm::Phong,
         DVec3::ZERO,
         DVec3::Y,
@@ -273,4 +275,62 @@ fn clamped_sum_of_lights() {
         EYE,
     );
     close(c, DVec3::new(1.0, 0.4, 0.0));
+}
+
+#[test]
+fn off_origin_tilted_normal() {
+    // Everything away from the origin and off the axes, so that `position - p`, `eye - p` and
+    // the reflection `2 (L·N) N - L` are each exercised in all three components.
+    // N = (1, 2, 2)/3, L = (0, 0, 1): L·N = 2/3, R = (4/3) N - L = (4, 8, -1)/9 (unit).
+    // V = (0, 1, 0): R·V = 8/9; H = (0, 1, 1)/√2: N·H = (4/3)/√2.
+    let p = DVec3::new(5.0, -2.0, 3.0);
+    let normal = DVec3::new(1.0, 2.0, 2.0) / 3.0;
+    let light = point(p + DVec3::new(0.0, 0.0, 4.0), DVec3::ONE, Attenuation::NONE);
+    let eye = p + DVec3::new(0.0, 7.0, 0.0);
+    let m = mat(0.0, 0.5, 0.25, 1.0);
+    let phong = light_contribution(&light, &m, SpecularForm::Phong, p, normal, eye);
+    close(phong, DVec3::splat(0.5 * 2.0 / 3.0 + 0.25 * 8.0 / 9.0));
+    let blinn = light_contribution(&light, &m, SpecularForm::BlinnPhong, p, normal, eye);
+    let n_dot_h = (4.0 / 3.0) / 2f64.sqrt();
+    close(blinn, DVec3::splat(0.5 * 2.0 / 3.0 + 0.25 * n_dot_h));
+}
+
+#[test]
+fn spot_edge_and_attenuation_multiply() {
+    // A spot at (0, 1, 0) pointing down, cones 0° and 60°: at cos 0.75 the smoothstep is at its
+    // midpoint, 0.5. c1 = 2 halves the light. L·N = 0.75.
+    let x = (1.0 - 0.75f64 * 0.75).sqrt() / 0.75;
+    let light = Light::Spot {
+        position: DVec3::Y,
+        direction: -DVec3::Y,
+        cone_deg: 60.0,
+        inner_cone_deg: 0.0,
+        color: DVec3::ONE,
+        intensity: 1.0,
+        attenuation: Attenuation {
+            constant: 2.0,
+            linear: 0.0,
+            quadratic: 0.0,
+        },
+    };
+    let c = light_contribution(
+        &light,
+        &mat(0.0, 1.0, 0.0, 1.0),
+        SpecularForm::Phong,
+        DVec3::new(x, 0.0, 0.0),
+        DVec3::Y,
+        EYE,
+    );
+    close(c, DVec3::splat(0.5 * 0.5 * 0.75));
+}
+
+#[test]
+fn tone_maps() {
+    let c = DVec3::new(-0.5, 1.0, 3.0);
+    close(tone_map(c, ToneMap::Clamp), DVec3::new(0.0, 1.0, 1.0));
+    close(
+        tone_map(DVec3::new(0.0, 1.0, 3.0), ToneMap::Reinhard),
+        DVec3::new(0.0, 0.5, 0.75),
+    );
+    close(tone_map(c, ToneMap::None), c);
 }
