@@ -299,3 +299,50 @@ fn the_command_redoes_table_files_and_plots_from_a_report() {
         assert!(out.join(file).is_file(), "{file} missing");
     }
 }
+
+/// Texture rows: every filter is measured with finite figures; mipmapping beats the unfiltered
+/// lookups where the checker is minified; and a reference with mirrored texture coordinates is
+/// far from every filter's image (the comparison can fail).
+#[test]
+fn texture_filters_against_the_supersampled_reference() {
+    use shade::report::texture;
+    let bench = Bench::new(gpu()).unwrap_or_else(|e| panic!("{e}"));
+    let rows = texture::run(&bench, 128, 96, 1).unwrap_or_else(|e| panic!("{e}"));
+    println!("{}", texture::table(&rows));
+    let by = |name: &str| rows.iter().find(|r| r.filter == name).unwrap();
+    for r in &rows {
+        assert!(
+            r.rmse.is_finite() && r.psnr.is_finite() && r.frame_ms > 0.0,
+            "{r:?}"
+        );
+    }
+    assert!(by("trilinear").rmse_far < 0.5 * by("nearest").rmse_far);
+    assert!(by("trilinear").rmse_far < 0.8 * by("bilinear").rmse_far);
+    // Magnified, bilinear filtering is the reference's own reconstruction: within 8-bit
+    // rounding; nearest shows its texel blocks.
+    assert!(by("bilinear").rmse_near < 2.0 / 255.0);
+    assert!(by("nearest").rmse_near > 10.0 * by("bilinear").rmse_near);
+    // The reference converges: its own error is under half the best filter's.
+    assert!(by("trilinear").reference_rmse < 0.5 * by("trilinear").rmse);
+    // A reference with mirrored coordinates is caught.
+    let (_, trilinear) = texture::filters().remove(3);
+    let s = texture::scene(128, 96, trilinear, std::sync::Arc::new(texture::checker()));
+    let image = shade::render_image(&gpu().device, &gpu().queue, &s).unwrap();
+    let actual = LinearImage::from_linear_rgba8(&image, [0, 0, 0]);
+    let right = error_figures(
+        &texture::reference(&s, texture::SUPERSAMPLE, false),
+        &actual,
+    );
+    let wrong = error_figures(&texture::reference(&s, texture::SUPERSAMPLE, true), &actual);
+    assert!(
+        (right.rmse - by("trilinear").rmse).abs() < 1e-3,
+        "{}",
+        right.rmse
+    );
+    assert!(
+        wrong.rmse > 4.0 * right.rmse,
+        "{} vs {}",
+        wrong.rmse,
+        right.rmse
+    );
+}

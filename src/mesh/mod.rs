@@ -324,6 +324,46 @@ mod tests {
     }
 
     #[test]
+    fn corners_carry_their_texture_coordinates() {
+        // A triangle and a quad: 7 corners, the quad's uvs from the fourth on.
+        let polys: Vec<Vec<u32>> = vec![vec![0, 1, 2], vec![3, 2, 1, 0]];
+        let mesh = Mesh::new(square().positions, polys);
+        assert_eq!(mesh.corner_count(), 7);
+        assert_eq!(mesh.polygon_uvs(0), None);
+        let uvs: Vec<Vec2> = (0..7).map(|i| Vec2::new(i as f32, 0.5)).collect();
+        let mesh = mesh.with_corner_uvs(uvs.clone());
+        assert_eq!(mesh.polygon_uvs(0), Some(&uvs[0..3]));
+        assert_eq!(mesh.polygon_uvs(1), Some(&uvs[3..7]));
+        assert_eq!(mesh.validate(), Ok(()));
+        // Per vertex: each corner gets its vertex's.
+        let by_vertex = [Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE];
+        let m = square().with_vertex_uvs(&by_vertex);
+        assert_eq!(m.polygon_uvs(0), Some(&by_vertex[..]));
+    }
+
+    #[test]
+    fn count_mismatches_are_reported() {
+        let mut m = square();
+        m.colors = Some(vec![Vec3::ONE; 3]);
+        assert_eq!(
+            m.validate(),
+            Err(MeshError::ColorCountMismatch {
+                colors: 3,
+                positions: 4
+            })
+        );
+        m.colors = Some(vec![Vec3::ONE; 4]);
+        assert_eq!(m.validate(), Ok(()));
+        let m = square().with_corner_uvs(vec![Vec2::ZERO; 3]);
+        assert_eq!(
+            m.validate(),
+            Err(MeshError::UvCountMismatch { uvs: 3, corners: 4 })
+        );
+        let m = square().with_corner_uvs(vec![Vec2::ZERO, Vec2::NAN, Vec2::ZERO, Vec2::ZERO]);
+        assert_eq!(m.validate(), Err(MeshError::NonFiniteUv { corner: 1 }));
+    }
+
+    #[test]
     fn fan_triangulation_of_quad_uses_polygon_indices() {
         let mesh = Mesh::new(vec![Vec3::ZERO; 10], [[7u32, 3, 9, 5]]);
         let tris: Vec<_> = mesh.polygon_triangles(0).collect();

@@ -13,6 +13,8 @@
 //!   budget, where Gouraud loses the highlight.
 //! - [`output`] and [`plots`]: the table, `report.csv`, `report.json`, `findings.md` and the
 //!   PNG plots.
+//! - [`texture`]: texture filtering (nearest, bilinear, mipmapped) on a receding checker against
+//!   a 16× supersampled f64 reference: `texture.csv`, `texture.json`.
 //!
 //! ```no_run
 //! use shade::report::{analysis, output, plots, run_sweep, sweep::SweepSpec, timing::Bench};
@@ -34,6 +36,7 @@ pub mod output;
 pub mod plots;
 mod runner;
 pub mod sweep;
+pub mod texture;
 pub mod timing;
 
 pub use runner::{run_sweep, Progress, Row};

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use shade::report::analysis::Findings;
 use shade::report::timing::Bench;
-use shade::report::{output, plots, run_sweep, Progress, SweepSpec};
+use shade::report::{output, plots, run_sweep, texture, Progress, SweepSpec};
 use shade::HeadlessGpu;
 
 /// Options of `shade report`.
@@ -34,8 +34,11 @@ pub struct ReportArgs {
 
 /// Runs the sweep (or reads it back), prints the table and findings, writes files and plots.
 pub fn run(args: &ReportArgs) -> Result<()> {
-    let (rows, adapter) = match &args.from {
-        Some(path) => output::read_rows(path)?,
+    let (rows, adapter, texture_rows) = match &args.from {
+        Some(path) => {
+            let (rows, adapter) = output::read_rows(path)?;
+            (rows, adapter, read_texture_rows(path))
+        }
         None => measure(args)?,
     };
     let findings = Findings::new(&rows, args.budget);
@@ -53,10 +56,32 @@ pub fn run(args: &ReportArgs) -> Result<()> {
     for p in plots {
         println!("wrote {}", p.display());
     }
+    if !texture_rows.is_empty() {
+        println!("\n{}", texture::table(&texture_rows));
+        println!("{}", texture::finding(&texture_rows, args.budget));
+        texture::write_files(&args.out, &texture_rows)?;
+        println!(
+            "wrote {} rows to {}/texture.csv and texture.json",
+            texture_rows.len(),
+            args.out.display()
+        );
+    }
     Ok(())
 }
 
-fn measure(args: &ReportArgs) -> Result<(Vec<shade::report::Row>, String)> {
+/// The texture rows beside a `report.json`, if a run wrote them.
+fn read_texture_rows(report_json: &std::path::Path) -> Vec<texture::TextureRow> {
+    let path = report_json.with_file_name("texture.json");
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|text| serde_json::from_str(&text).ok())
+        .unwrap_or_default()
+}
+
+/// The sweep's rows, the machine, and the texture rows.
+type Measurement = (Vec<shade::report::Row>, String, Vec<texture::TextureRow>);
+
+fn measure(args: &ReportArgs) -> Result<Measurement> {
     let mut spec = if args.quick {
         SweepSpec::quick()
     } else {
@@ -89,10 +114,14 @@ fn measure(args: &ReportArgs) -> Result<(Vec<shade::report::Row>, String)> {
         Progress::Row(_) => bar.inc(1),
     })?;
     bar.finish_and_clear();
+    // Cheap (four frames and a 16× reference), so the same size with --quick.
+    let (width, height) = (256, 192);
+    eprintln!("measuring texture filtering at {width}x{height}");
+    let texture_rows = texture::run(&bench, width, height, spec.warm_frames)?;
     let machine = format!(
         "{} on {} CPU core(s)",
         bench.adapter(),
         std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
     );
-    Ok((rows, machine))
+    Ok((rows, machine, texture_rows))
 }
