@@ -63,3 +63,45 @@ impl BuiltinMesh {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+
+    #[test]
+    fn counts_are_what_the_builder_builds() {
+        for shape in [
+            BuiltinMesh::Cube,
+            BuiltinMesh::Sphere,
+            BuiltinMesh::Torus,
+            BuiltinMesh::Plane,
+        ] {
+            for segments in [0, 1, 2, 3, 4, 7, 16] {
+                let mesh = Mesh::builtin(shape, segments);
+                assert_eq!(
+                    shape.counts(segments),
+                    (mesh.vertex_count() as u64, mesh.triangle_count() as u64),
+                    "{} at {segments}",
+                    shape.name()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn defaults_minimums_and_names() {
+        let shapes = [
+            BuiltinMesh::Cube,
+            BuiltinMesh::Sphere,
+            BuiltinMesh::Torus,
+            BuiltinMesh::Plane,
+        ];
+        assert_eq!(shapes.map(BuiltinMesh::default_segments), [1, 32, 32, 1]);
+        assert_eq!(shapes.map(BuiltinMesh::min_segments), [1, 3, 3, 1]);
+        assert_eq!(
+            shapes.map(BuiltinMesh::name),
+            ["cube", "sphere", "torus", "plane"]
+        );
+    }
+}

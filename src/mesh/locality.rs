@@ -125,6 +125,25 @@ mod tests {
     }
 
     #[test]
+    fn morton_keys_interleave_x_y_z() {
+        assert_eq!(spread(0), 0);
+        assert_eq!(spread(0b1011), 0b1_000_001_001);
+        assert_eq!(spread(1023), 0x0924_9249);
+        assert_eq!(spread(1024), 0, "only the 10 low bits");
+        // The corners of a box, each as a degenerate triangle at it, come out in the order
+        // x + 2y + 4z.
+        let corners: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2) as f32) * 3.0 + 5.0)
+            .collect();
+        let mut t: Vec<[u32; 3]> = [6u32, 1, 7, 0, 3, 5, 2, 4].map(|i| [i, i, i]).to_vec();
+        spatial_order(&mut t, &corners);
+        assert_eq!(
+            t.iter().map(|t| t[0]).collect::<Vec<_>>(),
+            (0..8).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
     fn acmr_counts_transforms_per_triangle() {
         assert_eq!(acmr(&[]), 0.0);
         assert_eq!(acmr(&[[0, 1, 2]]), 3.0);

@@ -245,6 +245,59 @@ mod tests {
     }
 
     #[test]
+    fn the_degenerate_threshold_is_relative_to_the_edges() {
+        // |Newell| / Σ edge² for a triangle of base 1 and height h is h / 1.5 (to first order):
+        // a normal above 1e-6, none below.
+        let tri = |h: f32| vec![Vec3::ZERO, Vec3::X, Vec3::new(0.5, h, 0.0)];
+        assert!(face_normal(&tri(3e-6), &[0, 1, 2]).is_some());
+        assert!(face_normal(&tri(1e-6), &[0, 1, 2]).is_none());
+        // Scaled up, the same shape keeps its verdict.
+        let big = |h: f32| vec![Vec3::ZERO, Vec3::X * 1e3, Vec3::new(500.0, h * 1e3, 0.0)];
+        assert!(face_normal(&big(3e-6), &[0, 1, 2]).is_some());
+        assert!(face_normal(&big(1e-6), &[0, 1, 2]).is_none());
+    }
+
+    #[test]
+    fn a_repeated_vertex_counts_its_polygon_once() {
+        // Vertex 0 appears twice in the +z polygon and once in the +x triangle: the mean of
+        // the two faces, not 2:1.
+        let p = vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::Y,
+            Vec3::Z,
+        ];
+        let mesh = Mesh::new(p, [vec![0u32, 1, 2, 0, 3], vec![0, 3, 4]]);
+        let n = vertex_normals(&mesh, NormalWeighting::Average)[0];
+        let want = Vec3::new(1.0, 0.0, 1.0).normalize();
+        assert!((n - want).length() < 1e-6, "{n}");
+        let area = |poly: &[u32]| face_area(&mesh.positions, poly) as f32;
+        let (a, b) = (area(&[0, 1, 2, 0, 3]), area(&[0, 3, 4]));
+        let n = vertex_normals(&mesh, NormalWeighting::Area)[0];
+        let want = Vec3::new(b, 0.0, a).normalize();
+        assert!((n - want).length() < 1e-6, "{n} vs {want}");
+    }
+
+    #[test]
+    fn a_nearly_cancelled_sum_falls_back_relative_to_the_weight() {
+        // Two faces at vertex 0 whose normals cancel to 1e-6 of a unit; the threshold is 1e-6
+        // of the total weight (2), so the first face's normal is used.
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 0.0, 1e-6)];
+        let mesh = Mesh::new(p, [[0u32, 1, 2], [0, 2, 3]]);
+        let n = vertex_normals(&mesh, NormalWeighting::Average)[0];
+        assert_eq!(n, Vec3::Z);
+    }
+
+    #[test]
+    fn weightings_have_their_scene_file_names() {
+        assert_eq!(
+            NormalWeighting::ALL.map(NormalWeighting::name),
+            ["average", "area", "angle"]
+        );
+    }
+
+    #[test]
     fn face_normal_area_centroid() {
         let p = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
         assert_eq!(face_normal(&p, &[0, 1, 2, 3]), Some(DVec3::Z));

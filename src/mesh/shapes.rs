@@ -11,8 +11,10 @@
 //! `v = (z + 1)/2`; each cube face 0..1 over its square, unmirrored seen from outside (see
 //! [`cube`]); the sphere
 //! `u` = longitude / 360° (0 at +z, growing toward +x), `v` = latitude from the north pole (0)
-//! to the south (1); the torus `u` = angle round the axis / 360°, `v` = angle round the tube /
-//! 360° (0 on the outer equator). `v = 0` is the image's top row, as in glTF.
+//! to the south (1); the torus `u` = angle round the axis / 360° (0 at +z, growing toward +x),
+//! `v` = 1 − angle round the tube / 360° (the angle 0 on the outer equator, growing upward), so
+//! that every built-in shows an image unmirrored from outside. `v = 0` is the image's top row,
+//! as in glTF.
 
 use std::f64::consts::{PI, TAU};
 
@@ -205,10 +207,12 @@ pub fn torus(segments: u32) -> Mesh {
     }
     let at = |i: u32, k: u32| (i % n) * m + k % m;
     // Stepping round the axis then round the tube winds counter-clockwise seen from outside.
+    // The tube angle runs up the outside of the tube, the image's v down it: 1 − k/m keeps the
+    // image unmirrored seen from outside.
     let uv = |i: u32, k: u32| {
         Vec2::new(
             (f64::from(i) / f64::from(n)) as f32,
-            (f64::from(k) / f64::from(m)) as f32,
+            (1.0 - f64::from(k) / f64::from(m)) as f32,
         )
     };
     let mut uvs = Vec::with_capacity(4 * (n * m) as usize);
@@ -259,6 +263,86 @@ mod tests {
             .map(|&i| tube_centre(positions[i as usize].as_dvec3()))
             .sum();
         sum / polygon.len() as f64
+    }
+
+    #[test]
+    fn texture_coordinates_follow_the_documented_rules() {
+        // The plane: u = (x + 1)/2, v = (z + 1)/2 at every corner.
+        let p = plane(3);
+        for k in 0..p.polygon_count() {
+            for (&i, uv) in p.polygon(k).iter().zip(p.polygon_uvs(k).unwrap()) {
+                let x = p.positions[i as usize];
+                let want = Vec2::new((x.x + 1.0) * 0.5, (x.z + 1.0) * 0.5);
+                assert!((*uv - want).abs().max_element() < 1e-6, "{uv} vs {want}");
+            }
+        }
+        // Each cube face spans 0..1 exactly once.
+        let c = cube(2);
+        let mut corners_at = std::collections::HashMap::new();
+        for k in 0..c.polygon_count() {
+            for uv in c.polygon_uvs(k).unwrap() {
+                assert!(
+                    (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y),
+                    "{uv}"
+                );
+                *corners_at
+                    .entry(((uv.x * 2.0) as u32, (uv.y * 2.0) as u32))
+                    .or_insert(0) += 1;
+            }
+        }
+        // A 2×2 face grid: its 9 grid points are used by 1, 2 or 4 of its quads; 6 faces.
+        assert_eq!(corners_at[&(0, 0)], 6);
+        assert_eq!(corners_at[&(1, 1)], 24);
+        assert_eq!(corners_at[&(1, 0)], 12);
+        // The sphere: u the longitude from +z toward +x, v the latitude from the north pole
+        // (at the poles, u is the column's middle).
+        let sp = sphere(12);
+        for k in 0..sp.polygon_count() {
+            for (&i, uv) in sp.polygon(k).iter().zip(sp.polygon_uvs(k).unwrap()) {
+                let p = sp.positions[i as usize].as_dvec3();
+                let v = p.y.clamp(-1.0, 1.0).acos() / std::f64::consts::PI;
+                assert!((f64::from(uv.y) - v).abs() < 1e-5, "{p}: {uv} vs v {v}");
+                if p.y.abs() < 1.0 - 1e-6 {
+                    let u = p.x.atan2(p.z).rem_euclid(TAU) / TAU;
+                    let du = (f64::from(uv.x) - u).abs();
+                    assert!(du < 1e-5 || (du - 1.0).abs() < 1e-5, "{p}: {uv} vs u {u}");
+                }
+            }
+        }
+        // The torus: u as the sphere's, v = 1 − the tube angle (0 on the outer equator, up).
+        let t = torus(12);
+        for k in 0..t.polygon_count() {
+            for (&i, uv) in t.polygon(k).iter().zip(t.polygon_uvs(k).unwrap()) {
+                let p = t.positions[i as usize].as_dvec3();
+                let r = p.x.hypot(p.z) - f64::from(TORUS_MAJOR_RADIUS);
+                let v = 1.0 - p.y.atan2(r).rem_euclid(TAU) / TAU;
+                let u = p.x.atan2(p.z).rem_euclid(TAU) / TAU;
+                let near = |a: f64, b: f64| {
+                    let d = (a - b).abs();
+                    d < 1e-5 || (d - 1.0).abs() < 1e-5
+                };
+                assert!(
+                    near(f64::from(uv.x), u) && near(f64::from(uv.y), v),
+                    "{p}: {uv}"
+                );
+            }
+        }
+        // Unmirrored seen from outside: with v pointing down the image, a polygon wound
+        // counter-clockwise seen from outside winds clockwise in (u, v).
+        for (name, mesh) in [
+            ("plane", plane(3)),
+            ("cube", cube(2)),
+            ("sphere", sphere(12)),
+            ("torus", torus(12)),
+        ] {
+            for k in 0..mesh.polygon_count() {
+                let uv = mesh.polygon_uvs(k).unwrap();
+                let area: f32 = (0..uv.len())
+                    .map(|j| uv[j].perp_dot(uv[(j + 1) % uv.len()]))
+                    .sum();
+                assert!(area < 0.0, "{name} polygon {k}: uv area {area}");
+            }
+        }
     }
 
     #[test]

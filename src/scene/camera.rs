@@ -80,6 +80,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_view_turns_the_line_of_sight_to_minus_z() {
+        let cam = Camera {
+            eye: DVec3::new(5.0, 1.0, 2.0),
+            target: DVec3::new(9.0, 1.0, 2.0),
+            ..Camera::default()
+        };
+        let r = cam.view_rotation();
+        assert!((r.transform_vector3(DVec3::X) - DVec3::NEG_Z).length() < 1e-12);
+        assert!((r.transform_vector3(DVec3::Y) - DVec3::Y).length() < 1e-12);
+        assert!((r.transform_vector3(DVec3::Z) - DVec3::X).length() < 1e-12);
+        // The ray through the centre of the image follows the line of sight.
+        let (o, d) = cam.pixel_ray(50, 50, 101, 101);
+        assert_eq!(o, cam.eye);
+        assert!((d - DVec3::X).length() < 1e-12, "{d}");
+    }
+
+    #[test]
     fn centre_ray_points_at_target() {
         let cam = Camera::default();
         let (o, d) = cam.pixel_ray(50, 50, 101, 101);

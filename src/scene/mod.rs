@@ -330,3 +330,6 @@ impl Scene {
 pub(crate) fn dvec3(v: [f64; 3]) -> DVec3 {
     DVec3::from_array(v)
 }
+
+#[cfg(test)]
+mod tests;

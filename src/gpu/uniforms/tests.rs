@@ -173,3 +173,94 @@ fn a_tile_sees_its_pixels_of_the_whole_image() {
         glam::DMat4::IDENTITY
     );
 }
+
+#[test]
+fn lights_are_sorted_by_kind_keeping_scene_order() {
+    use crate::scene::Attenuation;
+    let point = |x: f64| Light::Point {
+        position: DVec3::new(x, 0.0, 0.0),
+        color: DVec3::ONE,
+        intensity: 1.0,
+        attenuation: Attenuation::NONE,
+    };
+    let directional = |y: f64| Light::Directional {
+        direction: DVec3::new(0.0, -1.0, y),
+        color: DVec3::ONE,
+        intensity: 1.0,
+    };
+    let spot = |z: f64| Light::Spot {
+        position: DVec3::new(0.0, 0.0, z),
+        direction: DVec3::NEG_Y,
+        cone_deg: 30.0,
+        inner_cone_deg: 20.0,
+        color: DVec3::ONE,
+        intensity: 1.0,
+        attenuation: Attenuation::NONE,
+    };
+    let lights = [
+        point(1.0),
+        spot(1.0),
+        directional(1.0),
+        point(2.0),
+        directional(2.0),
+    ];
+    let sorted: Vec<Light> = sorted_lights(&lights).copied().collect();
+    assert_eq!(
+        sorted,
+        [
+            directional(1.0),
+            directional(2.0),
+            point(1.0),
+            point(2.0),
+            spot(1.0)
+        ]
+    );
+    assert_eq!(LightCountsRaw::new(&lights).counts, [2, 2, 1, 0]);
+}
+
+#[test]
+fn objects_carry_their_factors_and_map_transforms() {
+    use crate::texture::{ColorSpace, TextureImage, TextureMap, UvTransform};
+    use glam::DVec2;
+    let white = std::sync::Arc::new(TextureImage::solid([255; 4], ColorSpace::Srgb));
+    let moved = TextureMap {
+        transform: UvTransform {
+            offset: DVec2::new(0.25, -0.5),
+            rotation: 0.0,
+            scale: DVec2::new(2.0, 3.0),
+        },
+        ..TextureMap::new(white.clone(), "moved")
+    };
+    let textures = [TextureMap::new(white, "plain"), moved];
+    let mut material = Material {
+        ka: DVec3::new(0.1, 0.2, 0.3),
+        kd: DVec3::new(0.4, 0.5, 0.6),
+        ks: DVec3::new(0.7, 0.8, 0.9),
+        n: 12.0,
+        ..Material::default()
+    };
+    material.maps.kd = Some(1);
+    material.maps.ks = Some(0);
+    let object = Object::new(crate::scene::MeshSource::cube());
+    let raw = ObjectRaw::new(&object, &material, &textures, DVec3::ZERO);
+    assert_eq!(raw.ka, [0.1, 0.2, 0.3, 0.0]);
+    assert_eq!(raw.kd, [0.4, 0.5, 0.6, 0.0]);
+    assert_eq!(raw.ks, [0.7, 0.8, 0.9]);
+    assert_eq!(raw.shininess, 12.0);
+    let identity = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]];
+    // k_a: no map, identity; k_d: u' = 2u + 0.25, v' = 3v − 0.5; k_s: the plain map, identity.
+    assert_eq!(raw.uv[0..2], identity);
+    assert_eq!(raw.uv[2], [2.0, 0.0, 0.25, 0.0]);
+    assert_eq!(raw.uv[3], [0.0, 3.0, -0.5, 0.0]);
+    assert_eq!(raw.uv[4..6], identity);
+    let mut scene = Scene::default();
+    scene.ambient.color = DVec3::new(1.0, 0.5, 0.25);
+    scene.ambient.intensity = 0.5;
+    let frame = FrameRaw::new(
+        &scene,
+        &scene.camera,
+        Viewport::whole((64, 48)),
+        SpecularForm::Phong,
+    );
+    assert_eq!(frame.ambient, [0.5, 0.25, 0.125, 0.0]);
+}
