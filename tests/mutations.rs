@@ -147,6 +147,7 @@ fn oracle(probe: &Probe) -> Vec<Option<DVec3>> {
     let cell = 2.0 * HALF / segments;
     let margin = 0.02;
     let (w, h) = (s.image.width, s.image.height);
+    let textured = !s.materials[0].1.maps.is_empty();
     let mut out = Vec::with_capacity((w * h) as usize);
     for y in 0..h {
         for x in 0..w {
@@ -161,54 +162,40 @@ fn oracle(probe: &Probe) -> Vec<Option<DVec3>> {
                 let wc = 1.0 - wa - wb;
                 (wa > margin && wb > margin && wc > margin).then_some(([a, b, c], [wa, wb, wc]))
             });
-            let textured = !s.materials[0].1.maps.is_empty();
-            let value = inside.map(|(ids, weights)| match s.shading.mode {
-                _ if textured => {
-                    // The light where the mode evaluates it, the maps at the pixel.
-                    let parts = match s.shading.mode {
-                        ShadingMode::Phong => {
-                            let interpolated: DVec3 = ids
-                                .iter()
-                                .zip(weights)
-                                .map(|(i, w)| normals[*i as usize] * w)
-                                .sum();
-                            parts_at(probe, hit, interpolated.normalize())
-                        }
-                        ShadingMode::Gouraud => {
-                            let mut sum = [DVec3::ZERO; 3];
-                            for (i, w) in ids.iter().zip(weights) {
-                                let i = *i as usize;
-                                let at = parts_at(probe, corners[i], normals[i]);
-                                (0..3).for_each(|k| sum[k] += at[k] * w);
-                            }
-                            sum
-                        }
-                        ShadingMode::Flat => {
-                            let centre = |v: f64| {
-                                ((v + HALF) / cell).floor().mul_add(cell, cell / 2.0) - HALF
-                            };
-                            parts_at(probe, DVec3::new(centre(hit.x), 0.0, centre(hit.z)), n)
-                        }
-                    };
-                    combined(s, parts, hit)
-                }
-                ShadingMode::Phong => {
-                    let interpolated: DVec3 = ids
-                        .iter()
+            let value = inside.map(|(ids, weights)| {
+                let interpolated = || {
+                    ids.iter()
                         .zip(weights)
                         .map(|(i, w)| normals[*i as usize] * w)
-                        .sum();
-                    model_at(probe, hit, interpolated.normalize())
-                }
-                ShadingMode::Gouraud => ids
-                    .iter()
-                    .zip(weights)
-                    .map(|(i, w)| colours[*i as usize] * w)
-                    .sum(),
-                ShadingMode::Flat => {
-                    let centre =
-                        |v: f64| ((v + HALF) / cell).floor().mul_add(cell, cell / 2.0) - HALF;
-                    model_at(probe, DVec3::new(centre(hit.x), 0.0, centre(hit.z)), n)
+                        .sum::<DVec3>()
+                        .normalize()
+                };
+                let centre = || {
+                    let c = |v: f64| ((v + HALF) / cell).floor().mul_add(cell, cell / 2.0) - HALF;
+                    DVec3::new(c(hit.x), 0.0, c(hit.z))
+                };
+                // Textured: the light where the mode evaluates it, the maps at the pixel.
+                match (s.shading.mode, textured) {
+                    (ShadingMode::Phong, false) => model_at(probe, hit, interpolated()),
+                    (ShadingMode::Phong, true) => {
+                        combined(s, parts_at(probe, hit, interpolated()), hit)
+                    }
+                    (ShadingMode::Gouraud, false) => ids
+                        .iter()
+                        .zip(weights)
+                        .map(|(i, w)| colours[*i as usize] * w)
+                        .sum(),
+                    (ShadingMode::Gouraud, true) => {
+                        let mut sum = [DVec3::ZERO; 3];
+                        for (i, w) in ids.iter().zip(weights) {
+                            let i = *i as usize;
+                            let at = parts_at(probe, corners[i], normals[i]);
+                            (0..3).for_each(|k| sum[k] += at[k] * w);
+                        }
+                        combined(s, sum, hit)
+                    }
+                    (ShadingMode::Flat, false) => model_at(probe, centre(), n),
+                    (ShadingMode::Flat, true) => combined(s, parts_at(probe, centre(), n), hit),
                 }
             });
             out.push(value);

@@ -117,17 +117,23 @@ fn percent_decode_bytes(s: &str) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
+/// The media type, whether the data is base64 (`;base64`), and the data of the part of a
+/// `data:` URI after `data:`.
+pub(super) fn split_data_uri(rest: &str) -> Result<(&str, bool, &str), String> {
+    let (header, payload) = rest
+        .split_once(',')
+        .ok_or_else(|| "data: URI without a ',' before its data".to_string())?;
+    Ok(match header.strip_suffix(";base64") {
+        Some(mime) => (mime, true, payload),
+        None => (header, false, payload),
+    })
+}
+
 /// Decodes the part of a `data:` URI after `data:`: a buffer's media type must be
 /// `application/octet-stream` or `application/gltf-buffer`; the data is base64 after
 /// `;base64,`, else percent-encoded bytes (RFC 2397).
 pub(super) fn decode_data_uri(rest: &str) -> Result<Vec<u8>, String> {
-    let (header, payload) = rest
-        .split_once(',')
-        .ok_or_else(|| "data: URI without a ',' before its data".to_string())?;
-    let (mime, base64) = match header.strip_suffix(";base64") {
-        Some(mime) => (mime, true),
-        None => (header, false),
-    };
+    let (mime, base64, payload) = split_data_uri(rest)?;
     if !matches!(mime, "application/octet-stream" | "application/gltf-buffer") {
         return Err(format!(
             "data: URI media type \"{mime}\" is not application/octet-stream or \

@@ -102,8 +102,8 @@ pub(super) fn build(
         None => None,
     };
     let uvs = match uv_set.map(|set| (set, prim.get(&Semantic::TexCoords(set)))) {
-        Some((_, Some(acc))) => {
-            let name = format!("TEXCOORD_{}", uv_set.unwrap_or(0));
+        Some((set, Some(acc))) => {
+            let name = format!("TEXCOORD_{set}");
             let types = [DataType::F32, DataType::U8, DataType::U16];
             accessor::expect(&acc, &name, &[Dimensions::Vec2], &types, true).map_err(fail)?;
             let raw = accessor::read_f32(&acc, buffers, false, max).map_err(fail)?;

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
-use super::buffers::{base64_decode, relative_file, Buffer};
+use super::buffers::{base64_decode, relative_file, split_data_uri, Buffer};
 use super::{ImportError, Reader};
 use crate::texture::{
     decode, ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap,
@@ -32,20 +32,10 @@ impl Images {
         color: ColorSpace,
         material: &str,
     ) -> Option<Arc<TextureImage>> {
-        let key = (file.display().to_string(), color);
-        if let Some(hit) = self.cache.get(&key) {
-            return hit.clone();
-        }
         let name = file.display().to_string();
-        let image = match reader.read(file, "texture") {
-            Ok(bytes) => decoded(reader, &bytes, color, &name, material),
-            Err(e) => {
-                warn(reader, material, &name, &unwrapped(&e));
-                None
-            }
-        };
-        self.cache.insert(key, image.clone());
-        image
+        self.cached(reader, name, color, material, |reader| {
+            reader.read(file, "texture").map_err(|e| unwrapped(&e))
+        })
     }
 
     /// glTF image `image`: a buffer view, a `data:` URI or a file beside the model.
@@ -67,26 +57,42 @@ impl Images {
                     }
                 }
             }
-            source => {
-                let key = (what.clone(), ColorSpace::Srgb);
-                if let Some(hit) = self.cache.get(&key) {
-                    return hit.clone();
-                }
-                let bytes = match source {
-                    gltf::image::Source::Uri { uri, .. } => data_uri_image(uri),
-                    gltf::image::Source::View { view, .. } => view_bytes(&view, buffers),
-                };
-                let image = match bytes {
-                    Ok(b) => decoded(reader, &b, ColorSpace::Srgb, &what, material),
-                    Err(e) => {
-                        warn(reader, material, &what, &e);
-                        None
-                    }
-                };
-                self.cache.insert(key, image.clone());
-                image
+            gltf::image::Source::Uri { uri, .. } => {
+                self.cached(reader, what, ColorSpace::Srgb, material, |_| {
+                    data_uri_image(uri)
+                })
+            }
+            gltf::image::Source::View { view, .. } => {
+                self.cached(reader, what, ColorSpace::Srgb, material, |_| {
+                    view_bytes(&view, buffers)
+                })
             }
         }
+    }
+
+    /// The image named `name` in `color`: from the cache, or read by `read` and decoded (a
+    /// warning and `None` when either fails, remembered too).
+    fn cached(
+        &mut self,
+        reader: &mut Reader,
+        name: String,
+        color: ColorSpace,
+        material: &str,
+        read: impl FnOnce(&mut Reader) -> Result<Vec<u8>, String>,
+    ) -> Option<Arc<TextureImage>> {
+        let key = (name, color);
+        if let Some(hit) = self.cache.get(&key) {
+            return hit.clone();
+        }
+        let image = match read(reader) {
+            Ok(bytes) => decoded(reader, &bytes, color, &key.0, material),
+            Err(e) => {
+                warn(reader, material, &key.0, &e);
+                None
+            }
+        };
+        self.cache.insert(key, image.clone());
+        image
     }
 }
 
@@ -122,14 +128,12 @@ fn unwrapped(e: &ImportError) -> String {
 
 /// The bytes of an image `data:` URI (`image/png` or `image/jpeg`, base64).
 fn data_uri_image(uri: &str) -> Result<Vec<u8>, String> {
-    let rest = uri.strip_prefix("data:").unwrap_or(uri);
-    let (header, payload) = rest
-        .split_once(',')
-        .ok_or_else(|| "data: URI without a ',' before its data".to_string())?;
-    match header.strip_suffix(";base64") {
-        Some("image/png" | "image/jpeg") => base64_decode(payload),
+    let (mime, base64, payload) = split_data_uri(uri.strip_prefix("data:").unwrap_or(uri))?;
+    match (mime, base64) {
+        ("image/png" | "image/jpeg", true) => base64_decode(payload),
         _ => Err(format!(
-            "data: URI \"{header}\" is not base64 image/png or image/jpeg"
+            "data: URI \"{mime}{}\" is not base64 image/png or image/jpeg",
+            if base64 { ";base64" } else { "" }
         )),
     }
 }

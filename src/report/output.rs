@@ -262,7 +262,8 @@ fn precision_markdown(f: &Findings, md: &mut String) {
     }
 }
 
-fn write(path: &Path, text: &str) -> Result<(), ReportError> {
+/// Writes `text` to `path` through a temporary file (never a partial file).
+pub(super) fn write(path: &Path, text: &str) -> Result<(), ReportError> {
     crate::output::write_atomically(path, text.as_bytes()).map_err(|e| ReportError::Io {
         path: path.to_path_buf(),
         message: e.to_string(),

@@ -391,16 +391,11 @@ pub fn csv(rows: &[TextureRow]) -> String {
 /// # Errors
 /// [`ReportError::Io`] naming the file.
 pub fn write_files(dir: &std::path::Path, rows: &[TextureRow]) -> Result<(), ReportError> {
-    let io = |path: std::path::PathBuf| {
-        move |e: std::io::Error| ReportError::Io {
-            path: path.clone(),
-            message: e.to_string(),
-        }
-    };
-    std::fs::create_dir_all(dir).map_err(io(dir.to_path_buf()))?;
-    let csv_path = dir.join("texture.csv");
-    std::fs::write(&csv_path, csv(rows)).map_err(io(csv_path.clone()))?;
-    let json_path = dir.join("texture.json");
+    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    super::output::write(&dir.join("texture.csv"), &csv(rows))?;
     let json = serde_json::to_string_pretty(rows).unwrap_or_default();
-    std::fs::write(&json_path, json).map_err(io(json_path.clone()))
+    super::output::write(&dir.join("texture.json"), &json)
 }

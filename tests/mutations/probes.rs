@@ -7,7 +7,7 @@ use glam::{DVec2, DVec3};
 use shade::gpu::Program;
 use shade::mesh::Mesh;
 use shade::scene::{
-    Ambient, Attenuation, BuiltinMesh, Light, Material, MeshSource, Scene, ShadingMode, SharedMesh,
+    Ambient, BuiltinMesh, Light, Material, MeshSource, Scene, ShadingMode, SharedMesh,
     SpecularForm, ToneMap,
 };
 use shade::texture::{ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap};
@@ -45,23 +45,13 @@ fn lit(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
 }
 
 fn spot(position: DVec3, direction: DVec3, cone: f64, inner: f64, color: DVec3) -> Light {
-    Light::Spot {
-        position,
-        direction,
-        cone_deg: cone,
-        inner_cone_deg: inner,
-        color,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-    }
+    Light::spot(position, direction, cone)
+        .inner_cone(inner)
+        .color(color)
 }
 
 fn directional(direction: DVec3, color: DVec3) -> Light {
-    Light::Directional {
-        direction,
-        color,
-        intensity: 1.0,
-    }
+    Light::directional(direction).color(color)
 }
 
 /// The scene seen from below (the quad's back face), with its lights mirrored below too.
