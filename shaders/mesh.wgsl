@@ -12,6 +12,12 @@
 // light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
 // ka_map … ks_sampler     | group 2: texture and sampler of each map (map_*)  | texture coordinates
+// shadow_maps … views    | group 3: depth texture array, comparison sampler, | light clip space
+//                         | ShadowView per layer (shadows)                    |
+// SHADOW_REACH            | PCF taps each side of the centre ((kernel − 1)/2) | texels
+// cube_face(d)            | the cube face (0..5: +x −x +y −y +z −z) along d   | any
+// visibility(light, p, n) | V: the light's visibility from p (1 without       | camera-relative world
+//                         | shadows); normal offset, then PCF                 |
 // tinted(tint)            | the object's material, tint × k_a, k_d            | —
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
 // light_sum(p, n, obj)    | ambient + Σ lights for material obj, not tone     | camera-relative world
@@ -48,7 +54,12 @@
 // its f32 bit pattern into a Rgba32Uint target. That is the float target where the adapter cannot
 // render to Rgba32Float (wgpu's GL backend): the bits are read back as f32, exactly.
 //
-// Specialisation features used here (see lighting.wgsl): lights_overflow, ambient,
+// Shadows (`shadows`): every light's term is multiplied by its visibility V, evaluated where the
+// mode evaluates the model: per polygon (flat, at the centroid), per vertex (Gouraud), per pixel
+// (Phong). Maps are read by level-0 depth comparisons (`visibility`), valid in the vertex stage
+// and in non-uniform control flow (the light loops). A variant without `shadows` has none.
+//
+// Specialisation features used here (see lighting.wgsl): shadows, lights_overflow, ambient,
 // directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, map_ka, map_kd, map_ks, textured, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -100,6 +111,67 @@ fn light_at(i: u32) -> Light {
 @group(2) @binding(5) var ks_sampler: sampler;
 //#endif
 
+//#if shadows
+// Shadow maps (src/gpu/shadow_maps.rs): one layer per view, a spot's one, a point light's six.
+@group(3) @binding(0) var shadow_maps: texture_depth_2d_array;
+@group(3) @binding(1) var shadow_sampler: sampler_comparison;
+@group(3) @binding(2) var<storage, read> shadow_views: array<ShadowView>;
+
+// PCF reach: the variant's kernel is 2·SHADOW_REACH + 1 taps a side (src/gpu/variants/sources.rs
+// sets it from the key).
+const SHADOW_REACH: i32 = 1;
+
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        return select(1u, 0u, d.x >= 0.0);
+    }
+    if (a.y >= a.z) {
+        return select(3u, 2u, d.y >= 0.0);
+    }
+    return select(5u, 4u, d.z >= 0.0);
+}
+
+// The light's visibility from p with unit normal n: 1 for a light without a map (a select, not
+// a branch: uniform values never decide one). The point moves along the normal, toward the
+// light's side, by ShadowView.texel.z texels (the bias rule, src/scene/shadows.rs), then
+// (2·SHADOW_REACH + 1)² comparisons one texel apart are averaged. Outside the map: lit.
+fn visibility(light: Light, p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let cube = (light.shadow & SHADOW_CUBE) != 0u;
+    let first = max(light.shadow & ~SHADOW_CUBE, 1u) - 1u;
+    let positional = light.kind != LIGHT_DIRECTIONAL;
+    let to_light = select(-light.direction, light.position - p, positional);
+    let toward = select(-n, n, dot(n, to_light) >= 0.0);
+    let near = shadow_views[first + select(0u, cube_face(p - light.position), cube)];
+    let texel = near.texel.x + near.texel.y * abs((near.view_proj * vec4<f32>(p, 1.0)).w);
+    let q = p + toward * (texel * near.texel.z);
+    let layer = first + select(0u, cube_face(q - light.position), cube);
+    let view = shadow_views[layer];
+    let clip = view.view_proj * vec4<f32>(q, 1.0);
+    let ndc = clip.xyz / clip.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    var sum = 0.0;
+    for (var dy = -SHADOW_REACH; dy <= SHADOW_REACH; dy = dy + 1) {
+        for (var dx = -SHADOW_REACH; dx <= SHADOW_REACH; dx = dx + 1) {
+            let at = uv + vec2<f32>(f32(dx), f32(dy)) * view.texel.w;
+            sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, at, layer, ndc.z);
+        }
+    }
+    let taps = f32((2 * SHADOW_REACH + 1) * (2 * SHADOW_REACH + 1));
+    let inside = clip.w > 0.0 && all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
+    return select(1.0, sum / taps, light.shadow != 0u && inside);
+}
+//#endif
+
+// V for `light` at p, n: 1 in a variant without shadows.
+fn visible(light: Light, p: vec3<f32>, n: vec3<f32>) -> f32 {
+    //#if shadows
+    return visibility(light, p, n);
+    //#else
+    return 1.0;
+    //#endif
+}
+
 fn to_world(p: vec3<f32>) -> vec3<f32> {
     return (object.model * vec4<f32>(p, 1.0)).xyz;
 }
@@ -140,13 +212,15 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     var next_directional = 0u;
     //#if directional_single
     if (counts.x > 0u) {
-        color = color + directional_contribution(light_at(0u), obj, form, n, v);
+        let light = light_at(0u);
+        color = color + visible(light, p, n) * directional_contribution(light, obj, form, n, v);
         next_directional = 1u;
     }
     //#endif
     //#if directional_many
     for (var i = next_directional; i < counts.x; i = i + 1u) {
-        color = color + directional_contribution(light_at(i), obj, form, n, v);
+        let light = light_at(i);
+        color = color + visible(light, p, n) * directional_contribution(light, obj, form, n, v);
     }
     //#endif
     //#endif
@@ -155,13 +229,15 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     var next_point = 0u;
     //#if point_single
     if (counts.y > 0u) {
-        color = color + positional_contribution(light_at(first_point), obj, form, p, n, v);
+        let light = light_at(first_point);
+        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
         next_point = 1u;
     }
     //#endif
     //#if point_many
     for (var i = next_point; i < counts.y; i = i + 1u) {
-        color = color + positional_contribution(light_at(first_point + i), obj, form, p, n, v);
+        let light = light_at(first_point + i);
+        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
     }
     //#endif
     //#endif
@@ -170,13 +246,15 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     var next_spot = 0u;
     //#if spot_single
     if (counts.z > 0u) {
-        color = color + positional_contribution(light_at(first_spot), obj, form, p, n, v);
+        let light = light_at(first_spot);
+        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
         next_spot = 1u;
     }
     //#endif
     //#if spot_many
     for (var i = next_spot; i < counts.z; i = i + 1u) {
-        color = color + positional_contribution(light_at(first_spot + i), obj, form, p, n, v);
+        let light = light_at(first_spot + i);
+        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
     }
     //#endif
     //#endif

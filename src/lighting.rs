@@ -6,10 +6,19 @@
 //! `S_i` the spotlight cone factor (1 for other lights), and `(N·H)^n`, `H = (L+V)/|L+V|`, in
 //! place of `(R·V)^n` for Blinn-Phong. A light contributes nothing where `L·N <= 0`.
 //!
+//! Shadows: [`shade_visible`] multiplies each light's term by its visibility `V_i` from the
+//! point, found by a shadow ray against every triangle of the scene ([`Occluders`]).
+//!
 //! This module is deliberately plain: no GPU types, no shared code with the shaders, every rule
 //! written once and in the order of the equation.
 
 use glam::DVec3;
+
+mod bvh;
+mod visibility;
+
+pub use bvh::{hit as ray_triangle, Bvh};
+pub use visibility::{shade_visible, Occluders};
 
 use crate::scene::{Ambient, Attenuation, Light, Material, SpecularForm, ToneMap};
 

@@ -76,6 +76,7 @@ fn lit_by(light: Light) -> Scene {
 #[test]
 fn each_light_type_and_attenuation() {
     let spot = |inner: f64| Light::Spot {
+        shadows: false,
         position: DVec3::new(0.5, 3.0, 1.0),
         direction: DVec3::new(-0.2, -1.0, -0.3),
         cone_deg: 25.0,
@@ -85,6 +86,7 @@ fn each_light_type_and_attenuation() {
         attenuation: shade::scene::Attenuation::NONE,
     };
     let point = |attenuation| Light::Point {
+        shadows: false,
         position: DVec3::new(1.5, 2.5, 1.5),
         color: DVec3::ONE,
         intensity: 1.5,
@@ -105,6 +107,7 @@ fn each_light_type_and_attenuation() {
         (
             "directional",
             Light::Directional {
+                shadows: false,
                 direction: DVec3::new(-1.0, -2.0, -1.0),
                 color: DVec3::new(1.0, 0.9, 0.7),
                 intensity: 1.0,
@@ -126,6 +129,7 @@ fn spot_cube(with_point: bool) -> Scene {
     };
     if with_point {
         s.lights.push(Light::Point {
+            shadows: false,
             position: DVec3::new(4.0, 4.0, 5.0),
             color: DVec3::ONE,
             intensity: 0.8,

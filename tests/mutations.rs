@@ -255,52 +255,6 @@ fn first_failure(probes: &[(Probe, Vec<Option<DVec3>>)]) -> Option<String> {
     None
 }
 
-struct Mutation {
-    line: usize,
-    file: String,
-    from: String,
-    to: String,
-    what: String,
-    equivalent: Option<String>,
-}
-
-fn mutations() -> Vec<Mutation> {
-    MUTATIONS
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .map(|(i, l)| {
-            let parts: Vec<&str> = l.split(" | ").map(str::trim).collect();
-            assert!(
-                parts.len() == 4 || parts.len() == 5,
-                "shaders/mutations.txt:{}: FILE | TEXT | MUTATED | WHAT [| equivalent: WHY]",
-                i + 1
-            );
-            Mutation {
-                line: i + 1,
-                file: parts[0].to_owned(),
-                from: parts[1].to_owned(),
-                to: parts[2].to_owned(),
-                what: parts[3].to_owned(),
-                equivalent: parts.get(4).map(|e| {
-                    e.strip_prefix("equivalent:")
-                        .expect("`equivalent: WHY`")
-                        .trim()
-                        .to_owned()
-                }),
-            }
-        })
-        .collect()
-}
-
-fn file_text(name: &str) -> &'static str {
-    shade::gpu::low_level::WGSL_FILES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .unwrap_or_else(|| panic!("no WGSL file {name}"))
-        .1
-}
-
 #[test]
 fn every_planted_shader_bug_is_caught() {
     let start = std::time::Instant::now();
@@ -322,11 +276,11 @@ fn every_planted_shader_bug_is_caught() {
         );
         assert_eq!(over, 0, "{}: the real shaders miss the oracle", probe.name);
     }
-    let list = mutations();
+    let list = common::parse_mutations(MUTATIONS, "shaders/mutations.txt");
     assert!(list.len() >= 25, "only {} mutations", list.len());
     let mut survivors = Vec::new();
     for m in &list {
-        let original = file_text(&m.file);
+        let original = common::wgsl_file(&m.file);
         assert_eq!(
             original.matches(m.from.as_str()).count(),
             1,

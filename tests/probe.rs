@@ -46,6 +46,7 @@ fn spot(
     att: [f64; 3],
 ) -> Light {
     Light::Spot {
+        shadows: false,
         position,
         direction,
         cone_deg: cone,
@@ -186,6 +187,7 @@ fn spot_light_hard_and_smooth_edges() {
 fn directional_light_with_colour() {
     let s = phong(
         vec![Light::Directional {
+            shadows: false,
             direction: DVec3::new(1.0, -2.0, 0.5),
             color: DVec3::new(1.0, 0.4, 0.1),
             intensity: 0.8,
@@ -219,6 +221,7 @@ fn coloured_lights_add_per_channel() {
                 [1.0, 0.0, 0.0],
             ),
             Light::Directional {
+                shadows: false,
                 direction: DVec3::new(0.0, -1.0, 0.2),
                 color: DVec3::new(0.0, 0.0, 1.0),
                 intensity: 0.5,
@@ -287,6 +290,7 @@ fn lights_behind_the_surface_add_nothing() {
             [1.0, 0.0, 0.0],
         ),
         Light::Directional {
+            shadows: false,
             direction: DVec3::new(0.3, 1.0, -0.2),
             color: DVec3::ONE,
             intensity: 1.0,

@@ -392,6 +392,7 @@ fn vertex_colours_tint_ka_and_kd_in_every_mode() {
         intensity: 1.0,
     };
     let light = Light::Directional {
+        shadows: false,
         direction: -DVec3::Y,
         color: DVec3::ONE,
         intensity: 1.0,

@@ -247,6 +247,7 @@ fn updates_across_a_feature_change_hold_steady() {
     let plain = demo_in(ShadingMode::Flat);
     let mut more = plain.clone();
     more.lights.push(shade::scene::Light::Directional {
+        shadows: false,
         direction: glam::DVec3::new(0.0, -1.0, -1.0),
         color: glam::DVec3::ONE,
         intensity: 0.3,
@@ -263,5 +264,52 @@ fn updates_across_a_feature_change_hold_steady() {
         images
             .render_prepared(&gpu.device, &gpu.queue, &mut prepared, scene)
             .unwrap();
+    });
+}
+
+#[test]
+fn shadowed_frames_hold_steady() {
+    // The shadow pass runs every frame here: the light moves, so the maps are drawn again. And
+    // scenes with shadows prepared and dropped: maps, views and bind groups are freed.
+    let _serial = lock();
+    let gpu = common::gpu();
+    for mode in ShadingMode::ALL {
+        let mut scene = demo_in(mode);
+        scene.lights = scene.lights.iter().map(|l| l.shadowed(true)).collect();
+        scene.shadows.resolution = 256;
+        let renderer = Renderer::new(&gpu.device, RendererOptions::default());
+        let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+        images.time_on_gpu(false);
+        let mut prepared = images.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
+        assert!(prepared.has_shadow_maps());
+        let mut image = image::RgbaImage::new(0, 0);
+        let lights = scene.lights.clone();
+        holds_steady(&format!("shadowed frames, {}", mode.name()), |i| {
+            let dx = glam::DVec3::X * (i as f64 * 0.05).sin();
+            scene.lights = lights
+                .iter()
+                .map(|l| match *l {
+                    shade::scene::Light::Point { position, .. } => {
+                        let mut m = *l;
+                        if let shade::scene::Light::Point { position: p, .. } = &mut m {
+                            *p = position + dx;
+                        }
+                        m
+                    }
+                    other => other,
+                })
+                .collect();
+            images
+                .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &scene, &mut image)
+                .unwrap();
+        });
+    }
+    let mut shadowed = demo_in(ShadingMode::Phong);
+    shadowed.lights = shadowed.lights.iter().map(|l| l.shadowed(true)).collect();
+    shadowed.shadows.resolution = 256;
+    let renderer = Renderer::new(&gpu.device, RendererOptions::default());
+    let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+    holds_steady("shadowed scenes prepared and dropped", |_| {
+        images.render(&gpu.device, &gpu.queue, &shadowed).unwrap();
     });
 }

@@ -179,6 +179,7 @@ fn light_changes_reuse_pipelines_and_a_new_kind_builds_one() {
         "more lights of a present kind rebuilt pipelines"
     );
     scene.lights.push(Light::Directional {
+        shadows: false,
         direction: -DVec3::Y,
         color: DVec3::ONE,
         intensity: 0.2,

@@ -292,6 +292,7 @@ fn zero_and_tiny_attenuation_constants() {
 
 fn spot(cone: f64, inner: f64) -> Light {
     Light::Spot {
+        shadows: false,
         position: DVec3::new(0.0, 2.0, 0.0),
         direction: DVec3::new(0.1, -1.0, 0.0),
         cone_deg: cone,
@@ -398,6 +399,7 @@ fn grazing_light() {
     // A directional light with L·N = 1e-7.
     let a = 1e-7_f64.asin();
     let light = Light::Directional {
+        shadows: false,
         direction: -DVec3::new(a.cos(), a.sin(), 0.0),
         color: DVec3::ONE,
         intensity: 1.0,
@@ -426,6 +428,7 @@ fn two_hundred_fifty_six_lights() {
             match i % 3 {
                 0 => point(p, c, [1.0, 0.2, 0.1]),
                 1 => Light::Spot {
+                    shadows: false,
                     position: p,
                     direction: -p,
                     cone_deg: 40.0,
@@ -435,6 +438,7 @@ fn two_hundred_fifty_six_lights() {
                     attenuation: Attenuation::NONE,
                 },
                 _ => Light::Directional {
+                    shadows: false,
                     direction: DVec3::new(a.sin(), -1.0, a.cos()),
                     color: c,
                     intensity: 1.0,

@@ -42,6 +42,7 @@ fn light() -> impl Strategy<Value = Light> {
     prop_oneof![
         (position(), magnitude(), attenuation()).prop_map(|(position, intensity, attenuation)| {
             Light::Point {
+                shadows: false,
                 position,
                 color: DVec3::new(1.0, 0.5, 0.25),
                 intensity,
@@ -58,6 +59,7 @@ fn light() -> impl Strategy<Value = Light> {
         )
             .prop_map(|(position, direction, cone, f, intensity, attenuation)| {
                 Light::Spot {
+                    shadows: false,
                     position,
                     direction,
                     cone_deg: cone,
@@ -68,6 +70,7 @@ fn light() -> impl Strategy<Value = Light> {
                 }
             }),
         (unit(), magnitude()).prop_map(|(direction, intensity)| Light::Directional {
+            shadows: false,
             direction,
             color: DVec3::ONE,
             intensity,
@@ -329,6 +332,7 @@ fn the_tolerance_catches_wrong_references() {
             40.0,
             SpecularForm::BlinnPhong,
             Some(Light::Point {
+                shadows: false,
                 position: DVec3::new(0.5, 2.0, 0.3),
                 color: DVec3::new(1.0, 0.5, 0.25),
                 intensity: 2.0,
@@ -343,6 +347,7 @@ fn the_tolerance_catches_wrong_references() {
         let right = m(n);
         let mut s = probe(
             Light::Directional {
+                shadows: false,
                 direction: -DVec3::Y,
                 color: DVec3::ONE,
                 intensity: 1.0,
@@ -357,6 +362,7 @@ fn the_tolerance_catches_wrong_references() {
         let v = -d;
         let to_light = 2.0 * v.dot(DVec3::Y) * DVec3::Y - v;
         s.lights = vec![light.unwrap_or(Light::Directional {
+            shadows: false,
             direction: -to_light,
             color: DVec3::ONE,
             intensity: 1.0,

@@ -92,6 +92,7 @@ fn textured(map: TextureMap, slot: Slot, mode: ShadingMode) -> Scene {
         ),
         _ => (
             vec![Light::Directional {
+                shadows: false,
                 direction: DVec3::NEG_Y,
                 color: DVec3::ONE,
                 intensity: 0.7,

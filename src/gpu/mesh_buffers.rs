@@ -72,6 +72,8 @@ pub struct MeshInfo {
     pub center: glam::Vec3,
     /// Radius of the model-space bounding sphere around `center`.
     pub radius: f32,
+    /// Half the sides of the model-space bounding box around `center`.
+    pub half_extent: glam::Vec3,
     /// Triangles drawn per instance.
     pub triangles: u32,
     /// It has vertex colours.
@@ -122,6 +124,11 @@ impl MeshInfo {
             closed: is_closed(mesh),
             center,
             radius,
+            half_extent: if mesh.positions.is_empty() {
+                glam::Vec3::ZERO
+            } else {
+                (hi - lo) * 0.5
+            },
             triangles: mesh.triangle_count() as u32,
             has_colors: mesh.colors.is_some(),
             has_uvs: mesh.uvs.is_some(),

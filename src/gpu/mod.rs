@@ -19,6 +19,8 @@ mod pipeline_cache;
 mod prepared;
 mod readback;
 mod renderer;
+mod shadow_maps;
+mod shadow_views;
 mod texels;
 mod textures;
 mod tiles;

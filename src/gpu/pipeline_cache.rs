@@ -38,8 +38,20 @@ pub(crate) struct PipelineCache {
     pipeline_layout: wgpu::PipelineLayout,
     /// Group 2 (texture maps) and the layout with it, made when a textured key first needs them.
     textured: Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>,
+    /// Group 3 (shadow maps), the shadow pass and the layouts with group 3 (untextured,
+    /// textured), made when a scene first has a light that casts shadows.
+    shadowed: Option<Shadowed>,
     modules: HashMap<FeatureKey, wgpu::ShaderModule>,
     pipelines: HashMap<FeatureKey, wgpu::RenderPipeline>,
+}
+
+/// What drawing with shadows adds to a cache.
+#[derive(Debug)]
+pub(crate) struct Shadowed {
+    pub(crate) maps: wgpu::BindGroupLayout,
+    pub(crate) pass: super::shadow_maps::ShadowPass,
+    plain: wgpu::PipelineLayout,
+    textured: Option<wgpu::PipelineLayout>,
 }
 
 fn buffer_entry(
@@ -107,6 +119,7 @@ impl PipelineCache {
             object_layout,
             pipeline_layout,
             textured: None,
+            shadowed: None,
             modules: HashMap::new(),
             pipelines: HashMap::new(),
         })
@@ -154,6 +167,30 @@ impl PipelineCache {
             .0
     }
 
+    /// The shadow maps' group layout and the shadow pass, made on first use.
+    pub(crate) fn shadowed(&mut self, device: &wgpu::Device) -> &Shadowed {
+        let (frame, object) = (&self.frame_layout, &self.object_layout);
+        self.shadowed.get_or_insert_with(|| {
+            let maps = super::shadow_maps::shadow_layout(device);
+            let plain = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("shade shadowed"),
+                bind_group_layouts: &[Some(frame), Some(object), None, Some(&maps)],
+                immediate_size: 0,
+            });
+            Shadowed {
+                pass: super::shadow_maps::ShadowPass::new(device, object),
+                maps,
+                plain,
+                textured: None,
+            }
+        })
+    }
+
+    /// The shadow pass, if a shadowed scene made it.
+    pub(crate) fn shadow_pass(&self) -> Option<&super::shadow_maps::ShadowPass> {
+        self.shadowed.as_ref().map(|s| &s.pass)
+    }
+
     pub(crate) fn len(&self) -> usize {
         self.pipelines.len()
     }
@@ -182,9 +219,34 @@ impl PipelineCache {
         if key.textured() {
             self.texture_layout(device);
         }
+        if key.shadows {
+            self.shadowed(device);
+            if key.textured() {
+                let (frame, object) = (&self.frame_layout, &self.object_layout);
+                let maps = self.textured.as_ref().map(|t| &t.0);
+                if let Some(s) = self.shadowed.as_mut() {
+                    s.textured.get_or_insert_with(|| {
+                        device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                            label: Some("shade textured shadowed"),
+                            bind_group_layouts: &[Some(frame), Some(object), maps, Some(&s.maps)],
+                            immediate_size: 0,
+                        })
+                    });
+                }
+            }
+        }
         let module = &self.modules[&source_key];
-        let layout = match (&self.textured, key.textured()) {
-            (Some((_, textured)), true) => textured,
+        let layout = match (&self.textured, &self.shadowed, key.textured(), key.shadows) {
+            (_, Some(s), false, true) => &s.plain,
+            (
+                _,
+                Some(Shadowed {
+                    textured: Some(l), ..
+                }),
+                true,
+                true,
+            ) => l,
+            (Some((_, textured)), _, true, _) => textured,
             _ => &self.pipeline_layout,
         };
         let pipeline = create(device, layout, module, self.options, key);

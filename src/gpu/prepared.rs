@@ -6,6 +6,8 @@ use super::budget;
 use super::error::RenderError;
 use super::mesh_buffers::{buffer_with, load_mesh, GpuMesh, MeshInfo};
 use super::pipeline_cache::PipelineCache;
+use super::shadow_maps::{Caster, ShadowMaps};
+use super::shadow_views::Bounds;
 use super::textures::GpuTextures;
 use super::uniforms::{
     sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, Viewport, UNIFORM_LIGHTS,
@@ -32,6 +34,10 @@ pub struct PreparedScene {
     sources: Vec<(MeshSource, bool, bool)>,
     /// Texture maps and the objects' groups of them.
     textures: GpuTextures,
+    /// Shadow maps, if a light casts shadows and the program draws them.
+    shadows: Option<ShadowMaps>,
+    /// The device's largest map side and layer count, if the program draws shadows.
+    shadow_limits: Option<(u32, usize)>,
     normals: NormalWeighting,
     draws: Vec<Draw>,
     scratch: Vec<u8>,
@@ -166,6 +172,22 @@ impl PreparedScene {
             cache.ensure(device, cache.fullscreen_key());
         }
 
+        // Shadows are the illumination model's (a user's shader and the floor draw none).
+        let shadow_limits = drawing.drawn_as.is_none().then(|| {
+            let l = device.limits();
+            (
+                l.max_texture_dimension_2d,
+                l.max_texture_array_layers as usize,
+            )
+        });
+        let shadows = match shadow_limits {
+            Some(_) if scene.lights.iter().any(crate::scene::Light::casts_shadows) => {
+                let s = cache.shadowed(device);
+                ShadowMaps::new(device, scene, (&s.maps, &s.pass))
+            }
+            _ => None,
+        };
+
         let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shade frame"),
             size: std::mem::size_of::<FrameRaw>() as u64,
@@ -248,12 +270,15 @@ impl PreparedScene {
                 .collect(),
             normals: scene.shading.normals,
             textures,
+            shadows,
+            shadow_limits,
             draws,
             scratch: Vec::new(),
             viewport: Viewport::whole((scene.image.width, scene.image.height)),
             background: wgpu::Color::BLACK,
         };
         prepared.write(queue, scene, prepared.viewport);
+        prepared.draw_shadows(cache, (device, queue));
         Ok(prepared)
     }
 
@@ -265,6 +290,10 @@ impl PreparedScene {
             && self.textures.fits(scene)
             && scene.lights.len() <= self.light_capacity
             && scene.shading.normals == self.normals
+            && match self.shadow_limits {
+                Some(limits) => ShadowMaps::fits(self.shadows.as_ref(), scene, limits),
+                None => true,
+            }
             && scene.objects.iter().zip(&self.draws).all(|(o, d)| {
                 let (source, smooth, faceted) = &self.sources[d.mesh];
                 let built = if draws_faceted(scene, o, drawn_as) {
@@ -314,10 +343,24 @@ impl PreparedScene {
         let eye = scene.camera.eye;
         let frame = FrameRaw::new(scene, &scene.camera, viewport, scene.shading.specular);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        if let Some(maps) = self.shadows.as_mut() {
+            let bounds = self.draws.iter().fold(Bounds::EMPTY, |b, d| {
+                let info = &self.meshes[d.mesh].info;
+                let t = &scene.objects[d.object].transform;
+                b.with_box(
+                    t.matrix(),
+                    info.center.as_dvec3(),
+                    info.half_extent.as_dvec3(),
+                )
+            });
+            maps.write(queue, scene, bounds);
+        }
         let scratch = &mut self.scratch;
         scratch.clear();
-        for light in sorted_lights(&scene.lights) {
-            scratch.extend_from_slice(bytemuck::bytes_of(&LightRaw::new(light, eye)));
+        for (i, light) in sorted_lights(&scene.lights).enumerate() {
+            let mut raw = LightRaw::new(light, eye);
+            raw.shadow = self.shadows.as_ref().map_or(0, |m| m.code(i));
+            scratch.extend_from_slice(bytemuck::bytes_of(&raw));
         }
         let split = scratch
             .len()
@@ -351,6 +394,61 @@ impl PreparedScene {
             a: 1.0,
         };
         self.viewport = viewport;
+    }
+
+    /// Draws the shadow maps if the views or the objects changed since they were last drawn
+    /// (after [`write`](Self::write), whose object bytes are still in the scratch buffer).
+    pub(crate) fn draw_shadows(
+        &mut self,
+        cache: &PipelineCache,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+    ) {
+        let (Some(maps), Some(pass)) = (self.shadows.as_mut(), cache.shadow_pass()) else {
+            return;
+        };
+        if !maps.stale(&self.scratch) {
+            return;
+        }
+        let casters: Vec<Caster<'_>> = self
+            .draws
+            .iter()
+            .filter_map(|d| {
+                let mesh = &self.meshes[d.mesh];
+                let faceted = matches!(d.key.kind, PipelineKind::Mode(ShadingMode::Flat));
+                let b = if faceted {
+                    mesh.faceted.as_ref()
+                } else {
+                    mesh.smooth.as_ref()
+                }?;
+                Some(Caster {
+                    vertices: &b.vertices,
+                    indices: &b.indices,
+                    index_count: b.index_count,
+                    faceted,
+                    object_offset: (d.object as u64 * self.object_stride) as u32,
+                })
+            })
+            .collect();
+        maps.draw(
+            (device, queue),
+            pass,
+            &self.object_group,
+            &self.scratch,
+            &casters,
+        );
+    }
+
+    /// Whether the scene has shadow maps (some light casts shadows).
+    #[must_use]
+    pub fn has_shadow_maps(&self) -> bool {
+        self.shadows.is_some()
+    }
+
+    /// How many shadow-map layers the scene has: one per spotlight (of cone up to 60°) and
+    /// directional light that casts shadows, six per point light or wider spot; 0 without.
+    #[must_use]
+    pub fn shadow_map_layers(&self) -> usize {
+        self.shadows.as_ref().map_or(0, ShadowMaps::layer_count)
     }
 
     /// Triangles drawn per frame.
@@ -394,6 +492,12 @@ impl PreparedScene {
             let (Some(buffers), Some(pipeline)) = (buffers, cache.pipeline(&draw.key)) else {
                 continue;
             };
+            if draw.key.shadows {
+                let Some(maps) = &self.shadows else {
+                    continue;
+                };
+                pass.set_bind_group(3, maps.group(), &[]);
+            }
             pass.set_pipeline(pipeline);
             let offset = (draw.object as u64 * self.object_stride) as u32;
             pass.set_bind_group(1, &self.object_group, &[offset]);

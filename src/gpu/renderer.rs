@@ -141,6 +141,7 @@ impl Renderer {
             *prepared = PreparedScene::new(&mut self.cache, device, queue, scene)?;
         }
         prepared.write(queue, scene, viewport);
+        prepared.draw_shadows(&self.cache, (device, queue));
         Ok(())
     }
 

@@ -30,7 +30,7 @@ pub const TONE_NONE: u32 = 2;
 pub const UNIFORM_LIGHTS: u32 = 256;
 
 /// The constants shared with WGSL, by name, for the reflection test.
-pub const SHARED_CONSTANTS: [(&str, u32); 9] = [
+pub const SHARED_CONSTANTS: [(&str, u32); 10] = [
     ("UNIFORM_LIGHTS", UNIFORM_LIGHTS),
     ("TONE_CLAMP", TONE_CLAMP),
     ("TONE_REINHARD", TONE_REINHARD),
@@ -40,6 +40,7 @@ pub const SHARED_CONSTANTS: [(&str, u32); 9] = [
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
     ("SPECULAR_PHONG", SPECULAR_PHONG),
     ("SPECULAR_BLINN_PHONG", SPECULAR_BLINN_PHONG),
+    ("SHADOW_CUBE", SHADOW_CUBE),
 ];
 
 /// WGSL `Frame`.
@@ -166,8 +167,23 @@ pub struct LightRaw {
     pub cos_inner: f32,
     /// c1, c2, c3.
     pub attenuation: [f32; 3],
-    /// Unused.
-    pub reserved: f32,
+    /// 0: no shadow; else 1 + the index of its first shadow view, with
+    /// [`SHADOW_CUBE`] set when it has six (a cube: point lights and wide spots).
+    pub shadow: u32,
+}
+
+/// The bit of [`LightRaw::shadow`] saying the light's map is a cube of six views.
+pub const SHADOW_CUBE: u32 = 1 << 31;
+
+/// WGSL `ShadowView`: one shadow map's view (a layer of the shadow texture).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct ShadowViewRaw {
+    /// Camera-relative world → the light's clip space (reversed depth).
+    pub view_proj: [[f32; 4]; 4],
+    /// x, y: a texel's world size at the point is `x + y · clip.w`; z: the normal offset in
+    /// texels; w: one texel in texture coordinates (1 / resolution).
+    pub texel: [f32; 4],
 }
 
 /// WGSL `Object`.

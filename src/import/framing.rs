@@ -202,6 +202,7 @@ pub fn default_light_rig(camera: &Camera) -> Vec<Light> {
     let scale = (RIG_WHITE_PEAK - DEFAULT_AMBIENT) / diffuse_peak(&rig);
     rig.iter()
         .map(|&(towards, intensity)| Light::Directional {
+            shadows: false,
             direction: -(basis * towards.normalize()),
             color: DVec3::ONE,
             intensity: intensity * scale,
@@ -315,6 +316,7 @@ fn expose(l: &FileLight, k: f64, d0: f64) -> Light {
         Light::Directional {
             direction, color, ..
         } => Light::Directional {
+            shadows: false,
             direction,
             color,
             intensity: l.intensity * k,
@@ -322,6 +324,7 @@ fn expose(l: &FileLight, k: f64, d0: f64) -> Light {
         Light::Point {
             position, color, ..
         } => Light::Point {
+            shadows: false,
             position,
             color,
             intensity: positional,
@@ -335,6 +338,7 @@ fn expose(l: &FileLight, k: f64, d0: f64) -> Light {
             color,
             ..
         } => Light::Spot {
+            shadows: false,
             position,
             direction,
             cone_deg,
@@ -354,6 +358,7 @@ mod tests {
     fn exposed_point_light_follows_the_inverse_square_law() {
         let file = FileLight {
             light: Light::Point {
+                shadows: false,
                 position: DVec3::ZERO,
                 color: DVec3::ONE,
                 intensity: 0.0,

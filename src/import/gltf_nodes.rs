@@ -411,11 +411,13 @@ fn light_of(
     }
     let placed = match light.kind() {
         Kind::Directional => Light::Directional {
+            shadows: false,
             direction,
             color,
             intensity: 0.0,
         },
         Kind::Point => Light::Point {
+            shadows: false,
             position,
             color,
             intensity: 0.0,
@@ -432,6 +434,7 @@ fn light_of(
                 )));
             }
             Light::Spot {
+                shadows: false,
                 position,
                 direction,
                 cone_deg: outer.to_degrees(),

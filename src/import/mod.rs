@@ -136,6 +136,9 @@ pub struct ImportOptions {
     /// Image height to frame the camera for; `None`: 480, or from the file camera's aspect ratio
     /// and the width.
     pub height: Option<u32>,
+    /// Every light of the scene (the file's, or the default rig) casts shadows. Default false:
+    /// imports leave shadows off.
+    pub shadows: bool,
 }
 
 /// Reads a model file into a whole scene: one object per glTF primitive instance or OBJ
@@ -171,7 +174,11 @@ pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, Im
             Format::Obj => obj::load(&mut reader)?,
             Format::Gltf => gltf_file::load(&mut reader)?,
         };
-        framing::finish(&reader, imported, options)
+        let mut scene = framing::finish(&reader, imported, options)?;
+        if options.shadows {
+            scene.lights = scene.lights.iter().map(|l| l.shadowed(true)).collect();
+        }
+        Ok(scene)
     })
 }
 

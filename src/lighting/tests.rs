@@ -18,6 +18,7 @@ fn mat(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
 
 fn point(position: DVec3, color: DVec3, attenuation: Attenuation) -> Light {
     Light::Point {
+        shadows: false,
         position,
         color,
         intensity: 1.0,
@@ -54,6 +55,7 @@ fn lambert_at_sixty_degrees() {
     // Light at 60° from the normal, far away as a directional light: L·N = 0.5.
     let dir = -DVec3::new(60f64.to_radians().sin(), 60f64.to_radians().cos(), 0.0);
     let light = Light::Directional {
+        shadows: false,
         direction: dir,
         color: DVec3::new(1.0, 0.0, 0.5),
         intensity: 2.0,
@@ -90,6 +92,7 @@ fn phong_specular_mirror_direction() {
 fn phong_and_blinn_differ_off_mirror() {
     // L straight above, V at 60° from N: R = N, R·V = cos 60° = 0.5; H at 30°, N·H = cos 30°.
     let light = Light::Directional {
+        shadows: false,
         direction: -DVec3::Y,
         color: DVec3::ONE,
         intensity: 1.0,
@@ -166,6 +169,7 @@ fn spot_cone_hard_and_smooth() {
 #[test]
 fn spot_light_lights_inside_only() {
     let spot = |x: f64| Light::Spot {
+        shadows: false,
         position: DVec3::new(x, 1.0, 0.0),
         direction: -DVec3::Y,
         cone_deg: 30.0,
@@ -260,6 +264,7 @@ fn huge_exponent_and_light_on_surface_stay_finite() {
 #[test]
 fn clamped_sum_of_lights() {
     let a = Light::Directional {
+        shadows: false,
         direction: -DVec3::Y,
         color: DVec3::new(0.7, 0.2, 0.0),
         intensity: 1.0,
@@ -301,6 +306,7 @@ fn spot_edge_and_attenuation_multiply() {
     // midpoint, 0.5. c1 = 2 halves the light. L·N = 0.75.
     let x = (1.0 - 0.75f64 * 0.75).sqrt() / 0.75;
     let light = Light::Spot {
+        shadows: false,
         position: DVec3::Y,
         direction: -DVec3::Y,
         cone_deg: 60.0,

@@ -19,6 +19,7 @@
 //!     direction: glam::DVec3::new(0.0, 0.0, -1.0),
 //!     color: glam::DVec3::ONE,
 //!     intensity: 1.0,
+//!     shadows: false,
 //! });
 //! scene.objects.push(Object {
 //!     mesh: MeshSource::Builtin { shape: BuiltinMesh::Sphere, segments: 8 },

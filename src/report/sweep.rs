@@ -73,12 +73,14 @@ impl LightSetup {
     pub fn lights(self) -> Vec<Light> {
         match self {
             LightSetup::Directional => vec![Light::Directional {
+                shadows: false,
                 direction: DVec3::new(1.0, -1.0, -1.0).normalize(),
                 color: DVec3::ONE,
                 intensity: 1.0,
             }],
             LightSetup::PointSpot => vec![
                 Light::Point {
+                    shadows: false,
                     position: DVec3::new(2.5, 2.0, 3.0),
                     color: DVec3::ONE,
                     intensity: 1.4,
@@ -89,6 +91,7 @@ impl LightSetup {
                     },
                 },
                 Light::Spot {
+                    shadows: false,
                     position: DVec3::new(-2.0, 1.0, 3.0),
                     direction: DVec3::new(2.0, -1.0, -3.0).normalize(),
                     cone_deg: 14.0,
@@ -103,6 +106,7 @@ impl LightSetup {
                 },
             ],
             LightSetup::Headlight => vec![Light::Directional {
+                shadows: false,
                 direction: DVec3::NEG_Z,
                 color: DVec3::ONE,
                 intensity: 1.0,
@@ -110,6 +114,7 @@ impl LightSetup {
             LightSetup::Grazing => {
                 let a = 80f64.to_radians();
                 vec![Light::Directional {
+                    shadows: false,
                     direction: -DVec3::new(a.sin(), 0.15, a.cos()).normalize(),
                     color: DVec3::ONE,
                     intensity: 1.0,

@@ -126,6 +126,7 @@ pub fn scene(width: u32, height: u32, sampler: Sampler, image: Arc<TextureImage>
         intensity: 0.3,
     };
     s.lights = vec![Light::Directional {
+        shadows: false,
         direction: DVec3::NEG_Y,
         color: DVec3::ONE,
         intensity: 0.7,

@@ -111,6 +111,7 @@ impl Light {
     #[must_use]
     pub fn point(position: DVec3) -> Self {
         Light::Point {
+            shadows: false,
             position,
             color: DVec3::ONE,
             intensity: 1.0,
@@ -123,6 +124,7 @@ impl Light {
     #[must_use]
     pub fn spot(position: DVec3, direction: DVec3, cone_deg: f64) -> Self {
         Light::Spot {
+            shadows: false,
             position,
             direction,
             cone_deg,
@@ -137,6 +139,7 @@ impl Light {
     #[must_use]
     pub fn directional(direction: DVec3) -> Self {
         Light::Directional {
+            shadows: false,
             direction,
             color: DVec3::ONE,
             intensity: 1.0,
@@ -191,6 +194,18 @@ impl Light {
         } = &mut self
         {
             *inner = inner_cone_deg;
+        }
+        self
+    }
+
+    /// Whether the light casts shadows: surfaces between it and a point block its direct term
+    /// (drawn with a shadow map, see [`crate::scene::ShadowSettings`]).
+    #[must_use]
+    pub fn shadowed(mut self, on: bool) -> Self {
+        match &mut self {
+            Light::Point { shadows, .. }
+            | Light::Spot { shadows, .. }
+            | Light::Directional { shadows, .. } => *shadows = on,
         }
         self
     }

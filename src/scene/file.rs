@@ -36,6 +36,7 @@ struct SceneFile {
     ambient: Option<AmbientFile>,
     #[serde(default)]
     light: Vec<Spanned<LightFile>>,
+    shadows: Option<Spanned<super::shadow_file::ShadowsFile>>,
     #[serde(default)]
     material: BTreeMap<String, super::material_file::MaterialFile>,
     #[serde(default)]
@@ -143,6 +144,7 @@ struct LightFile {
     color: Option<Color>,
     intensity: Option<NonNegative>,
     attenuation: Option<Spanned<AttenuationFile>>,
+    shadows: Option<bool>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -237,6 +239,13 @@ impl Builder<'_> {
             .iter()
             .map(|l| self.light(l))
             .collect::<Result<Vec<_>, _>>()?;
+        let shadows = match &f.shadows {
+            Some(s) => match s.get_ref().settings() {
+                Ok(settings) => settings,
+                Err(message) => return self.err(s.span(), format!("`shadows`: {message}")),
+            },
+            None => super::ShadowSettings::default(),
+        };
         let mut materials = vec![(DEFAULT_MATERIAL.to_string(), Material::default())];
         let mut textures = Vec::new();
         for (name, m) in &f.material {
@@ -257,6 +266,7 @@ impl Builder<'_> {
             shading,
             ambient,
             lights,
+            shadows,
             materials,
             textures,
             objects,
@@ -335,6 +345,7 @@ impl Builder<'_> {
                     "point",
                 )?;
                 Ok(Light::Point {
+                    shadows: f.shadows.unwrap_or(false),
                     position: require_pos()?,
                     color,
                     intensity,
@@ -354,6 +365,7 @@ impl Builder<'_> {
                     None => cone_deg,
                 };
                 Ok(Light::Spot {
+                    shadows: f.shadows.unwrap_or(false),
                     position: require_pos()?,
                     direction: require_dir()?,
                     cone_deg,
@@ -385,6 +397,7 @@ impl Builder<'_> {
                     "directional",
                 )?;
                 Ok(Light::Directional {
+                    shadows: f.shadows.unwrap_or(false),
                     direction: require_dir()?,
                     color,
                     intensity,

@@ -83,6 +83,9 @@ pub enum Light {
         intensity: f64,
         /// Distance attenuation.
         attenuation: Attenuation,
+        /// Whether surfaces between the light and a point block its direct term (a shadow map;
+        /// `[[light]] shadows` in scene files). Default false.
+        shadows: bool,
     },
     /// A cone of light with its apex at `position`.
     Spot {
@@ -101,6 +104,9 @@ pub enum Light {
         intensity: f64,
         /// Distance attenuation.
         attenuation: Attenuation,
+        /// Whether surfaces between the light and a point block its direct term (a shadow map;
+        /// `[[light]] shadows` in scene files). Default false.
+        shadows: bool,
     },
     /// A light at infinity: parallel rays, never attenuated.
     Directional {
@@ -110,6 +116,9 @@ pub enum Light {
         color: DVec3,
         /// Scalar intensity.
         intensity: f64,
+        /// Whether surfaces between the light and a point block its direct term (a shadow map).
+        /// Default false.
+        shadows: bool,
     },
 }
 
@@ -136,6 +145,16 @@ impl Light {
         match *self {
             Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } => attenuation,
             Light::Directional { .. } => Attenuation::NONE,
+        }
+    }
+
+    /// Whether the light casts shadows.
+    #[must_use]
+    pub fn casts_shadows(&self) -> bool {
+        match *self {
+            Light::Point { shadows, .. }
+            | Light::Spot { shadows, .. }
+            | Light::Directional { shadows, .. } => shadows,
         }
     }
 

@@ -11,6 +11,8 @@ mod light;
 mod material;
 mod material_file;
 mod object;
+mod shadow_file;
+mod shadows;
 mod validate;
 mod values;
 
@@ -25,6 +27,10 @@ pub use file::{parse_scene, DEMO_SCENE};
 pub use light::{Ambient, Attenuation, Light};
 pub use material::{Maps, Material};
 pub use object::{cofactor_normal_matrix, BuiltinMesh, MeshSource, Object, SharedMesh, Transform};
+pub use shadows::{
+    ShadowFilter, ShadowSettings, MAX_PCF_KERNEL, MAX_SHADOW_BIAS, MAX_SHADOW_RESOLUTION,
+    MIN_SHADOW_RESOLUTION,
+};
 pub use values::MAX_IMAGE_SIDE;
 
 /// How a mesh is shaded.
@@ -204,6 +210,8 @@ pub struct Scene {
     pub ambient: Ambient,
     /// Point, spot and directional lights.
     pub lights: Vec<Light>,
+    /// How the lights that cast shadows are drawn (shadow maps).
+    pub shadows: ShadowSettings,
     /// Named materials; objects refer to them by index.
     pub materials: Vec<(String, Material)>,
     /// Texture maps; materials refer to them by index ([`Material::maps`]).
@@ -229,6 +237,7 @@ impl Default for Scene {
             shading: Shading::default(),
             ambient: Ambient::NONE,
             lights: Vec::new(),
+            shadows: ShadowSettings::default(),
             materials: vec![(file::DEFAULT_MATERIAL.to_string(), Material::default())],
             textures: Vec::new(),
             objects: Vec::new(),

@@ -113,7 +113,13 @@ fn builders_set_what_they_name() {
         .inner_cone(20.0)
         .color(DVec3::new(1.0, 0.5, 0.0))
         .intensity(2.0)
-        .attenuated(1.0, 0.5, 0.25);
+        .attenuated(1.0, 0.5, 0.25)
+        .shadowed(true);
+    assert!(spot.casts_shadows());
+    assert!(!spot.shadowed(false).casts_shadows());
+    assert!(Light::point(DVec3::ZERO).shadowed(true).casts_shadows());
+    assert!(Light::directional(-DVec3::Y).shadowed(true).casts_shadows());
+    assert!(!Light::directional(-DVec3::Y).casts_shadows());
     let Light::Spot {
         position,
         direction,
@@ -122,6 +128,7 @@ fn builders_set_what_they_name() {
         color,
         intensity,
         attenuation,
+        shadows: true,
     } = spot
     else {
         panic!("a spot")

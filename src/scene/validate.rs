@@ -89,6 +89,7 @@ impl Scene {
         for (i, light) in self.lights.iter().enumerate() {
             validate_light(i, light)?;
         }
+        self.shadows.validate()?;
         for (name, m) in &self.materials {
             let key = |field: &str| format!("material.{name}.{field}");
             let unit = |v: f64| (0.0..=1.0).contains(&v);
@@ -299,6 +300,7 @@ mod tests {
         assert!(broken(|s| s.image.width = 0).contains("1..=65536"));
         let inner = broken(|s| {
             s.lights.push(Light::Spot {
+                shadows: false,
                 position: DVec3::Y,
                 direction: -DVec3::Y,
                 cone_deg: 20.0,

@@ -173,6 +173,7 @@ pub fn compare_linear(image: &image::RgbaImage, reference: &[DVec3], tolerance: 
 /// A white point light.
 pub fn point(position: DVec3, color: DVec3, attenuation: [f64; 3]) -> Light {
     Light::Point {
+        shadows: false,
         position,
         color,
         intensity: 1.0,
@@ -260,4 +261,53 @@ pub fn base64(data: &[u8]) -> String {
         }
     }
     s
+}
+
+/// One planted shader bug of a mutation list (`shaders/mutations*.txt`):
+/// `FILE | TEXT (exactly once in FILE) | MUTATED TEXT | WHAT IT BREAKS [| equivalent: WHY]`.
+pub struct Mutation {
+    pub line: usize,
+    pub file: String,
+    pub from: String,
+    pub to: String,
+    pub what: String,
+    pub equivalent: Option<String>,
+}
+
+/// The mutations of the list `text` (named `list` in messages).
+pub fn parse_mutations(text: &str, list: &str) -> Vec<Mutation> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|(i, l)| {
+            let parts: Vec<&str> = l.split(" | ").map(str::trim).collect();
+            assert!(
+                parts.len() == 4 || parts.len() == 5,
+                "{list}:{}: FILE | TEXT | MUTATED | WHAT [| equivalent: WHY]",
+                i + 1
+            );
+            Mutation {
+                line: i + 1,
+                file: parts[0].to_owned(),
+                from: parts[1].to_owned(),
+                to: parts[2].to_owned(),
+                what: parts[3].to_owned(),
+                equivalent: parts.get(4).map(|e| {
+                    e.strip_prefix("equivalent:")
+                        .expect("`equivalent: WHY`")
+                        .trim()
+                        .to_owned()
+                }),
+            }
+        })
+        .collect()
+}
+
+/// The built-in text of the WGSL file `name`.
+pub fn wgsl_file(name: &str) -> &'static str {
+    shade::gpu::low_level::WGSL_FILES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no WGSL file {name}"))
+        .1
 }

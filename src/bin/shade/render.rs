@@ -39,6 +39,12 @@ pub struct RenderArgs {
     /// Image height in pixels.
     #[arg(long)]
     height: Option<u32>,
+    /// Every light casts shadows (shadow maps; model files import with shadows off).
+    #[arg(long)]
+    shadows: bool,
+    /// Texels per side of each shadow map (default: the scene's, 1024).
+    #[arg(long, value_name = "N")]
+    shadow_resolution: Option<u32>,
     /// Render with the general shader holding every feature, not the variants specialised to
     /// the scene (for comparison).
     #[arg(long)]
@@ -487,6 +493,18 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
             }
             *slot = v;
         }
+    }
+    if args.shadows {
+        scene.lights = scene.lights.iter().map(|l| l.shadowed(true)).collect();
+    }
+    if let Some(r) = args.shadow_resolution {
+        let max = shade::scene::MAX_SHADOW_RESOLUTION;
+        if r == 0 || r > max {
+            bail!(exit::BadInput(format!(
+                "--shadow-resolution {r} is out of range: must be in 1..={max}"
+            )));
+        }
+        scene.shadows.resolution = r;
     }
     if args.tile_size == Some(0) {
         bail!(exit::BadInput(

@@ -64,7 +64,16 @@ fn light_matches_wgsl() {
     check(
         "Light",
         size_of::<LightRaw>(),
-        fields!(LightRaw: position, kind, direction, cos_outer, radiance, cos_inner, attenuation, reserved),
+        fields!(LightRaw: position, kind, direction, cos_outer, radiance, cos_inner, attenuation, shadow),
+    );
+}
+
+#[test]
+fn shadow_view_matches_wgsl() {
+    check(
+        "ShadowView",
+        size_of::<ShadowViewRaw>(),
+        fields!(ShadowViewRaw: view_proj, texel),
     );
 }
 
@@ -132,6 +141,7 @@ fn vertex_layouts_match_vertex_inputs() {
 #[test]
 fn lights_are_camera_relative() {
     let l = Light::Point {
+        shadows: false,
         position: DVec3::new(1e7 + 1.0, 2.0, 3.0),
         color: DVec3::ONE,
         intensity: 0.5,
@@ -178,17 +188,20 @@ fn a_tile_sees_its_pixels_of_the_whole_image() {
 fn lights_are_sorted_by_kind_keeping_scene_order() {
     use crate::scene::Attenuation;
     let point = |x: f64| Light::Point {
+        shadows: false,
         position: DVec3::new(x, 0.0, 0.0),
         color: DVec3::ONE,
         intensity: 1.0,
         attenuation: Attenuation::NONE,
     };
     let directional = |y: f64| Light::Directional {
+        shadows: false,
         direction: DVec3::new(0.0, -1.0, y),
         color: DVec3::ONE,
         intensity: 1.0,
     };
     let spot = |z: f64| Light::Spot {
+        shadows: false,
         position: DVec3::new(0.0, 0.0, z),
         direction: DVec3::NEG_Y,
         cone_deg: 30.0,

@@ -143,6 +143,11 @@ pub struct FeatureKey {
     pub spot_smooth: bool,
     /// The ambient term is non-zero for this object.
     pub ambient: bool,
+    /// Some light casts shadows: lights' terms are multiplied by their visibility from a shadow
+    /// map (bind group 3).
+    pub shadows: bool,
+    /// Taps per side of the shadow maps' filter (1: hard); 0 without shadows.
+    pub shadow_kernel: u8,
     /// Back faces can be seen and need their own colour (Gouraud on an open mesh, or with the eye
     /// inside the object's bounds).
     pub two_sided: bool,
@@ -187,6 +192,8 @@ pub(crate) struct SceneFeatures {
     pub attenuation: bool,
     pub spot_smooth: bool,
     pub ambient: bool,
+    /// The shadow filter's taps per side, if some light casts shadows.
+    pub shadow_kernel: Option<u8>,
 }
 
 impl SceneFeatures {
@@ -203,6 +210,11 @@ impl SceneFeatures {
                     if (inner_cone_deg.to_radians().cos() - cone_deg.to_radians().cos()) > 1e-6)
             }),
             ambient: scene.ambient.radiance().max_element() > 0.0,
+            shadow_kernel: scene
+                .lights
+                .iter()
+                .any(Light::casts_shadows)
+                .then(|| scene.shadows.filter.kernel().min(255) as u8),
         }
     }
 }
@@ -242,8 +254,14 @@ impl FeatureKey {
                 ..Self::floor()
             };
         }
+        // Shadows apply to the illumination model's modes.
+        let shadow_kernel = features
+            .shadow_kernel
+            .filter(|_| matches!(kind, PipelineKind::Mode(_)));
         if general || !matches!(kind, PipelineKind::Mode(_)) {
             return Self {
+                shadows: shadow_kernel.is_some(),
+                shadow_kernel: shadow_kernel.unwrap_or(0),
                 vertex_color,
                 cull_back,
                 mirrored,
@@ -272,6 +290,8 @@ impl FeatureKey {
             attenuation: features.attenuation,
             spot_smooth: features.spot_smooth,
             ambient,
+            shadows: lit && shadow_kernel.is_some(),
+            shadow_kernel: if lit { shadow_kernel.unwrap_or(0) } else { 0 },
             two_sided: two_sided && kind == PipelineKind::Mode(ShadingMode::Gouraud),
             cull_back,
             mirrored,
@@ -303,6 +323,8 @@ impl FeatureKey {
             attenuation: true,
             spot_smooth: true,
             ambient: true,
+            shadows: false,
+            shadow_kernel: 0,
             two_sided: true,
             cull_back: false,
             mirrored: false,
@@ -332,6 +354,8 @@ impl FeatureKey {
             attenuation: false,
             spot_smooth: false,
             ambient: false,
+            shadows: false,
+            shadow_kernel: 0,
             two_sided: false,
             cull_back: false,
             mirrored: false,
@@ -374,6 +398,7 @@ impl FeatureKey {
         );
         add(self.spot_smooth && self.spot.0 > 0, "spot_smooth");
         add(self.ambient, "ambient");
+        add(self.shadows, "shadows");
         add(self.two_sided, "two_sided");
         add(self.geometric_normal, "geometric_normal");
         add(self.vertex_color, "vertex_color");
@@ -418,6 +443,7 @@ impl FeatureKey {
             // the shader.
             // Nor are the texture bindings and the interpolation: they are the object's.
             for (on, name) in [
+                (self.shadows, "shadows"),
                 (self.vertex_color, "vertex_color"),
                 (self.map_ka, "map_ka"),
                 (self.map_kd, "map_kd"),
@@ -491,6 +517,9 @@ impl fmt::Display for FeatureKey {
         )?;
         if !maps.is_empty() {
             write!(f, " maps={}", maps.join(","))?;
+        }
+        if self.shadows {
+            write!(f, " shadows=kernel{}", self.shadow_kernel)?;
         }
         if self.screen {
             write!(f, " interpolation=screen")?;

@@ -44,6 +44,9 @@ fn every_variant_validates() {
                     attenuation: on(3),
                     spot_smooth: on(4),
                     ambient: on(5),
+                    // Shadows, hard and PCF 5 × 5, in a quarter of the variants each.
+                    shadows: bits % 4 == 2 || bits % 8 == 1,
+                    shadow_kernel: if bits % 4 == 2 { 1 } else { 5 },
                     two_sided: on(6),
                     cull_back: on(1),
                     mirrored: on(2),

@@ -17,12 +17,16 @@ pub const CUSTOM_WGSL: &str = include_str!("../../../shaders/custom.wgsl");
 /// `shaders/floor.wgsl`.
 pub const FLOOR_WGSL: &str = include_str!("../../../shaders/floor.wgsl");
 
+/// `shaders/shadow.wgsl`.
+pub const SHADOW_WGSL: &str = include_str!("../../../shaders/shadow.wgsl");
+
 /// Every WGSL file of the crate, by name, for validation tests and `shade shader`.
-pub const WGSL_FILES: [(&str, &str); 4] = [
+pub const WGSL_FILES: [(&str, &str); 5] = [
     ("lighting.wgsl", LIGHTING_WGSL),
     ("mesh.wgsl", MESH_WGSL),
     ("custom.wgsl", CUSTOM_WGSL),
     ("floor.wgsl", FLOOR_WGSL),
+    ("shadow.wgsl", SHADOW_WGSL),
 ];
 
 /// Replacement texts of WGSL files, by name: set only by the WGSL mutation test
@@ -78,14 +82,33 @@ pub fn variant_source(key: &FeatureKey) -> String {
         source.push('\n');
         source.push_str(&file("floor.wgsl", FLOOR_WGSL));
     }
-    let source = super::preprocess::specialise(&source, &key.features())
+    let mut source = super::preprocess::specialise(&source, &key.features())
         .expect("the shader directives are well formed (checked by a test)");
+    if key.shadows {
+        // The PCF kernel: a constant, so the tap loops have fixed bounds.
+        let reach = (key.shadow_kernel.saturating_sub(1) / 2).to_string();
+        source = source.replace(
+            "const SHADOW_REACH: i32 = 1;",
+            &format!("const SHADOW_REACH: i32 = {reach};"),
+        );
+    }
     if key.screen {
         // Screen-space interpolation: the one attribute the preprocessor's blocks cannot
         // switch without declaring each varying twice.
         return source.replace("@interpolate(perspective)", "@interpolate(linear)");
     }
     source
+}
+
+/// The source of the shadow pass's module: lighting.wgsl (its structs) and shadow.wgsl.
+#[must_use]
+pub fn shadow_pass_source() -> String {
+    let lighting = super::preprocess::specialise(
+        &file("lighting.wgsl", LIGHTING_WGSL),
+        &std::collections::BTreeSet::new(),
+    )
+    .expect("the shader directives are well formed (checked by a test)");
+    format!("{lighting}\n{}", file("shadow.wgsl", SHADOW_WGSL))
 }
 
 /// The complete source of the mesh shader module, every feature included (the general shader;
@@ -188,6 +211,18 @@ mod tests {
             .collect();
         assert_eq!(entries, ["vs_floor", "fs_floor"]);
         assert!(!source.contains("lights: array<Light"), "{source}");
+    }
+
+    #[test]
+    fn shadow_wgsl_validates_after_lighting() {
+        let (module, _) =
+            validate_wgsl("shadow.wgsl", &shadow_pass_source()).unwrap_or_else(|e| panic!("{e}"));
+        let entries: Vec<&str> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        assert_eq!(entries, ["vs_shadow"]);
     }
 
     #[test]

@@ -1,0 +1,445 @@
+//! Shadow maps on the GPU: one `Depth32Float` 2-D array texture holding a layer per view of
+//! every light that casts shadows (a spot's one, a point light's six), the views as a storage
+//! array for the lit shaders (bind group 3, shaders/mesh.wgsl) and as dynamic-offset uniforms
+//! for the shadow pass (shaders/shadow.wgsl), which draws every object's depth into each layer.
+//! A scene without shadowed lights builds none of this, and its shaders sample nothing.
+//!
+//! The pass runs when [`Renderer::prepare`](super::Renderer::prepare) or
+//! [`Renderer::update`](super::Renderer::update) write a scene whose views or objects changed
+//! (its own submission on the caller's queue, ahead of the caller's frame); an update that
+//! changes neither (the next tile of a tiled image, a light's colour) draws nothing.
+
+use super::shadow_views::{light_views, shadow_code, Bounds, View, MAX_SINGLE_MAP_CONE_DEG};
+use super::uniforms::{sorted_lights, FacetVertex, ShadowViewRaw, SmoothVertex};
+use crate::scene::{Light, Scene};
+
+/// The normal offset's allowance for f32 rounding, in units in the last place of the scene's
+/// largest camera-relative coordinate: positions (and the depths rasterised from them) of
+/// triangles that reach that far are only that exact. Nothing for ordinary scenes (6e-7 units
+/// at 10); 0.06 units for a plane 1e6 wide, which then matches the reference away from edges
+/// (stability matrix, "huge plane"; 2 or 4 ulps measured too much: the sphere's contact shadow
+/// opened).
+const SLACK_ULPS: f64 = 1.0;
+
+/// The depth format of the maps.
+pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// How many map layers `light` needs: 1 (a spot of cone up to 60°, a directional light), 6 (a
+/// cube: a point light or a wider spot), 0 without shadows.
+#[must_use]
+pub fn views_of(light: &Light) -> usize {
+    match *light {
+        _ if !light.casts_shadows() => 0,
+        Light::Spot { cone_deg, .. } if cone_deg <= MAX_SINGLE_MAP_CONE_DEG => 1,
+        Light::Directional { .. } => 1,
+        Light::Spot { .. } | Light::Point { .. } => 6,
+    }
+}
+
+/// Group 3 of the lit shaders: the maps, their comparison sampler and the views.
+pub(crate) fn shadow_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let stages = wgpu::ShaderStages::VERTEX_FRAGMENT;
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("shade shadow maps"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: stages,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2Array,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: stages,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: stages,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+        ],
+    })
+}
+
+/// The shadow pass's pipelines: depth only, both faces, over the smooth and the faceted vertex
+/// buffers (position at location 0 in both).
+#[derive(Debug)]
+pub(crate) struct ShadowPass {
+    view_layout: wgpu::BindGroupLayout,
+    smooth: wgpu::RenderPipeline,
+    faceted: wgpu::RenderPipeline,
+}
+
+impl ShadowPass {
+    pub(crate) fn new(device: &wgpu::Device, object_layout: &wgpu::BindGroupLayout) -> Self {
+        let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shade shadow view"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shade shadow pass"),
+            bind_group_layouts: &[Some(&view_layout), Some(object_layout)],
+            immediate_size: 0,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shade shadow pass"),
+            source: wgpu::ShaderSource::Wgsl(super::variants::shadow_pass_source().into()),
+        });
+        let position = wgpu::vertex_attr_array![0 => Float32x3];
+        let pipeline = |stride: u64| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("shade shadow pass"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_shadow"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: stride,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &position,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: SHADOW_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState::default(),
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Self {
+            smooth: pipeline(std::mem::size_of::<SmoothVertex>() as u64),
+            faceted: pipeline(std::mem::size_of::<FacetVertex>() as u64),
+            view_layout,
+        }
+    }
+}
+
+/// One mesh draw of the shadow pass: its vertex and index buffers, and its object's offset.
+pub(crate) struct Caster<'a> {
+    pub vertices: &'a wgpu::Buffer,
+    pub indices: &'a wgpu::Buffer,
+    pub index_count: u32,
+    pub faceted: bool,
+    pub object_offset: u32,
+}
+
+/// The maps of one prepared scene.
+#[derive(Debug)]
+pub(crate) struct ShadowMaps {
+    resolution: u32,
+    /// Views each shadowed light needs, in sorted-light order (0 for the others).
+    counts: Vec<usize>,
+    layers: Vec<wgpu::TextureView>,
+    views_buffer: wgpu::Buffer,
+    pass_buffer: wgpu::Buffer,
+    pass_stride: u64,
+    pass_group: wgpu::BindGroup,
+    group: wgpu::BindGroup,
+    /// The views as last written, and each sorted light's `LightRaw::shadow` code.
+    raw: Vec<ShadowViewRaw>,
+    codes: Vec<u32>,
+    /// What the maps were last drawn from (views and object uniforms): drawn again only when
+    /// it changes.
+    drawn_from: Vec<u8>,
+    scratch: Vec<u8>,
+}
+
+/// The layer counts of `scene`'s sorted lights, cut to the device's `max_layers` (lights past
+/// it cast no shadow; a warning says so).
+fn layer_counts(scene: &Scene, max_layers: usize) -> Vec<usize> {
+    let mut total = 0;
+    sorted_lights(&scene.lights)
+        .map(|l| {
+            let n = views_of(l);
+            if total + n > max_layers {
+                if n > 0 {
+                    log::warn!(
+                        "a {} light's shadow needs {n} more map layers than the device's {max_layers}: it casts none",
+                        l.kind_name()
+                    );
+                }
+                return 0;
+            }
+            total += n;
+            n
+        })
+        .collect()
+}
+
+impl ShadowMaps {
+    /// The maps `scene` needs, or `None` if no light casts shadows. The resolution is
+    /// `scene.shadows.resolution` within the device's largest 2-D texture.
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        scene: &Scene,
+        (layout, pass): (&wgpu::BindGroupLayout, &ShadowPass),
+    ) -> Option<Self> {
+        let limits = device.limits();
+        let counts = layer_counts(scene, limits.max_texture_array_layers as usize);
+        let total: usize = counts.iter().sum();
+        if total == 0 {
+            return None;
+        }
+        let resolution = scene
+            .shadows
+            .resolution
+            .clamp(1, limits.max_texture_dimension_2d);
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shade shadow maps"),
+            size: wgpu::Extent3d {
+                width: resolution,
+                height: resolution,
+                depth_or_array_layers: total as u32,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: SHADOW_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let layers = (0..total as u32)
+            .map(|layer| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("shade shadow layer"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let all = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("shade shadow maps"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shade shadow compare"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Nearest,
+            min_filter: wgpu::FilterMode::Nearest,
+            // Reversed depth: lit where the point is at least as near the light as the map.
+            compare: Some(wgpu::CompareFunction::GreaterEqual),
+            ..Default::default()
+        });
+        let view_size = std::mem::size_of::<ShadowViewRaw>() as u64;
+        let views_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shade shadow views"),
+            size: view_size * total as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let align = u64::from(limits.min_uniform_buffer_offset_alignment);
+        let pass_stride = view_size.div_ceil(align) * align;
+        let pass_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shade shadow pass views"),
+            size: pass_stride * total as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let pass_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shade shadow pass view"),
+            layout: &pass.view_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &pass_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(view_size),
+                }),
+            }],
+        });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shade shadow maps"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&all),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: views_buffer.as_entire_binding(),
+                },
+            ],
+        });
+        Some(Self {
+            resolution,
+            codes: vec![0; counts.len()],
+            counts,
+            layers,
+            views_buffer,
+            pass_buffer,
+            pass_stride,
+            pass_group,
+            group,
+            raw: Vec::with_capacity(total),
+            drawn_from: Vec::new(),
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Whether these maps hold `scene`'s shadowed lights: the same layers and resolution.
+    pub(crate) fn fits(maps: Option<&Self>, scene: &Scene, device_max: (u32, usize)) -> bool {
+        let counts = layer_counts(scene, device_max.1);
+        match maps {
+            None => counts.iter().all(|&n| n == 0),
+            Some(m) => {
+                m.counts == counts
+                    && m.resolution == scene.shadows.resolution.clamp(1, device_max.0)
+            }
+        }
+    }
+
+    /// How many layers (views) the maps hold.
+    pub(crate) fn layer_count(&self) -> usize {
+        self.layers.len()
+    }
+
+    /// The lit shaders' group 3.
+    pub(crate) fn group(&self) -> &wgpu::BindGroup {
+        &self.group
+    }
+
+    /// The `LightRaw::shadow` code of sorted light `i`.
+    pub(crate) fn code(&self, i: usize) -> u32 {
+        self.codes.get(i).copied().unwrap_or(0)
+    }
+
+    /// Computes and writes the views of `scene` (casters within `bounds`) for `aspect`, and
+    /// the light codes.
+    pub(crate) fn write(&mut self, queue: &wgpu::Queue, scene: &Scene, bounds: Bounds) {
+        let aspect = scene.aspect();
+        let eye = scene.camera.eye;
+        let offset = (
+            scene.shadows.normal_offset_texels(),
+            bounds.f32_slack(eye, SLACK_ULPS),
+        );
+        self.raw.clear();
+        for (i, light) in sorted_lights(&scene.lights).enumerate() {
+            if self.counts[i] == 0 {
+                self.codes[i] = 0;
+                continue;
+            }
+            let first = self.raw.len();
+            let views: Vec<View> = light_views(
+                light,
+                &scene.shadows,
+                self.resolution,
+                bounds,
+                &scene.camera,
+                aspect,
+            );
+            self.raw
+                .extend(views.iter().map(|v| v.raw(eye, offset, self.resolution)));
+            self.codes[i] = shadow_code(first, views.len());
+        }
+        queue.write_buffer(&self.views_buffer, 0, bytemuck::cast_slice(&self.raw));
+        self.scratch.clear();
+        for v in &self.raw {
+            self.scratch.extend_from_slice(bytemuck::bytes_of(v));
+            let padded = self
+                .scratch
+                .len()
+                .next_multiple_of(self.pass_stride as usize);
+            self.scratch.resize(padded, 0);
+        }
+        queue.write_buffer(&self.pass_buffer, 0, &self.scratch);
+    }
+
+    /// Whether the maps were drawn from other views or `objects` than now.
+    pub(crate) fn stale(&self, objects: &[u8]) -> bool {
+        let views = bytemuck::cast_slice::<ShadowViewRaw, u8>(&self.raw);
+        !(self.drawn_from.len() == views.len() + objects.len()
+            && self.drawn_from[..views.len()] == *views
+            && self.drawn_from[views.len()..] == *objects)
+    }
+
+    /// Draws every layer from `casters` if the views or `objects` (the object uniforms' bytes)
+    /// changed since the last drawing; returns whether it drew.
+    pub(crate) fn draw(
+        &mut self,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        pass: &ShadowPass,
+        object_group: &wgpu::BindGroup,
+        objects: &[u8],
+        casters: &[Caster<'_>],
+    ) -> bool {
+        if !self.stale(objects) {
+            return false;
+        }
+        let views = bytemuck::cast_slice::<ShadowViewRaw, u8>(&self.raw);
+        self.drawn_from.clear();
+        self.drawn_from.extend_from_slice(views);
+        self.drawn_from.extend_from_slice(objects);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("shade shadow pass"),
+        });
+        for (layer, target) in self.layers.iter().enumerate().take(self.raw.len()) {
+            let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shade shadow pass"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: target,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            let offset = (layer as u64 * self.pass_stride) as u32;
+            rp.set_bind_group(0, &self.pass_group, &[offset]);
+            for c in casters {
+                rp.set_pipeline(if c.faceted {
+                    &pass.faceted
+                } else {
+                    &pass.smooth
+                });
+                rp.set_bind_group(1, object_group, &[c.object_offset]);
+                rp.set_vertex_buffer(0, c.vertices.slice(..));
+                rp.set_index_buffer(c.indices.slice(..), wgpu::IndexFormat::Uint32);
+                rp.draw_indexed(0..c.index_count, 0, 0..1);
+            }
+        }
+        queue.submit([encoder.finish()]);
+        true
+    }
+}

@@ -1,0 +1,234 @@
+//! A bounding-volume hierarchy over world-space triangles, in f64, for the reference's shadow
+//! rays: median splits on the longest axis of the centroids, four triangles a leaf at most, and
+//! an any-hit segment query. Plain on purpose: it is part of the oracle.
+
+use glam::DVec3;
+
+/// Triangles a leaf holds at most.
+const LEAF: usize = 4;
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    min: DVec3,
+    max: DVec3,
+    /// Leaf: first triangle and count; inner: the right child's index in `first`, count 0
+    /// (the left child follows its parent).
+    first: u32,
+    count: u32,
+}
+
+/// Triangles in a hierarchy of boxes.
+#[derive(Debug, Clone, Default)]
+pub struct Bvh {
+    triangles: Vec<[DVec3; 3]>,
+    nodes: Vec<Node>,
+}
+
+impl Bvh {
+    /// Builds the hierarchy over `triangles` (degenerate ones included: they are never hit).
+    #[must_use]
+    pub fn new(mut triangles: Vec<[DVec3; 3]>) -> Self {
+        let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF + 1);
+        if !triangles.is_empty() {
+            let n = triangles.len();
+            build(&mut triangles, 0, n, &mut nodes);
+        }
+        Self { triangles, nodes }
+    }
+
+    /// How many triangles it holds.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Whether it holds none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+
+    /// Whether some triangle meets the segment `origin + t · dir` for `t` in `(t_min, t_max)`.
+    #[must_use]
+    pub fn any_hit(&self, origin: DVec3, dir: DVec3, t_min: f64, t_max: f64) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let inv = DVec3::ONE / dir;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let node = self.nodes[i];
+            if !slab(node.min, node.max, origin, inv, t_min, t_max) {
+                continue;
+            }
+            if node.count > 0 {
+                let first = node.first as usize;
+                let end = first + node.count as usize;
+                if self.triangles[first..end]
+                    .iter()
+                    .any(|t| hit(t, origin, dir).is_some_and(|s| s > t_min && s < t_max))
+                {
+                    return true;
+                }
+            } else {
+                stack.push(node.first as usize);
+                stack.push(i + 1);
+            }
+        }
+        false
+    }
+}
+
+fn bounds(triangles: &[[DVec3; 3]]) -> (DVec3, DVec3) {
+    triangles.iter().flatten().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    )
+}
+
+fn centroid(t: &[DVec3; 3]) -> DVec3 {
+    (t[0] + t[1] + t[2]) / 3.0
+}
+
+/// Builds the node of `triangles[start..end]` and its subtree; returns its index.
+fn build(triangles: &mut [[DVec3; 3]], start: usize, end: usize, nodes: &mut Vec<Node>) -> usize {
+    let (min, max) = bounds(&triangles[start..end]);
+    let index = nodes.len();
+    nodes.push(Node {
+        min,
+        max,
+        first: start as u32,
+        count: (end - start) as u32,
+    });
+    if end - start <= LEAF {
+        return index;
+    }
+    let (cmin, cmax) = triangles[start..end].iter().map(centroid).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), c| (lo.min(c), hi.max(c)),
+    );
+    let extent = cmax - cmin;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    let mid = start + (end - start) / 2;
+    triangles[start..end].select_nth_unstable_by(mid - start, |a, b| {
+        centroid(a)[axis].total_cmp(&centroid(b)[axis])
+    });
+    build(triangles, start, mid, nodes);
+    let right = build(triangles, mid, end, nodes);
+    nodes[index].first = right as u32;
+    nodes[index].count = 0;
+    index
+}
+
+/// Whether the ray meets the box within `(t_min, t_max)` (slab test; `inv` = 1 / direction).
+fn slab(min: DVec3, max: DVec3, origin: DVec3, inv: DVec3, t_min: f64, t_max: f64) -> bool {
+    let (mut lo, mut hi) = (t_min, t_max);
+    for a in 0..3 {
+        let (t0, t1) = ((min[a] - origin[a]) * inv[a], (max[a] - origin[a]) * inv[a]);
+        let (t0, t1) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+        // NaN (0 · inf: the origin on a slab plane, parallel to it) keeps the interval.
+        if t0 > lo {
+            lo = t0;
+        }
+        if t1 < hi {
+            hi = t1;
+        }
+        if lo > hi {
+            return false;
+        }
+    }
+    true
+}
+
+/// The ray parameter where `origin + t · dir` meets triangle `t` (Möller–Trumbore), if it does;
+/// a degenerate (zero-area) triangle is never met.
+#[must_use]
+pub fn hit(tri: &[DVec3; 3], origin: DVec3, dir: DVec3) -> Option<f64> {
+    let e1 = tri[1] - tri[0];
+    let e2 = tri[2] - tri[0];
+    let p = dir.cross(e2);
+    let det = e1.dot(p);
+    let scale = e1.length() * e2.length() * dir.length();
+    if det.is_nan() || det.abs() <= 1e-14 * scale {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = origin - tri[0];
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = dir.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    Some(e2.dot(q) * inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad(y: f64) -> Vec<[DVec3; 3]> {
+        let c = |x: f64, z: f64| DVec3::new(x, y, z);
+        vec![
+            [c(-1.0, -1.0), c(1.0, -1.0), c(1.0, 1.0)],
+            [c(-1.0, -1.0), c(1.0, 1.0), c(-1.0, 1.0)],
+        ]
+    }
+
+    #[test]
+    fn a_segment_through_a_quad_hits_it_and_one_beside_it_does_not() {
+        let bvh = Bvh::new(quad(1.0));
+        assert!(bvh.any_hit(DVec3::ZERO, DVec3::Y * 2.0, 1e-9, 1.0));
+        // Stopping short of it, or starting past it.
+        assert!(!bvh.any_hit(DVec3::ZERO, DVec3::Y * 2.0, 1e-9, 0.49));
+        assert!(!bvh.any_hit(DVec3::ZERO, DVec3::Y * 2.0, 0.51, 1.0));
+        assert!(!bvh.any_hit(DVec3::new(1.5, 0.0, 0.0), DVec3::Y, 1e-9, 10.0));
+        assert!(!bvh.any_hit(DVec3::ZERO, -DVec3::Y, 1e-9, 10.0));
+    }
+
+    #[test]
+    fn many_triangles_agree_with_brute_force() {
+        // A grid of small quads at varying heights, and rays in many directions.
+        let mut tris = Vec::new();
+        for i in 0..20 {
+            for j in 0..20 {
+                let (x, z) = (f64::from(i) * 0.3 - 3.0, f64::from(j) * 0.3 - 3.0);
+                let y = ((i * 7 + j * 3) % 5) as f64 * 0.2;
+                let c = |dx: f64, dz: f64| DVec3::new(x + dx, y, z + dz);
+                tris.push([c(0.0, 0.0), c(0.2, 0.0), c(0.2, 0.2)]);
+            }
+        }
+        let bvh = Bvh::new(tris.clone());
+        assert_eq!(bvh.len(), 400);
+        let mut hits = 0;
+        for k in 0..500 {
+            let a = f64::from(k) * 0.618;
+            let origin = DVec3::new(a.sin() * 3.0, -1.0, a.cos() * 3.0);
+            let dir = DVec3::new((a * 3.1).sin(), 2.0, (a * 1.7).cos());
+            let brute = tris
+                .iter()
+                .any(|t| hit(t, origin, dir).is_some_and(|s| s > 1e-9 && s < 10.0));
+            assert_eq!(bvh.any_hit(origin, dir, 1e-9, 10.0), brute, "ray {k}");
+            hits += usize::from(brute);
+        }
+        assert!(hits > 20 && hits < 480, "{hits}");
+    }
+
+    #[test]
+    fn zero_area_triangles_are_never_hit() {
+        let p = DVec3::new(0.0, 1.0, 0.0);
+        let line = [p, p + DVec3::X, p + 2.0 * DVec3::X];
+        assert!(hit(&line, DVec3::ZERO, DVec3::Y).is_none());
+        assert!(!Bvh::new(vec![line, [p, p, p]]).any_hit(DVec3::ZERO, DVec3::Y, 0.0, 9.0));
+        assert!(!Bvh::new(Vec::new()).any_hit(DVec3::ZERO, DVec3::Y, 0.0, 9.0));
+    }
+}

@@ -1,0 +1,96 @@
+//! The shadow code catches plausible bugs: every mutation in `shaders/shadow-mutations.txt` is
+//! planted into the WGSL (shade's hidden source override, as tests/mutations.rs does) and the
+//! shadow probes (tests/shadows/probe.rs) are rendered with it; at least one must fail. Its own
+//! test binary: the override is process-wide.
+
+mod common;
+#[path = "shadows/probe.rs"]
+mod probe;
+
+use common::render;
+use probe::{compare, directional, grazing_lights, point, shadow_scene, spot};
+use shade::scene::{ShadingMode, ShadowFilter};
+
+const TOLERANCE: f64 = 2.0;
+
+const SHADOW_MUTATIONS: &str = include_str!("../shaders/shadow-mutations.txt");
+
+/// The probes a shadow mutation must fail: the light kinds under the sphere (hard and PCF 3),
+/// two shadowed lights, and the grazing planes (no self-shadowing).
+fn shadow_probes_fail() -> Option<String> {
+    let mut scenes: Vec<(String, shade::Scene)> = Vec::new();
+    for (kind, light) in [
+        ("spot", spot()),
+        ("point", point()),
+        ("directional", directional()),
+    ] {
+        for filter in [ShadowFilter::Hard, ShadowFilter::Pcf { kernel: 3 }] {
+            let mut s = shadow_scene(vec![light], ShadingMode::Phong);
+            s.shadows.filter = filter;
+            scenes.push((format!("{kind} {}", filter.name()), s));
+        }
+    }
+    let two = shadow_scene(vec![spot(), point().intensity(0.5)], ShadingMode::Phong);
+    scenes.push(("spot and point".into(), two));
+    for (name, s) in &scenes {
+        let v = compare(s, &render(s), TOLERANCE);
+        if v.interior_over > 0 || v.edge_wrong_share() > 0.35 {
+            return Some(format!("{name}: {v}"));
+        }
+    }
+    for (kind, light) in grazing_lights() {
+        let mut lit = shadow_scene(vec![light], ShadingMode::Phong);
+        lit.objects.truncate(1);
+        let mut shadowed = lit.clone();
+        shadowed.lights = vec![light.shadowed(true)];
+        let (a, b) = (render(&lit), render(&shadowed));
+        if a.pixels()
+            .zip(b.pixels())
+            .any(|(p, q)| (0..3).any(|i| p[i].abs_diff(q[i]) > 1))
+        {
+            return Some(format!("grazing {kind}: self-shadowed pixels"));
+        }
+    }
+    None
+}
+
+#[test]
+fn every_planted_shadow_bug_is_caught() {
+    // The same list discipline as tests/mutations.rs: a survivor fails the test, naming it.
+    assert_eq!(
+        shadow_probes_fail(),
+        None,
+        "the real shaders fail the probes"
+    );
+    let list = common::parse_mutations(SHADOW_MUTATIONS, "shaders/shadow-mutations.txt");
+    assert!(list.len() >= 10, "only {} mutations", list.len());
+    let mut survivors = Vec::new();
+    for m in &list {
+        let original = common::wgsl_file(&m.file);
+        assert_eq!(
+            original.matches(m.from.as_str()).count(),
+            1,
+            "line {}: `{}`",
+            m.line,
+            m.from
+        );
+        shade::gpu::low_level::override_wgsl(&m.file, Some(original.replacen(&m.from, &m.to, 1)));
+        let caught = shadow_probes_fail();
+        shade::gpu::low_level::override_wgsl(&m.file, None);
+        eprintln!(
+            "{:>3}: {:<64} {}",
+            m.line,
+            m.what,
+            caught.as_deref().unwrap_or("(survived)")
+        );
+        match (&caught, &m.equivalent) {
+            (None, None) => survivors.push(format!("line {}: {} survived", m.line, m.what)),
+            (Some(by), Some(why)) => survivors.push(format!(
+                "line {}: marked equivalent ({why}) but {by}",
+                m.line
+            )),
+            _ => {}
+        }
+    }
+    assert!(survivors.is_empty(), "{}", survivors.join("\n"));
+}

@@ -1,0 +1,114 @@
+//! The shadow rows of the stability matrix (docs/stability.md, "Shadows"): a light inside a
+//! closed mesh and on a surface, a huge plane under a directional light, zero-area casters, and
+//! map resolutions 1 and the device's largest. Each row renders to every float target (finite,
+//! in range) and, on the shadow probe, matches the ray-traced reference away from edges.
+//! `--nocapture` prints the measured figures.
+
+mod common;
+#[path = "shadows/probe.rs"]
+mod probe;
+
+use common::render;
+use glam::{DVec3, Vec3};
+use probe::{assert_finite, compare, shadow_scene};
+use shade::scene::{Light, MeshSource, Object, ShadingMode, SharedMesh};
+
+const TOLERANCE: f64 = 2.0;
+
+fn row(name: &str, scene: &shade::Scene) -> probe::Verdict {
+    assert_finite(name, scene);
+    let v = compare(scene, &render(scene), TOLERANCE);
+    println!("{name}: {v}");
+    v
+}
+
+#[test]
+fn a_light_inside_a_closed_mesh_lights_nothing_outside_it() {
+    // Inside the sphere, a shadowed point light: the plane outside is in its shadow everywhere
+    // (ambient only); the sphere's outer faces face away from it.
+    let scene = shadow_scene(
+        vec![Light::point(DVec3::new(0.0, 1.5, 0.0)).shadowed(true)],
+        ShadingMode::Phong,
+    );
+    let v = row("light inside a closed mesh", &scene);
+    assert_eq!(v.interior_over, 0, "{v}");
+    assert!(
+        v.shadowed > 10_000,
+        "the whole visible plane is in shadow: {v}"
+    );
+}
+
+#[test]
+fn a_light_on_a_surface() {
+    // On top of the sphere: the sphere hides the plane below it; on the plane itself: L·N = 0.
+    for (name, at) in [
+        ("light on the sphere", DVec3::new(0.0, 2.5, 0.0)),
+        ("light on the plane", DVec3::new(2.0, 0.0, 1.0)),
+    ] {
+        let scene = shadow_scene(vec![Light::point(at).shadowed(true)], ShadingMode::Phong);
+        let v = row(name, &scene);
+        assert_eq!(v.interior_over, 0, "{name}: {v}");
+    }
+}
+
+#[test]
+fn a_huge_plane_under_a_directional_light() {
+    // A 1e6-unit plane with the unit sphere on it: the map is fitted to what the camera sees
+    // of the bounds (the frustum ∩ the box), not to the whole plane.
+    let mut scene = shadow_scene(
+        vec![Light::directional(DVec3::new(-1.6, -1.0, -0.7)).shadowed(true)],
+        ShadingMode::Phong,
+    );
+    scene.objects[0] = Object::new(MeshSource::plane()).scale(1e6);
+    scene.camera.far = 1e7;
+    let v = row("1e6 plane, default fit", &scene);
+    assert_eq!(v.interior_over, 0, "{v}");
+    assert!(v.shadowed > 300, "{v}");
+    assert!(v.edge_wrong_share() < 0.2, "{v}");
+}
+
+#[test]
+fn zero_area_casters_cast_nothing() {
+    // Degenerate triangles (collinear, and all three corners equal) above the plane.
+    let p = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    let mesh = shade::mesh::Mesh::new(
+        vec![
+            p(-1.0, 1.0, 0.0),
+            p(0.0, 1.0, 0.0),
+            p(1.0, 1.0, 0.0),
+            p(0.5, 2.0, 0.5),
+        ],
+        [[0u32, 1, 2], [3, 3, 3]],
+    );
+    let mut scene = shadow_scene(
+        vec![Light::directional(DVec3::new(-0.3, -1.0, -0.2)).shadowed(true)],
+        ShadingMode::Phong,
+    );
+    scene.objects[1] = Object::new(MeshSource::Shared(SharedMesh::new(mesh)));
+    let v = row("zero-area casters", &scene);
+    assert_eq!(v.interior_over, 0, "{v}");
+    assert_eq!(v.shadowed, 0, "{v}");
+}
+
+#[test]
+fn map_resolution_one_and_the_devices_largest() {
+    let spot = Light::spot(
+        DVec3::new(4.0, 5.0, 2.0),
+        DVec3::new(-0.8, -1.0, -0.4),
+        45.0,
+    )
+    .shadowed(true);
+    // One texel: the map holds one depth; finite, in range, each pixel lit or shadowed.
+    let mut one = shadow_scene(vec![spot], ShadingMode::Phong);
+    one.shadows.resolution = 1;
+    let v = row("resolution 1", &one);
+    assert!(v.interior > 0, "{v}");
+    // The device's largest 2-D texture (16384 on lavapipe): one layer of it.
+    let max = common::gpu().device.limits().max_texture_dimension_2d;
+    let mut big = shadow_scene(vec![spot], ShadingMode::Phong);
+    big.shadows.resolution = max.min(shade::scene::MAX_SHADOW_RESOLUTION);
+    let started = std::time::Instant::now();
+    let v = row(&format!("resolution {}", big.shadows.resolution), &big);
+    println!("  (rendered in {:.1} s)", started.elapsed().as_secs_f64());
+    assert_eq!(v.interior_over, 0, "{v}");
+}
