@@ -15,9 +15,9 @@
 // TONE_CLAMP/REINHARD/NONE        | Frame.tone_map values                     | —
 // UNIFORM_LIGHTS                  | lights held in the uniform array (the rest| —
 //                                 | in a storage array, mesh.wgsl)            |
-// SHADOW_CUBE                     | Light.shadow bit: six views (a cube map)  | —
-// ShadowView                      | one shadow map layer: camera-relative     | cam-rel world → light
-//                                 | world → light clip, texel sizes           | clip (reversed depth)
+// MAX_SHADOW_VIEWS                | shadow views the lit shaders hold         | —
+// ShadowView                      | one light's shadow map(s): camera-relative| cam-rel world → light
+//                                 | world → light clip, texel sizes, cube     | clip (reversed depth)
 // attenuation_factor(c, d)        | f_at = 1 / max(c1 + c2 d + c3 d², 1)      | d: world units
 // spot_factor(cos_o, cos_i, cos_a)| cone factor S, hard edge if cos_i == cos_o| cosines
 // specular_term(form,l,n,v,shin)  | (R·V)^n or (N·H)^n; n = 0 gives 1         | unit vectors
@@ -76,17 +76,22 @@ struct Light {
     radiance: vec3<f32>,      // I_p = color · intensity
     cos_inner: f32,           // cos(inner_cone_deg) (spot)
     attenuation: vec3<f32>,   // c1, c2, c3 (point, spot)
-    shadow: u32,              // 0: none; else 1 + its first ShadowView, | SHADOW_CUBE for six
+    shadow: u32,              // 0: none; else 1 + the index of its ShadowView (mesh.wgsl)
 }
 
-// Bit of Light.shadow: the light's map is a cube of six views, faces +x, −x, +y, −y, +z, −z.
-const SHADOW_CUBE: u32 = 2147483648u;
+// The lit shaders' ShadowView array holds this many (one per light that casts shadows).
+const MAX_SHADOW_VIEWS: u32 = 128u;
 
-// One shadow map (a layer of the shadow texture, mesh.wgsl; drawn by shadow.wgsl).
+// A light's shadow map: one layer of the shadow texture, or six (a cube, faces +x, −x, +y, −y,
+// +z, −z). The shadow pass (shadow.wgsl) draws each layer with its own view_proj.
 struct ShadowView {
     view_proj: mat4x4<f32>,   // camera-relative world → the light's clip space, reversed depth
-    texel: vec4<f32>,         // x + y·clip.w: a texel's world size at the point; z: normal
-                              // offset in texels; w: 1 / resolution (a texel in uv)
+                              // (a cube: unused; mesh.wgsl projects onto the face)
+    texel: vec4<f32>,         // x + y·w: a texel's world size at the point (w: clip.w, or the
+                              // distance along a cube face's axis); z: normal offset in texels;
+                              // w: 1 / resolution (a texel in uv)
+    cube: vec4<f32>,          // x: 1 / tan(a face's half angle), y: near (a cube); z: first
+                              // layer; w: 1 for a cube, 0 for one map
 }
 
 struct Object {

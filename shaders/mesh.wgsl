@@ -1,5 +1,6 @@
 // mesh.wgsl — vertex and fragment entry points of the three shading modes. Composed after
-// lighting.wgsl (src/gpu/shader.rs), whose structs and functions it uses.
+// lighting.wgsl and shadow_maps.wgsl (src/gpu/variants/sources.rs), whose structs and functions
+// it uses.
 //
 // Symbols                 | meaning                                          | space
 // ------------------------|--------------------------------------------------|----------------------
@@ -12,12 +13,7 @@
 // light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
 // ka_map … ks_sampler     | group 2: texture and sampler of each map (map_*)  | texture coordinates
-// shadow_maps … views    | group 3: depth texture array, comparison sampler, | light clip space
-//                         | ShadowView per layer (shadows)                    |
-// SHADOW_REACH            | PCF taps each side of the centre ((kernel − 1)/2) | texels
-// cube_face(d)            | the cube face (0..5: +x −x +y −y +z −z) along d   | any
-// visibility(light, p, n) | V: the light's visibility from p (1 without       | camera-relative world
-//                         | shadows); normal offset, then PCF                 |
+// shadowed(light,i,p,n,c) | term c × V where light i has a map and c ≠ 0      | camera-relative world
 // tinted(tint)            | the object's material, tint × k_a, k_d            | —
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
 // light_sum(p, n, obj)    | ambient + Σ lights for material obj, not tone     | camera-relative world
@@ -111,65 +107,18 @@ fn light_at(i: u32) -> Light {
 @group(2) @binding(5) var ks_sampler: sampler;
 //#endif
 
-//#if shadows
-// Shadow maps (src/gpu/shadow_maps.rs): one layer per view, a spot's one, a point light's six.
-@group(3) @binding(0) var shadow_maps: texture_depth_2d_array;
-@group(3) @binding(1) var shadow_sampler: sampler_comparison;
-@group(3) @binding(2) var<storage, read> shadow_views: array<ShadowView>;
-
-// PCF reach: the variant's kernel is 2·SHADOW_REACH + 1 taps a side (src/gpu/variants/sources.rs
-// sets it from the key).
-const SHADOW_REACH: i32 = 1;
-
-fn cube_face(d: vec3<f32>) -> u32 {
-    let a = abs(d);
-    if (a.x >= a.y && a.x >= a.z) {
-        return select(1u, 0u, d.x >= 0.0);
-    }
-    if (a.y >= a.z) {
-        return select(3u, 2u, d.y >= 0.0);
-    }
-    return select(5u, 4u, d.z >= 0.0);
-}
-
-// The light's visibility from p with unit normal n: 1 for a light without a map (a select, not
-// a branch: uniform values never decide one). The point moves along the normal, toward the
-// light's side, by ShadowView.texel.z texels (the bias rule, src/scene/shadows.rs), then
-// (2·SHADOW_REACH + 1)² comparisons one texel apart are averaged. Outside the map: lit.
-fn visibility(light: Light, p: vec3<f32>, n: vec3<f32>) -> f32 {
-    let cube = (light.shadow & SHADOW_CUBE) != 0u;
-    let first = max(light.shadow & ~SHADOW_CUBE, 1u) - 1u;
-    let positional = light.kind != LIGHT_DIRECTIONAL;
-    let to_light = select(-light.direction, light.position - p, positional);
-    let toward = select(-n, n, dot(n, to_light) >= 0.0);
-    let near = shadow_views[first + select(0u, cube_face(p - light.position), cube)];
-    let texel = near.texel.x + near.texel.y * abs((near.view_proj * vec4<f32>(p, 1.0)).w);
-    let q = p + toward * (texel * near.texel.z);
-    let layer = first + select(0u, cube_face(q - light.position), cube);
-    let view = shadow_views[layer];
-    let clip = view.view_proj * vec4<f32>(q, 1.0);
-    let ndc = clip.xyz / clip.w;
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    var sum = 0.0;
-    for (var dy = -SHADOW_REACH; dy <= SHADOW_REACH; dy = dy + 1) {
-        for (var dx = -SHADOW_REACH; dx <= SHADOW_REACH; dx = dx + 1) {
-            let at = uv + vec2<f32>(f32(dx), f32(dy)) * view.texel.w;
-            sum = sum + textureSampleCompareLevel(shadow_maps, shadow_sampler, at, layer, ndc.z);
-        }
-    }
-    let taps = f32((2 * SHADOW_REACH + 1) * (2 * SHADOW_REACH + 1));
-    let inside = clip.w > 0.0 && all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
-    return select(1.0, sum / taps, light.shadow != 0u && inside);
-}
-//#endif
-
-// V for `light` at p, n: 1 in a variant without shadows.
-fn visible(light: Light, p: vec3<f32>, n: vec3<f32>) -> f32 {
+// Light `i`'s term `c` at p, n times its visibility: only where it has a map and lights the
+// point at all (outside a spot's cone, behind the surface, the map is never read; within the
+// noise on shadows-720p, where most lit pixels need it). Unchanged in a variant without shadows.
+fn shadowed(light: Light, i: u32, p: vec3<f32>, n: vec3<f32>, c: vec3<f32>) -> vec3<f32> {
+    var out = c;
     //#if shadows
-    return visibility(light, p, n);
-    //#else
-    return 1.0;
+    let code = shadow_of[i];
+    if (code != 0u && any(c > vec3<f32>(0.0))) {
+        out = c * visibility(light, code == SHADOW_CUBE_CODE, p, n);
+    }
     //#endif
+    return out;
 }
 
 fn to_world(p: vec3<f32>) -> vec3<f32> {
@@ -213,14 +162,14 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#if directional_single
     if (counts.x > 0u) {
         let light = light_at(0u);
-        color = color + visible(light, p, n) * directional_contribution(light, obj, form, n, v);
+        color = color + shadowed(light, 0u, p, n, directional_contribution(light, obj, form, n, v));
         next_directional = 1u;
     }
     //#endif
     //#if directional_many
     for (var i = next_directional; i < counts.x; i = i + 1u) {
         let light = light_at(i);
-        color = color + visible(light, p, n) * directional_contribution(light, obj, form, n, v);
+        color = color + shadowed(light, i, p, n, directional_contribution(light, obj, form, n, v));
     }
     //#endif
     //#endif
@@ -230,14 +179,14 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#if point_single
     if (counts.y > 0u) {
         let light = light_at(first_point);
-        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
+        color = color + shadowed(light, first_point, p, n, positional_contribution(light, obj, form, p, n, v));
         next_point = 1u;
     }
     //#endif
     //#if point_many
     for (var i = next_point; i < counts.y; i = i + 1u) {
         let light = light_at(first_point + i);
-        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
+        color = color + shadowed(light, first_point + i, p, n, positional_contribution(light, obj, form, p, n, v));
     }
     //#endif
     //#endif
@@ -247,14 +196,14 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#if spot_single
     if (counts.z > 0u) {
         let light = light_at(first_spot);
-        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
+        color = color + shadowed(light, first_spot, p, n, positional_contribution(light, obj, form, p, n, v));
         next_spot = 1u;
     }
     //#endif
     //#if spot_many
     for (var i = next_spot; i < counts.z; i = i + 1u) {
         let light = light_at(first_spot + i);
-        color = color + visible(light, p, n) * positional_contribution(light, obj, form, p, n, v);
+        color = color + shadowed(light, first_spot + i, p, n, positional_contribution(light, obj, form, p, n, v));
     }
     //#endif
     //#endif

@@ -340,11 +340,41 @@ fn every_shipped_scene_renders() {
         let image = LinearImage::from_linear_rgba8(&render(&scene), background);
         let facing = reference.facing.as_ref().unwrap();
         let (w, h) = (scene.image.width, scene.image.height);
+        // With shadows: where some light is blocked (the reference without shadows differs),
+        // and pixels within 2 of a change of that are a shadow's edge, left out (the map's
+        // texels against the exact edge: tests/shadows.rs bounds those).
+        let shadowed = scene.lights.iter().any(|l| l.casts_shadows()).then(|| {
+            let mut unshadowed = scene.clone();
+            unshadowed.lights = unshadowed
+                .lights
+                .iter()
+                .map(|l| l.shadowed(false))
+                .collect();
+            let open = reference_image(&unshadowed).unwrap();
+            (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .map(|(x, y)| {
+                    (reference.pixel(x, y) - open.pixel(x, y))
+                        .abs()
+                        .max_element()
+                        > 1e-9
+                })
+                .collect::<Vec<bool>>()
+        });
+        let near_shadow_edge = |x: u32, y: u32| {
+            shadowed.as_ref().is_some_and(|s| {
+                let here = s[(y * w + x) as usize];
+                (x.max(2) - 2..=(x + 2).min(w - 1)).any(|i| {
+                    (y.max(2) - 2..=(y + 2).min(h - 1)).any(|j| s[(j * w + i) as usize] != here)
+                })
+            })
+        };
         // Pixels whose whole 3×3 neighbourhood sees a surface turned well towards the eye.
         let interior = |x: u32, y: u32| {
-            (x.max(1) - 1..=(x + 1).min(w - 1)).all(|i| {
-                (y.max(1) - 1..=(y + 1).min(h - 1)).all(|j| facing[(j * w + i) as usize] > 0.3)
-            })
+            !near_shadow_edge(x, y)
+                && (x.max(1) - 1..=(x + 1).min(w - 1)).all(|i| {
+                    (y.max(1) - 1..=(y + 1).min(h - 1)).all(|j| facing[(j * w + i) as usize] > 0.3)
+                })
         };
         let mut errors: Vec<f64> = (0..h)
             .flat_map(|y| (0..w).map(move |x| (x, y)))

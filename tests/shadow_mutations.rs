@@ -32,6 +32,25 @@ fn shadow_probes_fail() -> Option<String> {
     }
     let two = shadow_scene(vec![spot(), point().intensity(0.5)], ShadingMode::Phong);
     scenes.push(("spot and point".into(), two));
+    // A point light whose shadow falls on its cube's −z face.
+    let behind = shade::scene::Light::point(glam::DVec3::new(0.5, 4.0, 3.5)).shadowed(true);
+    scenes.push((
+        "point, −z face".into(),
+        shadow_scene(vec![behind], ShadingMode::Phong),
+    ));
+    // A small sphere near the corner of the view: its shadow lies near the map's edge.
+    for (name, light) in [
+        ("directional, map edge", directional()),
+        ("spot, map edge", spot()),
+    ] {
+        let mut s = shadow_scene(vec![light], ShadingMode::Phong);
+        s.objects.push(
+            shade::scene::Object::new(shade::scene::MeshSource::sphere(24))
+                .scale(0.4)
+                .translate(glam::DVec3::new(5.0, 0.5, -3.5)),
+        );
+        scenes.push((name.into(), s));
+    }
     for (name, s) in &scenes {
         let v = compare(s, &render(s), TOLERANCE);
         if v.interior_over > 0 || v.edge_wrong_share() > 0.35 {

@@ -61,7 +61,12 @@ fn a_huge_plane_under_a_directional_light() {
     );
     scene.objects[0] = Object::new(MeshSource::plane()).scale(1e6);
     scene.camera.far = 1e7;
-    let v = row("1e6 plane, default fit", &scene);
+    assert_finite("1e6 plane", &scene);
+    // Vertices 1e6 away keep f32 depths only to about 0.06 units, which the normal offset's
+    // rounding allowance covers; it moves the shadow's edge by up to 4 pixels here, so the
+    // interior keeps 5 pixels from edges in this row.
+    let v = probe::compare_within(&scene, &render(&scene), TOLERANCE, 5);
+    println!("1e6 plane, default fit (interior 5 pixels from edges): {v}");
     assert_eq!(v.interior_over, 0, "{v}");
     assert!(v.shadowed > 300, "{v}");
     assert!(v.edge_wrong_share() < 0.2, "{v}");

@@ -75,7 +75,9 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
     }
     // Exactly one directional light: straight-line code, no loop over the light array.
     assert!(
-        wgsl.contains("directional_contribution(light_at(0u)") && !wgsl.contains("for ("),
+        wgsl.contains("let light = light_at(0u);")
+            && wgsl.contains("directional_contribution(light, ")
+            && !wgsl.contains("for ("),
         "{wgsl}"
     );
     let full = &code(&general[0].1);

@@ -80,7 +80,8 @@ impl Renderer {
 
     /// Checks `scene` ([`Scene::validate`]), uploads its meshes (reading model files), builds
     /// the pipelines its objects need and writes its uniforms for a target of the scene's image
-    /// size: a draw right after it is correct.
+    /// size: a draw right after it is correct. With lights that cast shadows it also draws their
+    /// shadow maps, in a submission of its own on `queue` (docs/shadows.md).
     ///
     /// # Errors
     /// [`RenderError::Scene`] for a value out of range; [`RenderError::OverBudget`] for meshes
@@ -101,7 +102,8 @@ impl Renderer {
     /// writes only; a change that needs other shader variants (a new kind of light, ambient
     /// appearing, the eye entering a closed mesh, ...) builds those pipelines; other objects or
     /// meshes, or more lights than the buffers hold, prepare the scene again. The caller never
-    /// has to.
+    /// has to. Shadow maps are drawn again (a submission of its own on `queue`, ahead of the
+    /// caller's) only when a shadowed light's view or an object moved.
     ///
     /// # Errors
     /// As [`Renderer::prepare`]; [`RenderError::TooLarge`] for a size with a zero side.

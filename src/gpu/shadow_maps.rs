@@ -9,17 +9,19 @@
 //! (its own submission on the caller's queue, ahead of the caller's frame); an update that
 //! changes neither (the next tile of a tiled image, a light's colour) draws nothing.
 
-use super::shadow_views::{light_views, shadow_code, Bounds, View, MAX_SINGLE_MAP_CONE_DEG};
-use super::uniforms::{sorted_lights, FacetVertex, ShadowViewRaw, SmoothVertex};
+use super::shadow_views::{light_views, shadow_code, Bounds, MAX_SINGLE_MAP_CONE_DEG};
+use super::uniforms::{
+    sorted_lights, FacetVertex, ShadowViewRaw, SmoothVertex, MAX_SHADOW_VIEWS, SHADOW_CUBE_CODE,
+};
 use crate::scene::{Light, Scene};
 
 /// The normal offset's allowance for f32 rounding, in units in the last place of the scene's
 /// largest camera-relative coordinate: positions (and the depths rasterised from them) of
-/// triangles that reach that far are only that exact. Nothing for ordinary scenes (6e-7 units
-/// at 10); 0.06 units for a plane 1e6 wide, which then matches the reference away from edges
-/// (stability matrix, "huge plane"; 2 or 4 ulps measured too much: the sphere's contact shadow
-/// opened).
-const SLACK_ULPS: f64 = 1.0;
+/// triangles that reach that far are only that exact. Nothing for ordinary scenes (1e-6 units
+/// at 10); 0.12 units for a plane 1e6 wide, which then matches the reference 5 pixels from
+/// shadow edges (stability matrix, "huge plane"). One ulp sufficed on Vulkan; wgpu's GL backend
+/// maps depth through `2z − w`, and needed two (measured: one left half the plane speckled).
+const SLACK_ULPS: f64 = 2.0;
 
 /// The depth format of the maps.
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -60,6 +62,16 @@ pub(crate) fn shadow_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             },
             wgpu::BindGroupLayoutEntry {
                 binding: 2,
+                visibility: stages,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 3,
                 visibility: stages,
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Storage { read_only: true },
@@ -155,30 +167,46 @@ pub(crate) struct Caster<'a> {
 #[derive(Debug)]
 pub(crate) struct ShadowMaps {
     resolution: u32,
+    /// The sampler filters (PCF) or takes the nearest texel (hard).
+    filtered: bool,
     /// Views each shadowed light needs, in sorted-light order (0 for the others).
     counts: Vec<usize>,
     layers: Vec<wgpu::TextureView>,
+    /// The lit shaders' views (one per shadowed light) and each sorted light's code.
     views_buffer: wgpu::Buffer,
+    codes_buffer: wgpu::Buffer,
+    /// The shadow pass's views, one per layer.
     pass_buffer: wgpu::Buffer,
     pass_stride: u64,
     pass_group: wgpu::BindGroup,
     group: wgpu::BindGroup,
-    /// The views as last written, and each sorted light's `LightRaw::shadow` code.
+    /// The lit shaders' views and the pass's views as last written, and each sorted light's
+    /// `LightRaw::shadow` code, and what the shaders branch on: 0 no map, 1 one, 2 a cube.
+    lit: Vec<ShadowViewRaw>,
     raw: Vec<ShadowViewRaw>,
     codes: Vec<u32>,
+    kinds: Vec<u32>,
     /// What the maps were last drawn from (views and object uniforms): drawn again only when
     /// it changes.
     drawn_from: Vec<u8>,
     scratch: Vec<u8>,
 }
 
-/// The layer counts of `scene`'s sorted lights, cut to the device's `max_layers` (lights past
-/// it cast no shadow; a warning says so).
+/// The layer counts of `scene`'s sorted lights, cut to the device's `max_layers` and to
+/// [`MAX_SHADOW_VIEWS`] shadowed lights (lights past them cast no shadow; a warning says so).
 fn layer_counts(scene: &Scene, max_layers: usize) -> Vec<usize> {
-    let mut total = 0;
+    let (mut total, mut lights) = (0, 0);
     sorted_lights(&scene.lights)
         .map(|l| {
             let n = views_of(l);
+            if n > 0 && lights == MAX_SHADOW_VIEWS as usize {
+                log::warn!(
+                    "more than {MAX_SHADOW_VIEWS} lights cast shadows: a {} light casts none",
+                    l.kind_name()
+                );
+                return 0;
+            }
+            lights += usize::from(n > 0);
             if total + n > max_layers {
                 if n > 0 {
                     log::warn!(
@@ -192,6 +220,15 @@ fn layer_counts(scene: &Scene, max_layers: usize) -> Vec<usize> {
             n
         })
         .collect()
+}
+
+/// The layers to allocate for `needed`: wgpu's GL backend guesses a texture's kind from its
+/// shape (wgpu-hal 30 `get_info_from_desc`): one layer makes a plain 2-D texture and a multiple
+/// of six (square) a cube map, neither of which can be sampled as a 2-D array (every comparison
+/// then fails: all in shadow, measured). A spare layer avoids both.
+fn gl_safe_layers(needed: usize) -> u32 {
+    let n = needed.max(2);
+    (if n.is_multiple_of(6) { n + 1 } else { n }) as u32
 }
 
 impl ShadowMaps {
@@ -217,7 +254,7 @@ impl ShadowMaps {
             size: wgpu::Extent3d {
                 width: resolution,
                 height: resolution,
-                depth_or_array_layers: total as u32,
+                depth_or_array_layers: gl_safe_layers(total),
             },
             mip_level_count: 1,
             sample_count: 1,
@@ -242,12 +279,18 @@ impl ShadowMaps {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
+        let filter = if scene.shadows.filter.kernel() > 1 {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shade shadow compare"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,
             address_mode_v: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Nearest,
-            min_filter: wgpu::FilterMode::Nearest,
+            // PCF filters linearly between texels (mesh.wgsl `visibility`); hard takes one.
+            mag_filter: filter,
+            min_filter: filter,
             // Reversed depth: lit where the point is at least as near the light as the map.
             compare: Some(wgpu::CompareFunction::GreaterEqual),
             ..Default::default()
@@ -255,7 +298,13 @@ impl ShadowMaps {
         let view_size = std::mem::size_of::<ShadowViewRaw>() as u64;
         let views_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shade shadow views"),
-            size: view_size * total as u64,
+            size: view_size * u64::from(MAX_SHADOW_VIEWS),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let codes_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shade shadow codes"),
+            size: 4 * counts.len().max(1) as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -295,18 +344,26 @@ impl ShadowMaps {
                     binding: 2,
                     resource: views_buffer.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: codes_buffer.as_entire_binding(),
+                },
             ],
         });
         Some(Self {
             resolution,
+            filtered: filter == wgpu::FilterMode::Linear,
             codes: vec![0; counts.len()],
+            kinds: vec![0; counts.len()],
             counts,
             layers,
             views_buffer,
+            codes_buffer,
             pass_buffer,
             pass_stride,
             pass_group,
             group,
+            lit: Vec::with_capacity(total),
             raw: Vec::with_capacity(total),
             drawn_from: Vec::new(),
             scratch: Vec::new(),
@@ -321,6 +378,7 @@ impl ShadowMaps {
             Some(m) => {
                 m.counts == counts
                     && m.resolution == scene.shadows.resolution.clamp(1, device_max.0)
+                    && m.filtered == (scene.shadows.filter.kernel() > 1)
             }
         }
     }
@@ -350,13 +408,15 @@ impl ShadowMaps {
             bounds.f32_slack(eye, SLACK_ULPS),
         );
         self.raw.clear();
+        self.lit.clear();
         for (i, light) in sorted_lights(&scene.lights).enumerate() {
+            self.kinds[i] = 0;
             if self.counts[i] == 0 {
                 self.codes[i] = 0;
                 continue;
             }
-            let first = self.raw.len();
-            let views: Vec<View> = light_views(
+            let first_layer = self.raw.len();
+            let (views, cube) = light_views(
                 light,
                 &scene.shadows,
                 self.resolution,
@@ -364,11 +424,24 @@ impl ShadowMaps {
                 &scene.camera,
                 aspect,
             );
-            self.raw
-                .extend(views.iter().map(|v| v.raw(eye, offset, self.resolution)));
-            self.codes[i] = shadow_code(first, views.len());
+            let Some(first) = views.first() else {
+                self.codes[i] = 0;
+                continue;
+            };
+            self.codes[i] = shadow_code(Some(self.lit.len()));
+            self.kinds[i] = if cube.is_some() { SHADOW_CUBE_CODE } else { 1 };
+            self.lit
+                .push(first.raw(eye, offset, self.resolution, (cube, first_layer)));
+            self.raw.extend(
+                views
+                    .iter()
+                    .map(|v| v.raw(eye, offset, self.resolution, (None, first_layer))),
+            );
         }
-        queue.write_buffer(&self.views_buffer, 0, bytemuck::cast_slice(&self.raw));
+        if !self.lit.is_empty() {
+            queue.write_buffer(&self.views_buffer, 0, bytemuck::cast_slice(&self.lit));
+        }
+        queue.write_buffer(&self.codes_buffer, 0, bytemuck::cast_slice(&self.kinds));
         self.scratch.clear();
         for v in &self.raw {
             self.scratch.extend_from_slice(bytemuck::bytes_of(v));
@@ -441,5 +514,28 @@ impl ShadowMaps {
         }
         queue.submit([encoder.finish()]);
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layer_counts_avoid_the_shapes_gl_takes_for_other_kinds() {
+        assert_eq!(
+            [1, 2, 5, 6, 7, 12, 13].map(gl_safe_layers),
+            [2, 2, 5, 7, 7, 13, 13]
+        );
+    }
+
+    #[test]
+    fn views_per_light() {
+        use glam::DVec3;
+        assert_eq!(views_of(&Light::point(DVec3::ZERO)), 0);
+        assert_eq!(views_of(&Light::point(DVec3::ZERO).shadowed(true)), 6);
+        let spot = |cone| Light::spot(DVec3::ZERO, -DVec3::Y, cone).shadowed(true);
+        assert_eq!((views_of(&spot(60.0)), views_of(&spot(60.5))), (1, 6));
+        assert_eq!(views_of(&Light::directional(-DVec3::Y).shadowed(true)), 1);
     }
 }

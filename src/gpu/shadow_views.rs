@@ -15,7 +15,7 @@
 
 use glam::{DMat4, DVec3};
 
-use super::uniforms::{ShadowViewRaw, SHADOW_CUBE};
+use super::uniforms::ShadowViewRaw;
 use crate::scene::{Camera, Light, ShadowSettings};
 
 /// The widest spotlight cone given one perspective map; wider cones get a cube.
@@ -116,12 +116,14 @@ pub(crate) struct View {
 
 impl View {
     /// The uniform, made camera-relative for `eye`; the normal offset is `offset_texels`
-    /// texels plus `slack` world units (the f32 rounding of the scene's coordinates).
+    /// texels plus `slack` world units (the f32 rounding of the scene's coordinates). `cube`:
+    /// the light's six faces start at layer `first_layer` (else its one map is that layer).
     pub(crate) fn raw(
         &self,
         eye: DVec3,
         (offset_texels, slack): (f64, f64),
         resolution: u32,
+        (cube, first_layer): (Option<Cube>, usize),
     ) -> ShadowViewRaw {
         let relative = self.world_to_clip * DMat4::from_translation(eye);
         ShadowViewRaw {
@@ -132,8 +134,26 @@ impl View {
                 offset_texels as f32,
                 1.0 / resolution as f32,
             ],
+            cube: match cube {
+                Some(c) => [
+                    c.inv_tan_half as f32,
+                    c.near as f32,
+                    first_layer as f32,
+                    1.0,
+                ],
+                None => [0.0, 0.0, first_layer as f32, 0.0],
+            },
         }
     }
+}
+
+/// A cube's projection, the same for its six faces (shaders/mesh.wgsl `visibility` projects
+/// onto the face itself: `ndc = (p·R, p·U) · inv_tan_half / ma`, depth `near / ma`, with `ma`
+/// the distance along the face's axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Cube {
+    pub inv_tan_half: f64,
+    pub near: f64,
 }
 
 /// The views of `light` (none for a light that casts no shadows), for maps of `resolution`
@@ -145,9 +165,9 @@ pub(crate) fn light_views(
     bounds: Bounds,
     camera: &Camera,
     aspect: f64,
-) -> Vec<View> {
+) -> (Vec<View>, Option<Cube>) {
     if !light.casts_shadows() || bounds.is_empty() {
-        return Vec::new();
+        return (Vec::new(), None);
     }
     // Taps reach this many texels past the centre; the map keeps a texel more of margin.
     let margin = f64::from(settings.filter.kernel() / 2 + 1);
@@ -167,41 +187,46 @@ pub(crate) fn light_views(
             ..
         } if cone_deg <= MAX_SINGLE_MAP_CONE_DEG => {
             let tan_half = widen(cone_deg.max(0.5).to_radians().tan());
-            vec![perspective(
+            let view = perspective(
                 position,
                 direction.normalize(),
                 tan_half,
                 bounds,
                 resolution,
-            )]
+            );
+            (vec![view], None)
         }
         Light::Spot { position, .. } | Light::Point { position, .. } => {
             let tan_half = widen(1.0);
-            CUBE_FACES
+            let cube = Cube {
+                inv_tan_half: 1.0 / tan_half,
+                near: near_of(position, bounds),
+            };
+            let faces = CUBE_FACES
                 .iter()
                 .map(|&axis| perspective(position, axis, tan_half, bounds, resolution))
-                .collect()
+                .collect();
+            (faces, Some(cube))
         }
-        Light::Directional { direction, .. } => vec![orthographic(
-            direction.normalize(),
-            settings,
-            resolution,
-            bounds,
-            camera,
-            aspect,
-            margin,
-        )],
+        Light::Directional { direction, .. } => (
+            vec![orthographic(
+                direction.normalize(),
+                settings,
+                resolution,
+                bounds,
+                camera,
+                aspect,
+                margin,
+            )],
+            None,
+        ),
     }
 }
 
-/// The light's [`LightRaw::shadow`](super::uniforms::LightRaw::shadow) code for views starting
-/// at `first` (`count` of them).
-pub(crate) fn shadow_code(first: usize, count: usize) -> u32 {
-    match count {
-        0 => 0,
-        6 => (first as u32 + 1) | SHADOW_CUBE,
-        _ => first as u32 + 1,
-    }
+/// The light's [`LightRaw::shadow`](super::uniforms::LightRaw::shadow) code: 1 + the index of
+/// its entry in the lit shaders' views, 0 for none.
+pub(crate) fn shadow_code(view: Option<usize>) -> u32 {
+    view.map_or(0, |v| v as u32 + 1)
 }
 
 /// The cube faces' axes, in the order of WGSL `cube_face`.
@@ -223,6 +248,14 @@ fn up_for(forward: DVec3) -> DVec3 {
     }
 }
 
+/// A perspective map's near plane: casters nearer the light are not drawn. A thousandth of the
+/// scene's reach from the light: depth near the light then keeps its precision where the
+/// backend maps depth through [−1, 1] (wgpu's GL backend: `2z − w` cancels for a tiny near,
+/// and a millionth made every spotlit plane shadow itself there).
+fn near_of(position: DVec3, bounds: Bounds) -> f64 {
+    (bounds.farthest_from(position) * 1e-3).max(1e-12)
+}
+
 fn perspective(
     position: DVec3,
     forward: DVec3,
@@ -231,8 +264,7 @@ fn perspective(
     resolution: u32,
 ) -> View {
     let view = DMat4::look_to_rh(position, forward, up_for(forward));
-    // Casters nearer than this to the light are not drawn: a millionth of the scene's reach.
-    let near = (bounds.farthest_from(position) * 1e-6).max(1e-12);
+    let near = near_of(position, bounds);
     let proj = DMat4::perspective_infinite_reverse_rh(2.0 * tan_half.atan(), 1.0, near);
     View {
         world_to_clip: proj * view,
@@ -427,7 +459,7 @@ mod tests {
     #[test]
     fn a_spot_map_looks_down_its_axis_with_depth_one_near_the_light() {
         let light = Light::spot(DVec3::new(0.0, 4.0, 0.0), -DVec3::Y, 30.0).shadowed(true);
-        let views = light_views(
+        let (views, cube) = light_views(
             &light,
             &ShadowSettings::default(),
             1024,
@@ -435,7 +467,7 @@ mod tests {
             &Camera::default(),
             1.0,
         );
-        assert_eq!(views.len(), 1);
+        assert_eq!((views.len(), cube), (1, None));
         let below = project(&views[0], DVec3::ZERO);
         assert!(below.x.abs() < 1e-12 && below.y.abs() < 1e-12, "{below}");
         let nearer = project(&views[0], DVec3::new(0.0, 2.0, 0.0));
@@ -453,20 +485,26 @@ mod tests {
         let s = ShadowSettings::default();
         let cam = Camera::default();
         let point = Light::point(DVec3::ZERO).shadowed(true);
-        assert_eq!(light_views(&point, &s, 64, unit_box(), &cam, 1.0).len(), 6);
+        let (faces, cube) = light_views(&point, &s, 64, unit_box(), &cam, 1.0);
+        assert_eq!(faces.len(), 6);
+        // Each face is 90° widened by the filter's reach (2 texels of 64 each side).
+        let cube = cube.unwrap();
+        assert!((cube.inv_tan_half - 60.0 / 64.0).abs() < 1e-12, "{cube:?}");
         let wide = Light::spot(DVec3::ZERO, DVec3::Y, 80.0).shadowed(true);
-        assert_eq!(light_views(&wide, &s, 64, unit_box(), &cam, 1.0).len(), 6);
+        assert_eq!(light_views(&wide, &s, 64, unit_box(), &cam, 1.0).0.len(), 6);
         let off = Light::point(DVec3::ZERO);
-        assert!(light_views(&off, &s, 64, unit_box(), &cam, 1.0).is_empty());
-        assert_eq!(shadow_code(0, 6), 1 | SHADOW_CUBE);
-        assert_eq!(shadow_code(3, 1), 4);
-        assert_eq!(shadow_code(3, 0), 0);
+        assert!(light_views(&off, &s, 64, unit_box(), &cam, 1.0)
+            .0
+            .is_empty());
+        assert_eq!(shadow_code(Some(0)), 1);
+        assert_eq!(shadow_code(Some(3)), 4);
+        assert_eq!(shadow_code(None), 0);
     }
 
     #[test]
     fn each_cube_face_sees_its_own_axis_at_its_centre() {
         let point = Light::point(DVec3::new(1.0, 2.0, 3.0)).shadowed(true);
-        let views = light_views(
+        let (views, _) = light_views(
             &point,
             &ShadowSettings::default(),
             256,
@@ -507,7 +545,8 @@ mod tests {
             bounds,
             &camera,
             4.0 / 3.0,
-        )[0];
+        )
+        .0[0];
         // The visible patch of the plane, not the plane: texels of centimetres, not kilometres.
         assert!(view.texel_base < 0.1, "texel {}", view.texel_base);
         // The sphere's top, its foot and the plane under the eye are on the map and in depth
@@ -531,7 +570,8 @@ mod tests {
             alone,
             &camera,
             4.0 / 3.0,
-        )[0];
+        )
+        .0[0];
         assert!(
             tight.texel_base < view.texel_base,
             "{} {}",
@@ -543,7 +583,7 @@ mod tests {
             distance: Some(2.0),
             ..ShadowSettings::default()
         };
-        let cut = light_views(&light, &near_only, 1024, bounds, &camera, 4.0 / 3.0)[0];
+        let cut = light_views(&light, &near_only, 1024, bounds, &camera, 4.0 / 3.0).0[0];
         assert!(
             cut.texel_base < view.texel_base,
             "{} {}",

@@ -30,7 +30,7 @@ pub const TONE_NONE: u32 = 2;
 pub const UNIFORM_LIGHTS: u32 = 256;
 
 /// The constants shared with WGSL, by name, for the reflection test.
-pub const SHARED_CONSTANTS: [(&str, u32); 10] = [
+pub const SHARED_CONSTANTS: [(&str, u32); 11] = [
     ("UNIFORM_LIGHTS", UNIFORM_LIGHTS),
     ("TONE_CLAMP", TONE_CLAMP),
     ("TONE_REINHARD", TONE_REINHARD),
@@ -40,7 +40,8 @@ pub const SHARED_CONSTANTS: [(&str, u32); 10] = [
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
     ("SPECULAR_PHONG", SPECULAR_PHONG),
     ("SPECULAR_BLINN_PHONG", SPECULAR_BLINN_PHONG),
-    ("SHADOW_CUBE", SHADOW_CUBE),
+    ("MAX_SHADOW_VIEWS", MAX_SHADOW_VIEWS),
+    ("SHADOW_CUBE_CODE", SHADOW_CUBE_CODE),
 ];
 
 /// WGSL `Frame`.
@@ -167,23 +168,30 @@ pub struct LightRaw {
     pub cos_inner: f32,
     /// c1, c2, c3.
     pub attenuation: [f32; 3],
-    /// 0: no shadow; else 1 + the index of its first shadow view, with
-    /// [`SHADOW_CUBE`] set when it has six (a cube: point lights and wide spots).
+    /// 0: no shadow; else 1 + the index of its [`ShadowViewRaw`] (the lit shaders' views).
     pub shadow: u32,
 }
 
-/// The bit of [`LightRaw::shadow`] saying the light's map is a cube of six views.
-pub const SHADOW_CUBE: u32 = 1 << 31;
+/// The lit shaders' shadow views (one per light that casts shadows): a uniform array of this
+/// many. 128 × 96 bytes = 12 KiB, within the 16 KiB every backend has.
+pub const MAX_SHADOW_VIEWS: u32 = 128;
+
+/// The shaders' per-light shadow kind (WGSL `shadow_of`): 0 no map, 1 one map, this a cube.
+pub const SHADOW_CUBE_CODE: u32 = 2;
 
 /// WGSL `ShadowView`: one shadow map's view (a layer of the shadow texture).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct ShadowViewRaw {
-    /// Camera-relative world → the light's clip space (reversed depth).
+    /// Camera-relative world → the light's clip space (reversed depth): the map's, or for a
+    /// cube its +x face's (the shader projects onto each face itself).
     pub view_proj: [[f32; 4]; 4],
     /// x, y: a texel's world size at the point is `x + y · clip.w`; z: the normal offset in
     /// texels; w: one texel in texture coordinates (1 / resolution).
     pub texel: [f32; 4],
+    /// x: 1 / tan of a cube face's half angle, y: its near plane (a cube); z: the first layer;
+    /// w: 1 for a cube of six layers, 0 for one map.
+    pub cube: [f32; 4],
 }
 
 /// WGSL `Object`.

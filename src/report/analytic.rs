@@ -5,7 +5,8 @@
 //! sphere, the torus of radii [`TORUS_MAJOR_RADIUS`] and [`TORUS_MINOR_RADIUS`] around +y, the
 //! 2×2 square in XZ; the cube, exact as a mesh, is cast as itself), placed by its object's transform. Through the centre of each pixel a ray is
 //! cast with the scene's camera; at the nearest hit the exact normal of the true surface (turned to
-//! face the eye, as the GPU lights both sides) is lit by [`shade_clamped`] with the scene's lights,
+//! face the eye, as the GPU lights both sides) is lit by [`shade_clamped`] with the scene's lights
+//! (a light that casts shadows adds its term only where a shadow ray to it meets no true surface),
 //! ambient light, the object's material and the scene's specular form. The result is a linear float
 //! image ([`LinearImage`]) with a coverage mask.
 //!
@@ -38,9 +39,9 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use super::metrics::LinearImage;
 use super::ReportError;
-use crate::lighting::shade_clamped;
+use crate::lighting::{light_contribution, shade_clamped};
 use crate::mesh::{TORUS_MAJOR_RADIUS, TORUS_MINOR_RADIUS};
-use crate::scene::{BuiltinMesh, MeshSource, Object, Scene};
+use crate::scene::{BuiltinMesh, Light, MeshSource, Object, Scene};
 
 /// An analytic surface in its model space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -338,16 +339,58 @@ fn shade_ray(scene: &Scene, placed: &[Placed], dir: DVec3) -> Option<(DVec3, f64
     if n.dot(eye - p) < 0.0 {
         n = -n;
     }
-    let color = shade_clamped(
-        &scene.ambient,
-        &scene.lights,
-        &scene.materials[material].1,
-        scene.shading.specular,
-        p,
-        n,
-        eye,
-    );
+    let m = &scene.materials[material].1;
+    let color = if scene.lights.iter().any(Light::casts_shadows) {
+        // Each light's term times its exact visibility: a shadow ray against the true surfaces.
+        let lit = scene
+            .lights
+            .iter()
+            .fold(scene.ambient.radiance() * m.ka, |acc, light| {
+                if blocked(placed, light, p) {
+                    acc
+                } else {
+                    acc + light_contribution(light, m, scene.shading.specular, p, n, eye)
+                }
+            });
+        lit.clamp(DVec3::ZERO, DVec3::ONE)
+    } else {
+        shade_clamped(
+            &scene.ambient,
+            &scene.lights,
+            m,
+            scene.shading.specular,
+            p,
+            n,
+            eye,
+        )
+    };
     Some((color, n.dot(-dir)))
+}
+
+/// Whether a true surface lies between `p` and `light` (never for a light without shadows).
+/// The ray starts a hair (1e-9 of the distance, at least 1e-9) off `p`, so that the surface
+/// `p` lies on is not hit at the start but is where it curves back (the torus shadows itself).
+fn blocked(placed: &[Placed], light: &Light, p: DVec3) -> bool {
+    if !light.casts_shadows() {
+        return false;
+    }
+    let (dir, reach) = match *light {
+        Light::Directional { direction, .. } => (-direction.normalize(), f64::INFINITY),
+        Light::Point { position, .. } | Light::Spot { position, .. } => {
+            let to = position - p;
+            let d = to.length();
+            if d < crate::lighting::MIN_LIGHT_DISTANCE {
+                return false;
+            }
+            (to / d, d)
+        }
+    };
+    let start = (1e-9 * reach.min(1e9)).max(1e-9);
+    let origin = p + dir * start;
+    placed.iter().any(|o| {
+        o.hit(origin, dir)
+            .is_some_and(|(s, _, _)| s > 0.0 && s < reach - 2.0 * start)
+    })
 }
 
 #[cfg(test)]
@@ -415,5 +458,75 @@ mod tests {
         assert!((t - 4.0).abs() < 1e-12 && (n - DVec3::Z).length() < 1e-12);
         let (t, _) = Surface::Sphere.intersect(DVec3::ZERO, DVec3::X).unwrap();
         assert!((t - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shadows_of_a_sphere_and_a_torus_over_the_square_are_exact() {
+        use crate::scene::{Light, MeshSource, Object};
+        // Looking down at the square (scaled 4) with a sphere or a torus (scaled 0.5) 5 above it,
+        // the light travelling along (-0.3, -1, 0): the shadow's centre falls at (-1.5, 0, 0).
+        // Under the sphere it is dark (ambient only); the torus's hole lets the light through
+        // there, its tube's shadow is a ring around it.
+        let light = Light::directional(DVec3::new(-0.3, -1.0, 0.0));
+        for (caster, centre_lit) in [
+            (MeshSource::sphere(32), false),
+            (MeshSource::torus(32), true),
+        ] {
+            let mut scene = Scene::default();
+            (scene.image.width, scene.image.height) = (81, 81);
+            scene.camera.eye = DVec3::new(0.0, 10.0, 0.0);
+            scene.camera.target = DVec3::ZERO;
+            scene.camera.up = DVec3::new(0.0, 0.0, -1.0);
+            scene.ambient.intensity = 0.25;
+            scene.lights = vec![light.shadowed(true)];
+            scene.objects = vec![
+                Object::new(MeshSource::plane()).scale(4.0),
+                Object::new(caster)
+                    .scale(0.5)
+                    .translate(DVec3::new(0.0, 5.0, 0.0)),
+            ];
+            let shadowed = reference_image(&scene).unwrap();
+            let mut open = scene.clone();
+            open.lights = vec![light];
+            let lit = reference_image(&open).unwrap();
+            let ambient = 0.25 * scene.materials[0].1.ka.x;
+            // The pixel whose ray meets the plane nearest a point.
+            let at = |x: f64, z: f64| {
+                let rays = pixel_rays(&scene);
+                let best = (0..rays.len())
+                    .min_by(|&i, &j| {
+                        let hit = |k: usize| {
+                            let d = rays[k];
+                            let p = scene.camera.eye + d * (-scene.camera.eye.y / d.y);
+                            p.distance(DVec3::new(x, 0.0, z))
+                        };
+                        hit(i).total_cmp(&hit(j))
+                    })
+                    .unwrap();
+                ((best % 81) as u32, (best / 81) as u32)
+            };
+            let (cx, cy) = at(-1.5, 0.0);
+            let (centre, centre_open) = (shadowed.pixel(cx, cy).x, lit.pixel(cx, cy).x);
+            if centre_lit {
+                assert_eq!(
+                    centre, centre_open,
+                    "the torus's hole lets the light through"
+                );
+                let (tx, ty) = at(-1.5, 0.5);
+                assert!(
+                    (shadowed.pixel(tx, ty).x - ambient).abs() < 1e-12,
+                    "the tube's shadow"
+                );
+            } else {
+                assert!(
+                    (centre - ambient).abs() < 1e-12,
+                    "under the sphere: {centre}"
+                );
+                assert!(centre_open > ambient + 0.1);
+            }
+            // Far from the shadow the light is never blocked.
+            let (fx, fy) = at(1.5, 1.5);
+            assert_eq!(shadowed.pixel(fx, fy), lit.pixel(fx, fy));
+        }
     }
 }

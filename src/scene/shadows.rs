@@ -12,7 +12,7 @@ pub const MIN_SHADOW_RESOLUTION: u32 = 1;
 /// The largest accepted map resolution; the device's largest 2-D texture may bound it further
 /// (the renderer then uses that, [`crate::RenderError`] is never raised for it).
 pub const MAX_SHADOW_RESOLUTION: u32 = 16384;
-/// The widest percentage-closer filter kernel (taps per side).
+/// The widest percentage-closer filter kernel (texels per side).
 pub const MAX_PCF_KERNEL: u32 = 9;
 /// The largest accepted bias, in texels.
 pub const MAX_SHADOW_BIAS: f64 = 16.0;
@@ -22,10 +22,11 @@ pub const MAX_SHADOW_BIAS: f64 = 16.0;
 pub enum ShadowFilter {
     /// One depth comparison: visibility is 0 or 1, with texel-sized stair steps at the edge.
     Hard,
-    /// Percentage-closer filtering: the mean of `kernel × kernel` comparisons one texel apart
-    /// (`kernel` odd, 3..=[`MAX_PCF_KERNEL`]): soft edges `kernel` texels wide.
+    /// Percentage-closer filtering over the `kernel × kernel` texels around the point, weighted
+    /// by a tent (`(kernel − 1)²` bilinear comparisons; `kernel` odd, 3..=[`MAX_PCF_KERNEL`]):
+    /// soft edges about `kernel` texels wide.
     Pcf {
-        /// Taps per side.
+        /// Texels per side.
         kernel: u32,
     },
 }
@@ -38,7 +39,7 @@ impl Default for ShadowFilter {
 }
 
 impl ShadowFilter {
-    /// Taps per side: 1 for [`ShadowFilter::Hard`].
+    /// Texels per side: 1 for [`ShadowFilter::Hard`].
     #[must_use]
     pub fn kernel(self) -> u32 {
         match self {
@@ -47,7 +48,7 @@ impl ShadowFilter {
         }
     }
 
-    /// The filter with `kernel` taps per side: hard for 1.
+    /// The filter over `kernel` texels per side: hard for 1.
     #[must_use]
     pub fn with_kernel(kernel: u32) -> Self {
         match kernel {
@@ -73,8 +74,8 @@ impl ShadowFilter {
 /// filter's reach and a texel is measured in world units at the point (`2 d tan(fov/2) / res`
 /// for a perspective map at distance `d`, the map's width over `res` for a directional one). A
 /// plane then never shadows itself at any light angle: the stored depth within `r + 0.5` texels
-/// of the point differs from the plane's by at most `(r + 0.5) t tan θ`, and the offset raises
-/// the point by `(r + 0.5) t / cos θ` along the light (docs/shadows.md). `bias` (default 1)
+/// of the point differs from the plane's by at most `(r + 0.5) t tan θ`, and the offset brings
+/// the point `(r + 0.5) t / cos θ` nearer the light (docs/shadows.md). `bias` (default 1)
 /// covers depth quantisation and curved surfaces; the price is that shadows start up to
 /// `(r + 0.5 + bias)` texels from a contact (peter-panning, measured in tests/shadows.rs).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -129,7 +129,13 @@ pub fn compare_mode(scene: &Scene, image: &image::RgbaImage, tolerance: f64) -> 
     compare_within(scene, image, tolerance, 4)
 }
 
-fn compare_within(scene: &Scene, image: &image::RgbaImage, tolerance: f64, radius: i32) -> Verdict {
+/// [`compare`] with interior pixels `radius` pixels from any edge.
+pub fn compare_within(
+    scene: &Scene,
+    image: &image::RgbaImage,
+    tolerance: f64,
+    radius: i32,
+) -> Verdict {
     let vis = visibility_reference(scene);
     let occluders = Occluders::of_scene(scene).expect("built-in meshes");
     let (w, h) = (scene.image.width as i32, scene.image.height as i32);

@@ -73,7 +73,7 @@ fn shadow_view_matches_wgsl() {
     check(
         "ShadowView",
         size_of::<ShadowViewRaw>(),
-        fields!(ShadowViewRaw: view_proj, texel),
+        fields!(ShadowViewRaw: view_proj, texel, cube),
     );
 }
 

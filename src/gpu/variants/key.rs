@@ -146,7 +146,7 @@ pub struct FeatureKey {
     /// Some light casts shadows: lights' terms are multiplied by their visibility from a shadow
     /// map (bind group 3).
     pub shadows: bool,
-    /// Taps per side of the shadow maps' filter (1: hard); 0 without shadows.
+    /// Texels per side of the shadow maps' filter (1: hard); 0 without shadows.
     pub shadow_kernel: u8,
     /// Back faces can be seen and need their own colour (Gouraud on an open mesh, or with the eye
     /// inside the object's bounds).
@@ -192,7 +192,7 @@ pub(crate) struct SceneFeatures {
     pub attenuation: bool,
     pub spot_smooth: bool,
     pub ambient: bool,
-    /// The shadow filter's taps per side, if some light casts shadows.
+    /// The shadow filter's texels per side, if some light casts shadows.
     pub shadow_kernel: Option<u8>,
 }
 
@@ -399,6 +399,7 @@ impl FeatureKey {
         add(self.spot_smooth && self.spot.0 > 0, "spot_smooth");
         add(self.ambient, "ambient");
         add(self.shadows, "shadows");
+        add(self.shadows && self.shadow_kernel > 1, "shadow_pcf");
         add(self.two_sided, "two_sided");
         add(self.geometric_normal, "geometric_normal");
         add(self.vertex_color, "vertex_color");
@@ -444,6 +445,7 @@ impl FeatureKey {
             // Nor are the texture bindings and the interpolation: they are the object's.
             for (on, name) in [
                 (self.shadows, "shadows"),
+                (self.shadows && self.shadow_kernel > 1, "shadow_pcf"),
                 (self.vertex_color, "vertex_color"),
                 (self.map_ka, "map_ka"),
                 (self.map_kd, "map_kd"),

@@ -15,6 +15,7 @@ use std::collections::BTreeSet;
 /// Every feature name the shaders may test; a directive naming anything else is an error.
 pub const KNOWN_FEATURES: &[&str] = &[
     "shadows",
+    "shadow_pcf",
     "lights_overflow",
     "ambient",
     "directional",

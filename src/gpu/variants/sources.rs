@@ -1,6 +1,7 @@
 //! WGSL sources and their composition. `lighting.wgsl` holds the equation (no bindings);
-//! `mesh.wgsl` holds the bindings and the entry points of the three shading modes and is
-//! appended to it; `custom.wgsl` or `floor.wgsl` may follow. A user's function goes first, so
+//! `shadow_maps.wgsl` the shadow maps' bindings and reading (all in the `shadows` feature);
+//! `mesh.wgsl` holds the other bindings and the entry points of the three shading modes; they
+//! are composed in that order; `custom.wgsl` or `floor.wgsl` may follow. A user's function goes first, so
 //! that naga's errors in it name the user's own lines. All are embedded at build time, so the
 //! binary needs no files at run time.
 
@@ -17,12 +18,15 @@ pub const CUSTOM_WGSL: &str = include_str!("../../../shaders/custom.wgsl");
 /// `shaders/floor.wgsl`.
 pub const FLOOR_WGSL: &str = include_str!("../../../shaders/floor.wgsl");
 
+/// `shaders/shadow_maps.wgsl`.
+pub const SHADOW_MAPS_WGSL: &str = include_str!("../../../shaders/shadow_maps.wgsl");
 /// `shaders/shadow.wgsl`.
 pub const SHADOW_WGSL: &str = include_str!("../../../shaders/shadow.wgsl");
 
 /// Every WGSL file of the crate, by name, for validation tests and `shade shader`.
-pub const WGSL_FILES: [(&str, &str); 5] = [
+pub const WGSL_FILES: [(&str, &str); 6] = [
     ("lighting.wgsl", LIGHTING_WGSL),
+    ("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
     ("mesh.wgsl", MESH_WGSL),
     ("custom.wgsl", CUSTOM_WGSL),
     ("floor.wgsl", FLOOR_WGSL),
@@ -115,12 +119,15 @@ pub fn shadow_pass_source() -> String {
 /// directives are comments).
 #[must_use]
 pub fn mesh_shader_source() -> String {
-    let (lighting, mesh) = (
+    let (lighting, shadows, mesh) = (
         file("lighting.wgsl", LIGHTING_WGSL),
+        file("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
         file("mesh.wgsl", MESH_WGSL),
     );
-    let mut s = String::with_capacity(lighting.len() + mesh.len() + 1);
+    let mut s = String::with_capacity(lighting.len() + shadows.len() + mesh.len() + 2);
     s.push_str(&lighting);
+    s.push('\n');
+    s.push_str(&shadows);
     s.push('\n');
     s.push_str(&mesh);
     s

@@ -32,6 +32,23 @@ pub struct Warm {
     pub encode: Summary,
     /// Bytes of the encoded PNG.
     pub png_bytes: usize,
+    /// A scene with lights that cast shadows: see [`Shadowed`].
+    pub shadowed: Option<Shadowed>,
+}
+
+/// The cost of shadows in a scene whose lights cast them. Warm frames of a still scene reuse
+/// the maps ([`Warm::warm`]); here the camera moves by a micrometre every frame, which makes
+/// every frame draw the maps again (as a viewer whose lights or objects move does), and the same
+/// scene with shadows off is timed beside it.
+#[derive(Debug, Clone)]
+pub struct Shadowed {
+    /// Frames that draw the maps again, ms.
+    pub redrawn: Summary,
+    /// The shadow pass: a frame that draws the maps again minus the same frame reusing them,
+    /// taken pair by pair, ms.
+    pub pass: Summary,
+    /// The same scene with every light's shadows off, ms.
+    pub unshadowed: Summary,
 }
 
 fn ms(since: Instant) -> f64 {
@@ -90,6 +107,40 @@ fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm
         floor.render_prepared_into(device, queue, &mut floor_scene, scene, &mut floor_image)?;
         floor_gpus.extend(floor.last_gpu_ms());
     }
+    let shadowed = if scene.lights.iter().any(shade::scene::Light::casts_shadows) {
+        let mut off = scene.clone();
+        off.lights = off.lights.iter().map(|l| l.shadowed(false)).collect();
+        let mut plain = ImageRenderer::new(device, queue, Renderer::new(device, options));
+        plain.time_on_gpu(false);
+        let mut plain_scene = plain.prepare(device, queue, &off)?;
+        let mut plain_image = image::RgbaImage::new(0, 0);
+        let mut moving = scene.clone();
+        let (mut redrawn, mut pass, mut unshadowed) = (vec![], vec![], vec![]);
+        lit.time_on_gpu(false);
+        for i in 0..frames {
+            // A moved frame draws the maps again; the same frame once more reuses them: the
+            // difference of the pair is the shadow pass.
+            moving.camera.eye.x = scene.camera.eye.x + if i % 2 == 0 { 1e-6 } else { 0.0 };
+            let t = Instant::now();
+            lit.render_prepared_into(device, queue, &mut lit_scene, &moving, &mut image)?;
+            let with_pass = ms(t);
+            let t = Instant::now();
+            lit.render_prepared_into(device, queue, &mut lit_scene, &moving, &mut image)?;
+            let reused = ms(t);
+            redrawn.push(with_pass);
+            pass.push(with_pass - reused);
+            let t = Instant::now();
+            plain.render_prepared_into(device, queue, &mut plain_scene, &off, &mut plain_image)?;
+            unshadowed.push(ms(t));
+        }
+        Some(Shadowed {
+            redrawn: Summary::of(&redrawn).context("no finite samples")?,
+            pass: Summary::of(&pass).context("no finite samples")?,
+            unshadowed: Summary::of(&unshadowed).context("no finite samples")?,
+        })
+    } else {
+        None
+    };
     let mut encodes = Vec::with_capacity(frames);
     let mut png_bytes = 0;
     for _ in 0..frames.clamp(1, 10) {
@@ -107,6 +158,7 @@ fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm
         floor_gpu: Summary::of(&floor_gpus),
         encode: summary(&encodes)?,
         png_bytes,
+        shadowed,
     })
 }
 

@@ -89,6 +89,13 @@ struct SceneResult {
     peak_mb: Option<f64>,
     /// Prepare plus first frame in a warm process, ms.
     first_ms: f64,
+    /// With shadowed lights: the median frame that draws the maps again, ms.
+    shadowed_frame_ms: Option<f64>,
+    /// The shadow pass alone: the median over pairs of a frame that draws the maps minus the
+    /// same frame reusing them, ms.
+    shadow_pass_ms: Option<f64>,
+    /// The same scene with shadows off, ms; `shadowed_frame_ms / unshadowed_ms` is the cost.
+    unshadowed_ms: Option<f64>,
     /// Every measured quantity with its spread.
     spread: Spread,
 }
@@ -322,6 +329,9 @@ fn time_scene(
         png_bytes: warm.png_bytes,
         peak_mb: cold.as_ref().and_then(|c| c.peak_mb.map(|s| s.median)),
         first_ms: warm.first_ms,
+        shadowed_frame_ms: warm.shadowed.as_ref().map(|s| s.redrawn.median),
+        shadow_pass_ms: warm.shadowed.as_ref().map(|s| s.pass.median),
+        unshadowed_ms: warm.shadowed.as_ref().map(|s| s.unshadowed.median),
         spread: Spread {
             warm_ms: warm.warm,
             floor_ms: warm.floor,
@@ -375,6 +385,19 @@ fn print_tables(report: &Report, timestamps: bool) {
     }
     if !timestamps {
         println!("(gpu ms: this adapter has no timestamp queries)");
+    }
+    for s in &report.scenes {
+        if let (Some(frame), Some(pass), Some(off)) =
+            (s.shadowed_frame_ms, s.shadow_pass_ms, s.unshadowed_ms)
+        {
+            println!(
+                "{}: shadows redrawn {frame:.2} ms a frame (of it the shadow pass {pass:.2} ms); maps reused {:.2} ms; shadows off {off:.2} ms: {:.2}x redrawn, {:.2}x reused",
+                s.scene,
+                s.warm_ms,
+                frame / off,
+                s.warm_ms / off
+            );
+        }
     }
     if report.scenes.iter().any(|s| s.cold_no_cache_s.is_some()) {
         for s in &report.scenes {
