@@ -540,4 +540,38 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn the_cube_has_one_face_toward_each_of_the_six_axes() {
+        // (cargo-mutants: dropping the `-` of the second sign drew +x, +y, +z twice.)
+        let mesh = cube(2);
+        let mut seen = std::collections::BTreeSet::new();
+        for p in mesh.polygons() {
+            let n = face_normal(&mesh.positions, p).unwrap();
+            let axis = (0..3)
+                .max_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
+                .unwrap();
+            seen.insert((axis, n[axis] > 0.0));
+        }
+        assert_eq!(seen.len(), 6, "{seen:?}");
+    }
+
+    #[test]
+    fn each_pole_corner_sits_between_its_neighbours_in_u() {
+        // The pole is one vertex, but each polar triangle's corner there takes the u of the
+        // middle of its edge, so the texture is not sheared toward the poles.
+        let n = 8;
+        let mesh = sphere(n);
+        let polygons: Vec<&[u32]> = mesh.polygons().collect();
+        for (i, p) in polygons.iter().enumerate() {
+            if p.len() != 3 {
+                continue;
+            }
+            let uv = mesh.polygon_uvs(i).unwrap();
+            // North: the pole first; south: the pole in the middle.
+            let (pole, a, b) = if i < n as usize { (0, 1, 2) } else { (1, 0, 2) };
+            let mid = (uv[a].x + uv[b].x) / 2.0;
+            assert!((uv[pole].x - mid).abs() < 1e-6, "polygon {i}: {uv:?}");
+        }
+    }
 }
