@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use super::bvh::Bvh;
-use super::light_contribution;
+use super::shade;
 use crate::mesh::Mesh;
 use crate::scene::{Ambient, Light, Material, MeshSource, Scene, SpecularForm};
 
@@ -116,7 +116,8 @@ impl Occluders {
     }
 }
 
-/// The whole equation with each light's visibility from `p` (`occluders`), unclamped.
+/// The whole equation with each light's visibility from `p` (`occluders`), unclamped: [`shade`]
+/// over the lights the point sees (visibility is 0 or 1).
 #[must_use]
 #[allow(clippy::too_many_arguments)]
 pub fn shade_visible(
@@ -129,14 +130,10 @@ pub fn shade_visible(
     normal: DVec3,
     eye: DVec3,
 ) -> DVec3 {
-    lights
+    let seen: Vec<Light> = lights
         .iter()
-        .fold(ambient.radiance() * material.ka, |acc, light| {
-            let v = occluders.visibility(light, p);
-            if v == 0.0 {
-                acc
-            } else {
-                acc + v * light_contribution(light, material, form, p, normal, eye)
-            }
-        })
+        .filter(|l| occluders.visibility(l, p) > 0.0)
+        .copied()
+        .collect();
+    shade(ambient, &seen, material, form, p, normal, eye)
 }

@@ -39,7 +39,7 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use super::metrics::LinearImage;
 use super::ReportError;
-use crate::lighting::{light_contribution, shade_clamped};
+use crate::lighting::shade_clamped;
 use crate::mesh::{TORUS_MAJOR_RADIUS, TORUS_MINOR_RADIUS};
 use crate::scene::{BuiltinMesh, Light, MeshSource, Object, Scene};
 
@@ -339,31 +339,23 @@ fn shade_ray(scene: &Scene, placed: &[Placed], dir: DVec3) -> Option<(DVec3, f64
     if n.dot(eye - p) < 0.0 {
         n = -n;
     }
-    let m = &scene.materials[material].1;
-    let color = if scene.lights.iter().any(Light::casts_shadows) {
-        // Each light's term times its exact visibility: a shadow ray against the true surfaces.
-        let lit = scene
-            .lights
-            .iter()
-            .fold(scene.ambient.radiance() * m.ka, |acc, light| {
-                if blocked(placed, light, p) {
-                    acc
-                } else {
-                    acc + light_contribution(light, m, scene.shading.specular, p, n, eye)
-                }
-            });
-        lit.clamp(DVec3::ZERO, DVec3::ONE)
-    } else {
-        shade_clamped(
-            &scene.ambient,
-            &scene.lights,
-            m,
-            scene.shading.specular,
-            p,
-            n,
-            eye,
-        )
-    };
+    // Each light that casts shadows adds its term only if a shadow ray to it meets no true
+    // surface.
+    let seen: Vec<Light> = scene
+        .lights
+        .iter()
+        .filter(|l| !blocked(placed, l, p))
+        .copied()
+        .collect();
+    let color = shade_clamped(
+        &scene.ambient,
+        &seen,
+        &scene.materials[material].1,
+        scene.shading.specular,
+        p,
+        n,
+        eye,
+    );
     Some((color, n.dot(-dir)))
 }
 
