@@ -3,11 +3,13 @@
 //! preprocessor that cuts a variant out of the WGSL files, the composed sources, and the variants
 //! a scene is drawn with ([`scene_variants`]).
 
+mod drawing;
 mod key;
 pub mod preprocess;
 mod sources;
 
-pub(crate) use key::{key_for, object_keys, Drawing, SceneFeatures};
+pub(crate) use drawing::{key_for, object_keys, Drawing};
+pub(crate) use key::SceneFeatures;
 pub use key::{FeatureKey, LightBucket, PipelineKind, Program, TargetWrite};
 pub use sources::{
     custom_shader_source, mesh_shader_source, override_wgsl, shadow_pass_source,

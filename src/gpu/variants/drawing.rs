@@ -1,0 +1,80 @@
+//! How a renderer draws (its [`Program`] into a target format: [`Drawing`]) and the key of
+//! each object of a scene under it.
+
+use super::key::{FeatureKey, PipelineKind, Program, SceneFeatures, TargetWrite};
+use crate::gpu::mesh_buffers::MeshInfo;
+use crate::scene::{Object, Scene, ShadingMode};
+
+/// How a renderer draws every object: as its shading mode or as another kind (a user's shader,
+/// the floor), specialised or with the general shader, into a target written how.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct Drawing {
+    /// Every object is drawn as this kind instead of its shading mode.
+    pub drawn_as: Option<PipelineKind>,
+    /// The general shader everywhere.
+    pub general: bool,
+    /// How fragments are written.
+    pub target: TargetWrite,
+}
+
+impl Drawing {
+    /// How `program` draws into a target of `format`.
+    pub(crate) fn of(program: &Program, format: wgpu::TextureFormat) -> Self {
+        Self {
+            drawn_as: match program {
+                Program::Lit | Program::General => None,
+                Program::Custom(_) => Some(PipelineKind::Custom),
+                Program::Floor => Some(PipelineKind::Floor { faceted: false }),
+            },
+            general: *program == Program::General,
+            target: TargetWrite::of(format),
+        }
+    }
+}
+
+/// The key of every object of `scene`; `infos[i]` describes object `i`'s mesh.
+#[must_use]
+pub(crate) fn object_keys(scene: &Scene, infos: &[MeshInfo], drawing: Drawing) -> Vec<FeatureKey> {
+    keys_of(scene, infos.iter(), drawing).collect()
+}
+
+/// [`object_keys`] as an iterator (no allocation: [`PreparedScene::update`](super::PreparedScene::update)
+/// checks the keys every frame).
+pub(crate) fn keys_of<'a>(
+    scene: &'a Scene,
+    infos: impl Iterator<Item = &'a MeshInfo> + 'a,
+    drawing: Drawing,
+) -> impl Iterator<Item = FeatureKey> + 'a {
+    let features = SceneFeatures::of(scene);
+    scene
+        .objects
+        .iter()
+        .zip(infos)
+        .map(move |(o, info)| key_for(scene, features, o, info, drawing))
+}
+
+/// The key of `object` (with a mesh of shape `info`) of `scene`, whose features are `features`.
+pub(crate) fn key_for(
+    scene: &Scene,
+    features: SceneFeatures,
+    object: &Object,
+    info: &MeshInfo,
+    drawing: Drawing,
+) -> FeatureKey {
+    let mode = scene.mode_of(object);
+    let kind = match drawing.drawn_as {
+        Some(PipelineKind::Floor { .. }) => PipelineKind::Floor {
+            faceted: mode == ShadingMode::Flat,
+        },
+        Some(kind) => kind,
+        None => PipelineKind::Mode(mode),
+    };
+    FeatureKey::new(
+        scene,
+        features,
+        object,
+        kind,
+        info,
+        (drawing.general, drawing.target),
+    )
+}
