@@ -195,31 +195,37 @@ pub(crate) struct ShadowMaps {
 /// The layer counts of `scene`'s sorted lights, cut to the device's `max_layers` and to
 /// [`MAX_SHADOW_VIEWS`] shadowed lights (lights past them cast no shadow; a warning says so).
 fn layer_counts(scene: &Scene, max_layers: usize) -> Vec<usize> {
+    counts_of(scene, max_layers, true).collect()
+}
+
+/// [`layer_counts`] as an iterator that allocates nothing (for [`ShadowMaps::fits`], every
+/// update); `warn` logs the lights left without a shadow.
+fn counts_of(scene: &Scene, max_layers: usize, warn: bool) -> impl Iterator<Item = usize> + '_ {
     let (mut total, mut lights) = (0, 0);
-    sorted_lights(&scene.lights)
-        .map(|l| {
-            let n = views_of(l);
-            if n > 0 && lights == MAX_SHADOW_VIEWS as usize {
+    sorted_lights(&scene.lights).map(move |l| {
+        let n = views_of(l);
+        if n > 0 && lights == MAX_SHADOW_VIEWS as usize {
+            if warn {
                 log::warn!(
                     "more than {MAX_SHADOW_VIEWS} lights cast shadows: a {} light casts none",
                     l.kind_name()
                 );
-                return 0;
             }
-            lights += usize::from(n > 0);
-            if total + n > max_layers {
-                if n > 0 {
-                    log::warn!(
-                        "a {} light's shadow needs {n} more map layers than the device's {max_layers}: it casts none",
-                        l.kind_name()
-                    );
-                }
-                return 0;
+            return 0;
+        }
+        lights += usize::from(n > 0);
+        if total + n > max_layers {
+            if warn && n > 0 {
+                log::warn!(
+                    "a {} light's shadow needs {n} more map layers than the device's {max_layers}: it casts none",
+                    l.kind_name()
+                );
             }
-            total += n;
-            n
-        })
-        .collect()
+            return 0;
+        }
+        total += n;
+        n
+    })
 }
 
 /// The layers to allocate for `needed`: wgpu's GL backend guesses a texture's kind from its
@@ -371,12 +377,13 @@ impl ShadowMaps {
     }
 
     /// Whether these maps hold `scene`'s shadowed lights: the same layers and resolution.
+    /// Allocates nothing (it runs on every update).
     pub(crate) fn fits(maps: Option<&Self>, scene: &Scene, device_max: (u32, usize)) -> bool {
-        let counts = layer_counts(scene, device_max.1);
+        let mut counts = counts_of(scene, device_max.1, false);
         match maps {
-            None => counts.iter().all(|&n| n == 0),
+            None => counts.all(|n| n == 0),
             Some(m) => {
-                m.counts == counts
+                m.counts.iter().copied().eq(counts)
                     && m.resolution == scene.shadows.resolution.clamp(1, device_max.0)
                     && m.filtered == (scene.shadows.filter.kernel() > 1)
             }
