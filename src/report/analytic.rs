@@ -360,8 +360,9 @@ fn shade_ray(scene: &Scene, placed: &[Placed], dir: DVec3) -> Option<(DVec3, f64
 }
 
 /// Whether a true surface lies between `p` and `light` (never for a light without shadows).
-/// The ray starts a hair (1e-9 of the distance, at least 1e-9) off `p`, so that the surface
-/// `p` lies on is not hit at the start but is where it curves back (the torus shadows itself).
+/// The ray starts a hair off `p` (1e-9 of the distance to the light, or of `|p|` for a
+/// directional light; at least 1e-9), so that the surface `p` lies on is not hit at the start but
+/// is where it curves back (the torus shadows itself).
 fn blocked(placed: &[Placed], light: &Light, p: DVec3) -> bool {
     if !light.casts_shadows() {
         return false;
@@ -377,7 +378,10 @@ fn blocked(placed: &[Placed], light: &Light, p: DVec3) -> bool {
             (to / d, d)
         }
     };
-    let start = (1e-9 * reach.min(1e9)).max(1e-9);
+    // A directional light's reach is infinite: its hair is relative to the point's own size.
+    // (It once was 1e-9 of 1e9, a whole unit: rays grazing a unit sphere started past it.)
+    let scale = if reach.is_finite() { reach } else { p.length() };
+    let start = (1e-9 * scale).max(1e-9);
     let origin = p + dir * start;
     placed.iter().any(|o| {
         o.hit(origin, dir)
@@ -450,6 +454,21 @@ mod tests {
         assert!((t - 4.0).abs() < 1e-12 && (n - DVec3::Z).length() < 1e-12);
         let (t, _) = Surface::Sphere.intersect(DVec3::ZERO, DVec3::X).unwrap();
         assert!((t - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_directional_shadow_ray_meets_a_caster_within_a_unit_of_its_start() {
+        // Under the unit sphere, the ray up from (0.9, -0.5, 0) crosses it for t in
+        // [0.064, 0.936]: a ray started a whole unit off the point (as it once was) misses it.
+        let sphere = Placed::new(&Object::new(MeshSource::sphere(8)), 0).unwrap();
+        let light = Light::directional(-DVec3::Y).shadowed(true);
+        assert!(blocked(&[sphere], &light, DVec3::new(0.9, -0.5, 0.0)));
+        assert!(!blocked(&[sphere], &light, DVec3::new(1.01, -0.5, 0.0)));
+        assert!(!blocked(
+            &[sphere],
+            &light.shadowed(false),
+            DVec3::new(0.9, -0.5, 0.0)
+        ));
     }
 
     #[test]
