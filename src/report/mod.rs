@@ -15,6 +15,9 @@
 //!   PNG plots.
 //! - [`texture`]: texture filtering (nearest, bilinear, mipmapped) on a receding checker against
 //!   a 16× supersampled f64 reference: `texture.csv`, `texture.json`.
+//! - [`shadows`]: shadow maps (light kind × resolution × filter) against the exact visibility of
+//!   the analytic reference: `shadows.csv`, `shadows.json`, and [`shadow_plots`]'
+//!   `shadows-error-vs-time.png`.
 //!
 //! ```no_run
 //! use shade::report::{analysis, output, plots, run_sweep, sweep::SweepSpec, timing::Bench};
@@ -35,6 +38,8 @@ pub mod metrics;
 pub mod output;
 pub mod plots;
 mod runner;
+pub mod shadow_plots;
+pub mod shadows;
 pub mod sweep;
 pub mod texture;
 pub mod timing;

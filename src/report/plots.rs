@@ -15,7 +15,7 @@ use super::metrics::QUANTISATION_RMSE;
 use super::{ReportError, Row};
 
 static FONT: &[u8] = include_bytes!("font/DejaVuSans-subset.ttf");
-const FONT_NAME: &str = "sans-serif";
+pub(super) const FONT_NAME: &str = "sans-serif";
 
 /// Colours of flat, Gouraud and Phong.
 const MODES: [(&str, RGBColor); 3] = [
@@ -24,7 +24,7 @@ const MODES: [(&str, RGBColor); 3] = [
     ("phong", RGBColor(44, 160, 44)),
 ];
 
-fn register_font() -> Result<(), ReportError> {
+pub(super) fn register_font() -> Result<(), ReportError> {
     static REGISTER: Once = Once::new();
     let mut result = Ok(());
     REGISTER.call_once(|| {
@@ -38,7 +38,7 @@ fn register_font() -> Result<(), ReportError> {
     result
 }
 
-fn plot_error(name: &str, e: impl std::fmt::Display) -> ReportError {
+pub(super) fn plot_error(name: &str, e: impl std::fmt::Display) -> ReportError {
     ReportError::Plot {
         name: name.to_string(),
         message: e.to_string(),
@@ -119,7 +119,7 @@ fn write_png(path: &Path, size: (u32, u32), mut pixels: Vec<u8>) -> Result<(), R
 }
 
 /// Tick labels: 0.001, 0.5, 20, 5k, 1M.
-fn tick(v: &f64) -> String {
+pub(super) fn tick(v: &f64) -> String {
     let v = *v;
     if v >= 1e6 {
         format!("{}M", round_sig(v / 1e6))
@@ -198,7 +198,7 @@ fn error_vs_time(
 }
 
 /// Draws with `draw` into a white `size` bitmap and writes it to `path` ([`write_png`]).
-fn to_png(
+pub(super) fn to_png(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), ReportError>,
@@ -213,7 +213,7 @@ fn to_png(
     write_png(path, size, pixels)
 }
 
-fn titled<'b>(
+pub(super) fn titled<'b>(
     root: &DrawingArea<BitMapBackend<'b>, Shift>,
     title: &str,
     name: &str,
@@ -229,7 +229,7 @@ fn titled<'b>(
 }
 
 /// Logarithmic axis bounds around `values`, padded.
-fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+pub(super) fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (lo, hi) = values
         .filter(|v| v.is_finite() && *v > 0.0)
         .fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
@@ -319,7 +319,7 @@ fn time_panel(
     legend(&mut chart, name)
 }
 
-type LogChart<'a, 'b> =
+pub(super) type LogChart<'a, 'b> =
     ChartContext<'a, BitMapBackend<'b>, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
 
 /// The 8-bit floor and the PSNR budget as horizontal lines.

@@ -36,6 +36,8 @@ pub struct Prepared {
     pub first_ms: f64,
     /// Triangles drawn per frame.
     pub triangles: u64,
+    /// Shadow-map layers allocated (0 without shadowed lights).
+    pub shadow_map_layers: usize,
 }
 
 /// One measured frame configuration.
@@ -49,6 +51,16 @@ pub struct Measured {
     /// Best wall time of one warm frame over the timed frames: buffer writes, submit, render,
     /// copy and readback.
     pub frame_ms: f64,
+}
+
+/// What drawing the shadow maps again costs ([`Bench::measure_redrawn`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Redrawn {
+    /// Best wall time of a frame that draws its maps again, ms.
+    pub frame_ms: f64,
+    /// The shadow pass: the median over the pairs of that frame minus the same frame reusing
+    /// the maps, ms.
+    pub pass_ms: f64,
 }
 
 impl Bench {
@@ -101,6 +113,7 @@ impl Bench {
         }
         Ok(Prepared {
             triangles: prepared.triangle_count(),
+            shadow_map_layers: prepared.shadow_map_layers(),
             first_ms: start.elapsed().as_secs_f64() * 1e3,
             images,
             scene: prepared,
@@ -147,6 +160,42 @@ impl Bench {
             image: prepared.image.clone(),
             gpu_ms: (!gpus.is_empty()).then(|| best(&gpus)),
             frame_ms: best(&walls),
+        }))
+    }
+
+    /// The cost of drawing `scene`'s shadow maps again, on `prepared` (prepared from `scene`):
+    /// `frames` pairs of a frame moved by 1e-6 of the eye (its camera-relative objects change,
+    /// so the maps are drawn again) and the same frame once more (the maps reused). `None` as
+    /// for [`Bench::measure`].
+    ///
+    /// # Errors
+    /// Any [`RenderError`], as [`ReportError::Render`].
+    pub fn measure_redrawn(
+        &self,
+        prepared: &mut Prepared,
+        scene: &Scene,
+        frames: u32,
+    ) -> Result<Option<Redrawn>, ReportError> {
+        if !prepared
+            .images
+            .renderer()
+            .draws_as_prepared(&prepared.scene, scene)
+        {
+            return Ok(None);
+        }
+        let mut moving = scene.clone();
+        let (mut frames_ms, mut passes) = (Vec::new(), Vec::new());
+        for i in 0..frames.max(1) {
+            moving.camera.eye.x = scene.camera.eye.x + if i % 2 == 0 { 1e-6 } else { 0.0 };
+            let with_pass = self.frame(prepared, &moving)?.0;
+            let reused = self.frame(prepared, &moving)?.0;
+            frames_ms.push(with_pass);
+            passes.push(with_pass - reused);
+        }
+        passes.sort_by(f64::total_cmp);
+        Ok(Some(Redrawn {
+            frame_ms: best(&frames_ms),
+            pass_ms: passes[passes.len() / 2],
         }))
     }
 

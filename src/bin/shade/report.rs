@@ -6,7 +6,9 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use shade::report::analysis::Findings;
 use shade::report::timing::Bench;
-use shade::report::{output, plots, run_sweep, texture, Progress, SweepSpec};
+use shade::report::{
+    output, plots, run_sweep, shadow_plots, shadows, texture, Progress, SweepSpec,
+};
 use shade::HeadlessGpu;
 
 /// Options of `shade report`.
@@ -34,10 +36,16 @@ pub struct ReportArgs {
 
 /// Runs the sweep (or reads it back), prints the table and findings, writes files and plots.
 pub fn run(args: &ReportArgs) -> Result<()> {
-    let (rows, adapter, texture_rows) = match &args.from {
+    let (rows, adapter, texture_rows, shadow_rows) = match &args.from {
         Some(path) => {
             let (rows, adapter) = output::read_rows(path)?;
-            (rows, adapter, read_texture_rows(path))
+            let beside = |name: &str| path.with_file_name(name);
+            (
+                rows,
+                adapter,
+                read_beside(&beside("texture.json")),
+                read_beside(&beside("shadows.json")),
+            )
         }
         None => measure(args)?,
     };
@@ -66,20 +74,38 @@ pub fn run(args: &ReportArgs) -> Result<()> {
             args.out.display()
         );
     }
+    if !shadow_rows.is_empty() {
+        println!("\n{}", shadows::table(&shadow_rows));
+        print!("{}", shadows::finding(&shadow_rows, args.budget));
+        shadows::write_files(&args.out, &shadow_rows)?;
+        println!(
+            "wrote {} rows to {}/shadows.csv and shadows.json",
+            shadow_rows.len(),
+            args.out.display()
+        );
+        for p in shadow_plots::draw(&args.out, &shadow_rows, args.budget)? {
+            println!("wrote {}", p.display());
+        }
+    }
     Ok(())
 }
 
-/// The texture rows beside a `report.json`, if a run wrote them.
-fn read_texture_rows(report_json: &std::path::Path) -> Vec<texture::TextureRow> {
-    let path = report_json.with_file_name("texture.json");
+/// The rows a run wrote beside a `report.json` (`texture.json`, `shadows.json`); none if it
+/// wrote none.
+fn read_beside<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<T> {
     std::fs::read_to_string(path)
         .ok()
         .and_then(|text| serde_json::from_str(&text).ok())
         .unwrap_or_default()
 }
 
-/// The sweep's rows, the machine, and the texture rows.
-type Measurement = (Vec<shade::report::Row>, String, Vec<texture::TextureRow>);
+/// The sweep's rows, the machine, the texture rows and the shadow rows.
+type Measurement = (
+    Vec<shade::report::Row>,
+    String,
+    Vec<texture::TextureRow>,
+    Vec<shadows::ShadowRow>,
+);
 
 fn measure(args: &ReportArgs) -> Result<Measurement> {
     let mut spec = if args.quick {
@@ -118,10 +144,22 @@ fn measure(args: &ReportArgs) -> Result<Measurement> {
     let (width, height) = (256, 192);
     eprintln!("measuring texture filtering at {width}x{height}");
     let texture_rows = texture::run(&bench, width, height, spec.warm_frames)?;
+    let shadow_spec = if args.quick {
+        shadows::ShadowSpec::quick()
+    } else {
+        shadows::ShadowSpec::full()
+    };
+    eprintln!(
+        "measuring shadow maps at {}x{}: {} configurations",
+        shadow_spec.width,
+        shadow_spec.height,
+        shadow_spec.row_count()
+    );
+    let shadow_rows = shadows::run(&bench, &shadow_spec, spec.warm_frames, &mut |_| {})?;
     let machine = format!(
         "{} on {} CPU core(s)",
         bench.adapter(),
         std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
     );
-    Ok((rows, machine, texture_rows))
+    Ok((rows, machine, texture_rows, shadow_rows))
 }
