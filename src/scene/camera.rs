@@ -116,6 +116,15 @@ mod tests {
     }
 
     #[test]
+    fn a_wide_images_edge_ray_spans_its_aspect() {
+        // 200 × 100: the right-edge pixel centre sits at 2 tan(20°) (1 - 1/200) across.
+        let (_, d) = Camera::default().pixel_ray(199, 50, 200, 100);
+        let azimuth = d.x.atan2(-d.z).to_degrees();
+        let expected = (2.0 * 20f64.to_radians().tan() * 0.995).atan().to_degrees();
+        assert!((azimuth - expected).abs() < 1e-9, "{azimuth} vs {expected}");
+    }
+
+    #[test]
     fn reversed_depth_maps_near_to_one() {
         let cam = Camera::default();
         let p = cam.projection(1.0);

@@ -196,6 +196,9 @@ mod tests {
         assert!(with_suggestion(m).ends_with("did you mean `gouraud`?"));
         let m = "unknown field `zzzzzz`, expected one of `eye`, `target`";
         assert_eq!(with_suggestion(m), m);
+        // A long word may be a third of its length away: 11 letters, 3 edits.
+        let m = "unknown field `innr_con_dg`, expected one of `cone_deg`, `inner_cone_deg`";
+        assert!(with_suggestion(m).ends_with("did you mean `inner_cone_deg`?"));
     }
 
     #[test]

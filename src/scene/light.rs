@@ -168,3 +168,27 @@ impl Light {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn attenuation_none_is_one_zero_zero_and_each_kind_has_its_name() {
+        assert!(Attenuation::NONE.is_none() && Attenuation::default().is_none());
+        let a = Attenuation {
+            constant: 1.0,
+            linear: 0.5,
+            quadratic: 0.25,
+        };
+        assert!(!a.is_none());
+        assert_eq!(a.to_array(), [1.0, 0.5, 0.25]);
+        let names = [
+            Light::point(DVec3::Y),
+            Light::spot(DVec3::Y, -DVec3::Y, 30.0),
+            Light::directional(-DVec3::Y),
+        ]
+        .map(|l| l.kind_name());
+        assert_eq!(names, ["point", "spot", "directional"]);
+    }
+}

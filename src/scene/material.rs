@@ -63,3 +63,19 @@ impl Default for Material {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn maps_are_empty_only_without_a_map_in_any_slot() {
+        assert!(Maps::NONE.is_empty() && Maps::default().is_empty());
+        for slot in 0..3 {
+            let mut maps = Maps::NONE;
+            *[&mut maps.ka, &mut maps.kd, &mut maps.ks][slot] = Some(0);
+            assert!(!maps.is_empty(), "slot {slot}");
+            assert_eq!(maps.slots()[slot], Some(0));
+        }
+    }
+}

@@ -134,6 +134,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_cofactor_normal_matrix_is_scaled_to_a_largest_entry_of_one_and_finite_when_singular() {
+        let m = DMat3::from_diagonal(DVec3::new(2.0, 4.0, 8.0));
+        // Cofactors diag(32, 16, 8), scaled by 1/32.
+        let n = cofactor_normal_matrix(m);
+        assert_eq!(n, DMat3::from_diagonal(DVec3::new(1.0, 0.5, 0.25)));
+        assert_eq!(cofactor_normal_matrix(DMat3::ZERO), DMat3::ZERO);
+    }
+
+    #[test]
+    fn shared_meshes_are_equal_and_hash_alike_only_when_they_are_the_same_mesh() {
+        use std::hash::{BuildHasher, RandomState};
+        let a = SharedMesh::new(crate::mesh::Mesh::builtin(
+            crate::scene::BuiltinMesh::Cube,
+            1,
+        ));
+        let b = SharedMesh::new(crate::mesh::Mesh::builtin(
+            crate::scene::BuiltinMesh::Cube,
+            1,
+        ));
+        let hasher = RandomState::new();
+        assert!(a == a.clone() && a != b);
+        assert_eq!(hasher.hash_one(&a), hasher.hash_one(a.clone()));
+        assert_ne!(hasher.hash_one(&a), hasher.hash_one(&b));
+    }
+
+    #[test]
     fn normal_matrix_is_inverse_transpose_direction() {
         let t = Transform {
             translate: DVec3::new(1.0, 2.0, 3.0),

@@ -342,4 +342,74 @@ mod tests {
         assert!(broken(|s| s.materials[0].1.ka.x = 1.5).contains("material.default.ka"));
         assert!(broken(|s| s.objects[0].transform.scale.y = f64::INFINITY).contains("scale"));
     }
+
+    /// Each range ends where its rule says: the last accepted value passes and the first one
+    /// past it fails (cargo-mutants found these edges untested, docs/testing.md).
+    #[test]
+    fn each_range_ends_where_its_rule_says() {
+        use crate::texture::{ColorSpace, TextureImage, TextureMap};
+        let ok = |change: &dyn Fn(&mut Scene)| {
+            let mut s = Scene::demo();
+            change(&mut s);
+            s.validate()
+        };
+        // n >= 0; a spot's inner cone may equal its cone.
+        assert!(ok(&|s| s.materials[0].1.n = 0.0).is_ok());
+        assert!(broken(|s| s.materials[0].1.n = -1e-9).contains(".n`"));
+        let spot = |inner: f64| Light::Spot {
+            shadows: false,
+            position: DVec3::Y,
+            direction: -DVec3::Y,
+            cone_deg: 20.0,
+            inner_cone_deg: inner,
+            color: DVec3::ONE,
+            intensity: 1.0,
+            attenuation: Attenuation::NONE,
+        };
+        assert!(ok(&|s| s.lights.push(spot(20.0))).is_ok());
+        // A direction needs a non-zero, finite length (components finite but their squares not).
+        let directional = |d: DVec3| Light::Directional {
+            shadows: false,
+            direction: d,
+            color: DVec3::ONE,
+            intensity: 1.0,
+        };
+        assert!(ok(&|s| s.lights.push(directional(DVec3::new(0.0, -1e-150, 0.0)))).is_ok());
+        for d in [DVec3::ZERO, DVec3::new(0.0, -1e200, 0.0)] {
+            let e = broken(|s| s.lights.push(directional(d)));
+            assert!(e.contains("non-zero, finite length"), "{d}: {e}");
+        }
+        // Camera: fov, near and far are each > 0.
+        assert!(broken(|s| s.camera.fov_y_deg = 0.0).contains("(0, 180)"));
+        assert!(broken(|s| s.camera.near = 0.0).contains("`camera.near`"));
+        // A map's texture index is below the texture count.
+        let image =
+            std::sync::Arc::new(TextureImage::new(1, 1, vec![[255; 4]], ColorSpace::Linear));
+        let texture = TextureMap::new(image, "white");
+        let mapped = |textures: usize, transform: Option<(glam::DVec2, glam::DVec2)>| {
+            let texture = texture.clone();
+            move |s: &mut Scene| {
+                s.textures = vec![texture.clone(); textures];
+                if let Some((offset, scale)) = transform {
+                    s.textures[0].transform.offset = offset;
+                    s.textures[0].transform.scale = scale;
+                }
+                s.materials[0].1.maps.kd = Some(0);
+            }
+        };
+        assert!(ok(&mapped(1, None)).is_ok());
+        assert!(broken(mapped(0, None)).contains("texture index 0 is out of range"));
+        // A texture's offset and scale are each finite and within ±1e6.
+        let v = glam::DVec2::splat;
+        assert!(ok(&mapped(1, Some((v(-1e6), v(1e6))))).is_ok());
+        for (offset, scale) in [
+            (v(1.000_001e6), v(1.0)),
+            (v(0.0), v(-1.000_001e6)),
+            (v(f64::NAN), v(1.0)),
+            (v(0.0), v(f64::INFINITY)),
+        ] {
+            let e = broken(mapped(1, Some((offset, scale))));
+            assert!(e.contains("textures[0].transform"), "{offset} {scale}: {e}");
+        }
+    }
 }
