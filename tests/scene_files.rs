@@ -293,6 +293,20 @@ fn out_of_range_values_state_the_rule() {
         "[0, 180]",
     );
     rejects("[[light]]\nkind = \"spot\"\nposition = [0,1,0]\ndirection = [0,-1,0]\ncone_deg = 20\ninner_cone_deg = 30\n", 6, "light[0].inner_cone_deg", "<= cone_deg");
+    // The inner cone may equal the cone (a hard edge).
+    parse("[[light]]\nkind = \"spot\"\nposition = [0,1,0]\ndirection = [0,-1,0]\ncone_deg = 20\ninner_cone_deg = 20\n")
+        .unwrap_or_else(|e| panic!("{e}"));
+    // A value of the wrong type says what the key takes: a colour may be one number.
+    for (text, expected) in [
+        (
+            "[material.m]\nka = \"red\"\n",
+            "a number or an array of 3 numbers",
+        ),
+        ("[camera]\neye = 1\n", "an array of 3 numbers"),
+    ] {
+        let e = parse(text).unwrap_err().to_string();
+        assert!(e.contains(expected), "{text}: {e}");
+    }
     rejects(
         "[[light]]\nkind = \"directional\"\ndirection = [0,0,0]\n",
         3,
