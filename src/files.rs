@@ -18,6 +18,10 @@ pub struct Limits {
     pub max_objects: usize,
     /// Texels of one texture, from its header before it is decoded (default 2²⁶, 8192 × 8192).
     pub max_texture_texels: u64,
+    /// Bytes of a scene's shadow maps: resolution² × 4 bytes a layer, a layer per spot or
+    /// directional light and six per point light that casts shadows (default 4 GiB: one spot at
+    /// 16384², or a point light at 8192²). Checked before anything is allocated.
+    pub max_shadow_map_bytes: u64,
 }
 
 impl Default for Limits {
@@ -28,6 +32,7 @@ impl Default for Limits {
             max_triangles: 1 << 26,
             max_objects: 100_000,
             max_texture_texels: 1 << 26,
+            max_shadow_map_bytes: 1 << 32,
         }
     }
 }

@@ -117,3 +117,57 @@ fn map_resolution_one_and_the_devices_largest() {
     println!("  (rendered in {:.1} s)", started.elapsed().as_secs_f64());
     assert_eq!(v.interior_over, 0, "{v}");
 }
+
+/// Maps past `Scene::limits.max_shadow_map_bytes` (default 4 GiB) are a typed error naming the
+/// keys, raised before anything is allocated — never an allocation the device or the machine
+/// cannot hold. Two shadowed point lights at 16384² would need 13 layers of 1 GiB.
+#[test]
+fn shadow_maps_over_the_budget_are_a_typed_error_before_anything_is_allocated() {
+    let gpu = common::gpu();
+    let lights = vec![
+        Light::point(DVec3::new(2.0, 4.0, 1.0)).shadowed(true),
+        Light::point(DVec3::new(-2.0, 4.0, 1.0)).shadowed(true),
+    ];
+    let mut huge = shadow_scene(lights, ShadingMode::Phong);
+    huge.shadows.resolution = 16384;
+    let started = std::time::Instant::now();
+    let Err(err) = shade::render_image(&gpu.device, &gpu.queue, &huge) else {
+        panic!("13 GiB of maps rendered")
+    };
+    let shown = err.to_string();
+    assert!(
+        matches!(err, shade::RenderError::OverBudget { .. })
+            && shown.contains("13 layers at 16384²")
+            && shown.contains("max_shadow_map_bytes")
+            && shown.contains("shadows.resolution"),
+        "{shown}"
+    );
+    assert!(started.elapsed().as_secs() < 5, "it allocated first");
+    // The budget is the scene's own: 1024², 13 layers, 52 MiB, within 64 MiB and over 32 MiB.
+    let mut small = huge.clone();
+    small.shadows.resolution = 1024;
+    small.limits.max_shadow_map_bytes = 64 << 20;
+    assert!(shade::render_image(&gpu.device, &gpu.queue, &small).is_ok());
+    small.limits.max_shadow_map_bytes = 32 << 20;
+    let Err(err) = shade::render_image(&gpu.device, &gpu.queue, &small) else {
+        panic!("52 MiB of maps within a 32 MiB budget")
+    };
+    assert!(err.to_string().contains("54525952 bytes"), "{err}");
+    // From the command line: exit code 2 (bad input), the keys named, no image written.
+    let dir = common::temp_dir("shadow-budget");
+    let out = common::shade()
+        .args([
+            "render",
+            "assets/scenes/demo-shadows.toml",
+            "--shadow-resolution",
+            "16384",
+        ])
+        .arg("-o")
+        .arg(dir.join("out.png"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("max_shadow_map_bytes"), "{stderr}");
+    assert!(!dir.join("out.png").exists());
+}

@@ -1,6 +1,7 @@
-//! The mesh budget of a scene: triangles drawn and vertices built over all its objects, against
-//! [`Scene::limits`](crate::Scene::limits) — the same limits imported models are read within. Built-in
-//! and in-memory meshes are counted before anything is built; model files as they are read.
+//! The budget of a scene: triangles drawn and vertices built over all its objects, and the bytes
+//! of its shadow maps, against [`Scene::limits`](crate::Scene::limits) — the same limits imported
+//! models are read within. Built-in and in-memory meshes and the shadow maps are counted before
+//! anything is built; model files as they are read.
 
 use super::error::RenderError;
 use crate::import::Limits;
@@ -77,6 +78,30 @@ pub(crate) fn check(
             "{} objects, {total} {what}, over the limit of {limit} (Scene::limits.{field}); largest: {}",
             scene.objects.len(),
             named.join(", ")
+        ),
+    })
+}
+
+/// Checks the bytes of the scene's shadow maps, `layers` of `resolution`² (what the device
+/// allows), against `limits`.
+///
+/// # Errors
+/// [`RenderError::OverBudget`] naming the layers, the resolution and the keys to change.
+pub(crate) fn check_shadow_maps(
+    layers: u64,
+    resolution: u32,
+    limits: &Limits,
+) -> Result<(), RenderError> {
+    let bytes = layers * u64::from(resolution) * u64::from(resolution) * 4;
+    if bytes <= limits.max_shadow_map_bytes {
+        return Ok(());
+    }
+    Err(RenderError::OverBudget {
+        message: format!(
+            "shadow maps of {layers} layers at {resolution}² need {bytes} bytes, over the limit \
+             of {} (Scene::limits.max_shadow_map_bytes); lower `shadows.resolution` (1..=16384) \
+             or shadow fewer lights (a point light takes 6 layers)",
+            limits.max_shadow_map_bytes
         ),
     })
 }

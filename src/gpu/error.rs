@@ -76,9 +76,10 @@ pub enum RenderError {
         /// The target's size.
         target: (u32, u32),
     },
-    /// The scene's meshes are over its budget ([`Scene::limits`](crate::Scene::limits)): the
-    /// triangles drawn or vertices built over all objects, checked before anything is built.
-    #[error("the scene is over its mesh budget: {message}")]
+    /// The scene is over its budget ([`Scene::limits`](crate::Scene::limits)): the triangles
+    /// drawn or vertices built over all objects, or the bytes of its shadow maps, checked before
+    /// anything is built.
+    #[error("the scene is over its budget: {message}")]
     OverBudget {
         /// The budget, what the scene asks for, and the largest objects.
         message: String,

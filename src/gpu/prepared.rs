@@ -129,6 +129,11 @@ impl PreparedScene {
             .map(|(s, _, _)| budget::known(s))
             .collect();
         budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
+        // Shadow maps too (a user's shader and the floor draw none).
+        if drawing.drawn_as.is_none() {
+            let (layers, resolution) = ShadowMaps::size_for(device, scene);
+            budget::check_shadow_maps(layers, resolution, &scene.limits)?;
+        }
         let mut meshes = Vec::with_capacity(sources.list.len());
         for (i, (source, smooth, faceted)) in sources.list.iter().enumerate() {
             let mesh = load_mesh(source, scene)?;

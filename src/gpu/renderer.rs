@@ -85,7 +85,7 @@ impl Renderer {
     ///
     /// # Errors
     /// [`RenderError::Scene`] for a value out of range; [`RenderError::OverBudget`] for meshes
-    /// over [`Scene::limits`]; [`RenderError::Mesh`] if a mesh cannot be built or read;
+    /// or shadow maps over [`Scene::limits`]; [`RenderError::Mesh`] if a mesh cannot be built or read;
     /// [`RenderError::TooLarge`] for a buffer over the device's limits.
     pub fn prepare(
         &mut self,

@@ -238,6 +238,21 @@ fn gl_safe_layers(needed: usize) -> u32 {
 }
 
 impl ShadowMaps {
+    /// The layers (spare layer included) and the resolution [`ShadowMaps::new`] would allocate
+    /// for `scene` on `device`; no layers if no light casts shadows.
+    pub(crate) fn size_for(device: &wgpu::Device, scene: &Scene) -> (u64, u32) {
+        let limits = device.limits();
+        let total: usize = counts_of(scene, limits.max_texture_array_layers as usize, false).sum();
+        let resolution = scene
+            .shadows
+            .resolution
+            .clamp(1, limits.max_texture_dimension_2d);
+        match total {
+            0 => (0, resolution),
+            n => (u64::from(gl_safe_layers(n)), resolution),
+        }
+    }
+
     /// The maps `scene` needs, or `None` if no light casts shadows. The resolution is
     /// `scene.shadows.resolution` within the device's largest 2-D texture.
     pub(crate) fn new(
