@@ -18,9 +18,11 @@ pub struct Limits {
     pub max_objects: usize,
     /// Texels of one texture, from its header before it is decoded (default 2²⁶, 8192 × 8192).
     pub max_texture_texels: u64,
-    /// Bytes of a scene's shadow maps: resolution² × 4 bytes a layer, a layer per spot or
-    /// directional light and six per point light that casts shadows (default 4 GiB: one spot at
-    /// 16384², or a point light at 8192²). Checked before anything is allocated.
+    /// Bytes of a scene's shadow maps: resolution² × 4 bytes a layer, a layer per directional
+    /// light or spot of cone up to 60° and six per point light or wider spot that casts shadows,
+    /// plus a spare layer where the count would be 1 or a multiple of 6 (docs/shadows.md). Default
+    /// 4 GiB: one spot at 16384² takes 2 GiB with its spare, a point light at 8192² 1.75 GiB.
+    /// Checked before anything is allocated.
     pub max_shadow_map_bytes: u64,
 }
 

@@ -45,7 +45,7 @@ fn shadow_maps_converge_to_the_exact_visibility() {
         // silhouette and 8-bit rounding: high, and most pixels are judged.
         assert!(r.floor_psnr > 38.0 && r.judged_px > pixels / 2, "{r:?}");
         let layers = if r.light == "point" { 6 } else { 1 };
-        assert!(r.layers >= layers, "{r:?}");
+        assert_eq!(r.layers, layers, "{r:?}");
     }
     for kind in KINDS {
         for filter in ["hard", "pcf3"] {
@@ -59,8 +59,8 @@ fn shadow_maps_converge_to_the_exact_visibility() {
                  {fine:?} {coarse:?}"
             );
         }
-        // Measured at 160x120 (docs/report.md): hard 2048² leaves 0.02–0.05 % of the pixels
-        // wrongly shadowed, PCF 3 × 3 0.1–0.2 %.
+        // Measured at 160x120 on lavapipe: hard 2048² leaves 0.02–0.09 % of the pixels wrongly
+        // shadowed, PCF 3 × 3 0.13–0.22 %.
         let hard = row(&rows, kind, "hard", 2048);
         assert!(hard.wrong < 1.5e-3, "{hard:?}");
         assert!(row(&rows, kind, "pcf3", 2048).wrong < 4e-3);

@@ -120,16 +120,20 @@ fn map_resolution_one_and_the_devices_largest() {
 
 /// Maps past `Scene::limits.max_shadow_map_bytes` (default 4 GiB) are a typed error naming the
 /// keys, raised before anything is allocated — never an allocation the device or the machine
-/// cannot hold. Two shadowed point lights at 16384² would need 13 layers of 1 GiB.
+/// cannot hold. Two shadowed point lights at 16384² would need 13 layers of 1 GiB (on a device
+/// whose largest texture is smaller the budget is lowered to match).
 #[test]
 fn shadow_maps_over_the_budget_are_a_typed_error_before_anything_is_allocated() {
     let gpu = common::gpu();
+    let side = u64::from(gpu.device.limits().max_texture_dimension_2d.min(16384));
+    let default_budget = shade::import::Limits::default().max_shadow_map_bytes;
     let lights = vec![
         Light::point(DVec3::new(2.0, 4.0, 1.0)).shadowed(true),
         Light::point(DVec3::new(-2.0, 4.0, 1.0)).shadowed(true),
     ];
     let mut huge = shadow_scene(lights, ShadingMode::Phong);
     huge.shadows.resolution = 16384;
+    huge.limits.max_shadow_map_bytes = default_budget.min(side * side * 4 * 12);
     let started = std::time::Instant::now();
     let Err(err) = shade::render_image(&gpu.device, &gpu.queue, &huge) else {
         panic!("13 GiB of maps rendered")
@@ -137,7 +141,7 @@ fn shadow_maps_over_the_budget_are_a_typed_error_before_anything_is_allocated() 
     let shown = err.to_string();
     assert!(
         matches!(err, shade::RenderError::OverBudget { .. })
-            && shown.contains("13 layers at 16384²")
+            && shown.contains(&format!("13 layers at {side}²"))
             && shown.contains("max_shadow_map_bytes")
             && shown.contains("shadows.resolution"),
         "{shown}"
@@ -153,7 +157,11 @@ fn shadow_maps_over_the_budget_are_a_typed_error_before_anything_is_allocated() 
         panic!("52 MiB of maps within a 32 MiB budget")
     };
     assert!(err.to_string().contains("54525952 bytes"), "{err}");
-    // From the command line: exit code 2 (bad input), the keys named, no image written.
+    // From the command line: exit code 2 (bad input), the keys named, no image written (the
+    // demo's point and spot light: 7 layers, 7 GiB at 16384²).
+    if side < 16384 {
+        return;
+    }
     let dir = common::temp_dir("shadow-budget");
     let out = common::shade()
         .args([

@@ -228,3 +228,37 @@ fn turning_shadows_on_and_off_in_an_update_rebuilds_what_it_must() {
     assert!(!prepared.has_shadow_maps());
     assert!(prepared.keys().iter().all(|k| !k.shadows));
 }
+
+/// The maps are drawn when prepared and again only when the views or the objects change: a still
+/// frame, a material or a light's colour reuses them; moving the camera (the objects are
+/// camera-relative) or the light draws them again (`PreparedScene::shadow_map_draws`).
+#[test]
+fn maps_are_drawn_again_only_when_views_or_objects_change() {
+    let gpu = common::gpu();
+    let mut renderer = shade::Renderer::new(&gpu.device, shade::RendererOptions::default());
+    let mut scene = shadow_scene(vec![spot()], ShadingMode::Phong);
+    let mut prepared = renderer.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
+    assert_eq!(prepared.shadow_map_draws(), 1);
+    let mut update = |scene: &shade::Scene| {
+        renderer
+            .update(&gpu.device, &gpu.queue, &mut prepared, scene, (160, 120))
+            .unwrap();
+        prepared.shadow_map_draws()
+    };
+    assert_eq!(update(&scene), 1, "a still frame");
+    scene.materials[0].1.kd *= 0.5;
+    assert_eq!(update(&scene), 1, "a material");
+    if let Light::Spot { color, .. } = &mut scene.lights[0] {
+        *color *= 0.5;
+    }
+    assert_eq!(update(&scene), 1, "a light's colour");
+    scene.camera.eye.x += 0.01;
+    assert_eq!(update(&scene), 2, "a moved camera");
+    if let Light::Spot { position, .. } = &mut scene.lights[0] {
+        position.y += 0.1;
+    }
+    assert_eq!(update(&scene), 3, "a moved light");
+    let plain = shadow_scene(vec![spot().shadowed(false)], ShadingMode::Phong);
+    let unshadowed = renderer.prepare(&gpu.device, &gpu.queue, &plain).unwrap();
+    assert_eq!(unshadowed.shadow_map_draws(), 0);
+}

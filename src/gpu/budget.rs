@@ -100,7 +100,7 @@ pub(crate) fn check_shadow_maps(
         message: format!(
             "shadow maps of {layers} layers at {resolution}² need {bytes} bytes, over the limit \
              of {} (Scene::limits.max_shadow_map_bytes); lower `shadows.resolution` (1..=16384) \
-             or shadow fewer lights (a point light takes 6 layers)",
+             or shadow fewer lights (a point light takes 6 layers; the count includes a spare layer)",
             limits.max_shadow_map_bytes
         ),
     })
@@ -120,6 +120,27 @@ fn describe(source: &MeshSource) -> String {
 mod tests {
     use super::*;
     use crate::scene::BuiltinMesh;
+
+    #[test]
+    fn shadow_maps_are_within_the_budget_up_to_and_including_it() {
+        let limits = Limits::default();
+        // One spot at 16384² with its spare layer: exactly 2 GiB, half the default.
+        assert!(check_shadow_maps(2, 16384, &limits).is_ok());
+        assert!(
+            check_shadow_maps(4, 16384, &limits).is_ok(),
+            "4 GiB is the limit itself"
+        );
+        let err = check_shadow_maps(5, 16384, &limits)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("5 layers at 16384² need 5368709120 bytes")
+                && err.contains("limit of 4294967296")
+                && err.contains("shadows.resolution"),
+            "{err}"
+        );
+        assert!(check_shadow_maps(0, 16384, &limits).is_ok());
+    }
 
     #[test]
     fn twenty_huge_spheres_are_refused_before_anything_is_built() {

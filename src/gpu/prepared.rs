@@ -36,6 +36,8 @@ pub struct PreparedScene {
     textures: GpuTextures,
     /// Shadow maps, if a light casts shadows and the program draws them.
     shadows: Option<ShadowMaps>,
+    /// How many times the shadow maps have been drawn.
+    shadow_draws: u64,
     /// The device's largest map side and layer count, if the program draws shadows.
     shadow_limits: Option<(u32, usize)>,
     normals: NormalWeighting,
@@ -276,6 +278,7 @@ impl PreparedScene {
             normals: scene.shading.normals,
             textures,
             shadows,
+            shadow_draws: 0,
             shadow_limits,
             draws,
             scratch: Vec::new(),
@@ -411,7 +414,8 @@ impl PreparedScene {
         let (Some(maps), Some(pass)) = (self.shadows.as_mut(), cache.shadow_pass()) else {
             return;
         };
-        if !maps.stale(&self.scratch) {
+        let stride = self.object_stride as usize;
+        if !maps.stale(&self.scratch, stride) {
             return;
         }
         let casters: Vec<Caster<'_>> = self
@@ -434,13 +438,22 @@ impl PreparedScene {
                 })
             })
             .collect();
-        maps.draw(
+        let drew = maps.draw(
             (device, queue),
             pass,
             &self.object_group,
-            &self.scratch,
+            (&self.scratch, stride),
             &casters,
         );
+        self.shadow_draws += u64::from(drew);
+    }
+
+    /// How many times the shadow maps have been drawn: once when prepared, then at each update
+    /// whose views or objects changed (a still frame, another tile, a material or a light's
+    /// colour reuses them). 0 without shadow maps.
+    #[must_use]
+    pub fn shadow_map_draws(&self) -> u64 {
+        self.shadow_draws
     }
 
     /// Whether the scene has shadow maps (some light casts shadows).

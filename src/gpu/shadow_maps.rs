@@ -26,6 +26,10 @@ const SLACK_ULPS: f64 = 2.0;
 /// The depth format of the maps.
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// The leading bytes of an object uniform that the shadow pass reads: `ObjectRaw::model`.
+const MODEL_BYTES: usize = std::mem::size_of::<[[f32; 4]; 4]>();
+const _: () = assert!(std::mem::offset_of!(super::uniforms::ObjectRaw, model) == 0);
+
 /// How many map layers `light` needs: 1 (a spot of cone up to 60°, a directional light), 6 (a
 /// cube: a point light or a wider spot), 0 without shadows.
 #[must_use]
@@ -263,19 +267,17 @@ impl ShadowMaps {
         let limits = device.limits();
         let counts = layer_counts(scene, limits.max_texture_array_layers as usize);
         let total: usize = counts.iter().sum();
+        // The same size the budget checked.
+        let (allocated, resolution) = Self::size_for(device, scene);
         if total == 0 {
             return None;
         }
-        let resolution = scene
-            .shadows
-            .resolution
-            .clamp(1, limits.max_texture_dimension_2d);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("shade shadow maps"),
             size: wgpu::Extent3d {
                 width: resolution,
                 height: resolution,
-                depth_or_array_layers: gl_safe_layers(total),
+                depth_or_array_layers: allocated as u32,
             },
             mip_level_count: 1,
             sample_count: 1,
@@ -476,31 +478,40 @@ impl ShadowMaps {
         queue.write_buffer(&self.pass_buffer, 0, &self.scratch);
     }
 
-    /// Whether the maps were drawn from other views or `objects` than now.
-    pub(crate) fn stale(&self, objects: &[u8]) -> bool {
+    /// Whether the maps were drawn from other views or object placements than now: `objects`
+    /// holds the object uniforms, one per `stride` bytes, and only their model matrices (what
+    /// shadow.wgsl reads) count — a material or a map transform changes no map.
+    pub(crate) fn stale(&self, objects: &[u8], stride: usize) -> bool {
         let views = bytemuck::cast_slice::<ShadowViewRaw, u8>(&self.raw);
-        !(self.drawn_from.len() == views.len() + objects.len()
+        let models = objects.chunks(stride).map(|o| &o[..MODEL_BYTES]);
+        !(self.drawn_from.len() == views.len() + models.len() * MODEL_BYTES
             && self.drawn_from[..views.len()] == *views
-            && self.drawn_from[views.len()..] == *objects)
+            && self.drawn_from[views.len()..]
+                .chunks(MODEL_BYTES)
+                .zip(models)
+                .all(|(drawn, now)| drawn == now))
     }
 
-    /// Draws every layer from `casters` if the views or `objects` (the object uniforms' bytes)
-    /// changed since the last drawing; returns whether it drew.
+    /// Draws every layer from `casters` if the views or the objects' model matrices (in
+    /// `objects`, the object uniforms, one per `stride` bytes) changed since the last drawing;
+    /// returns whether it drew.
     pub(crate) fn draw(
         &mut self,
         (device, queue): (&wgpu::Device, &wgpu::Queue),
         pass: &ShadowPass,
         object_group: &wgpu::BindGroup,
-        objects: &[u8],
+        (objects, stride): (&[u8], usize),
         casters: &[Caster<'_>],
     ) -> bool {
-        if !self.stale(objects) {
+        if !self.stale(objects, stride) {
             return false;
         }
         let views = bytemuck::cast_slice::<ShadowViewRaw, u8>(&self.raw);
         self.drawn_from.clear();
         self.drawn_from.extend_from_slice(views);
-        self.drawn_from.extend_from_slice(objects);
+        for o in objects.chunks(stride) {
+            self.drawn_from.extend_from_slice(&o[..MODEL_BYTES]);
+        }
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("shade shadow pass"),
         });

@@ -270,6 +270,27 @@ pub(super) fn write(path: &Path, text: &str) -> Result<(), ReportError> {
     })
 }
 
+/// Writes `NAME.csv` (`csv`) and `NAME.json` (`rows`) into `dir` (created if missing): the
+/// texture and shadow rows.
+pub(super) fn write_rows<T: serde::Serialize>(
+    dir: &Path,
+    name: &str,
+    csv: &str,
+    rows: &[T],
+) -> Result<(), ReportError> {
+    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write(&dir.join(format!("{name}.csv")), csv)?;
+    let path = dir.join(format!("{name}.json"));
+    let json = serde_json::to_string_pretty(rows).map_err(|e| ReportError::Io {
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    write(&path, &json)
+}
+
 /// Writes `report.csv`, `report.json` and `findings.md` into `dir` (created if missing).
 ///
 /// # Errors

@@ -351,10 +351,20 @@ fn reference_lines(
     Ok(())
 }
 
+/// The chart's legend, lower left.
 fn legend<'a, 'b: 'a>(chart: &mut LogChart<'a, 'b>, name: &str) -> Result<(), ReportError> {
+    legend_at(chart, SeriesLabelPosition::LowerLeft, name)
+}
+
+/// The chart's legend at `position`.
+pub(super) fn legend_at<'a, 'b: 'a>(
+    chart: &mut LogChart<'a, 'b>,
+    position: SeriesLabelPosition,
+    name: &str,
+) -> Result<(), ReportError> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
+        .position(position)
         .label_font((FONT_NAME, 13))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::plots::{log_range, plot_error, register_font, tick, titled, to_png, FONT_NAME};
+use super::plots::{
+    legend_at, log_range, plot_error, register_font, tick, titled, to_png, FONT_NAME,
+};
 use super::shadows::{ShadowRow, KINDS, WRONG_BUDGET};
 use super::ReportError;
 
@@ -165,12 +167,5 @@ fn panel(
                 .map_err(|e| err(&e))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT_NAME, 13))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .draw()
-        .map_err(|e| err(&e))
+    legend_at(&mut chart, SeriesLabelPosition::UpperRight, name)
 }

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::analytic::reference_image;
 use super::metrics::{error_figures, LinearImage};
+use super::runner::nan_if_null;
 use super::sweep::{BACKGROUND, BACKGROUND_BYTES};
 use super::timing::Bench;
 use super::ReportError;
@@ -50,30 +51,42 @@ pub struct ShadowRow {
     /// Image height.
     pub height: u32,
     /// RMSE in linear values against the exact shadowed image.
+    #[serde(deserialize_with = "nan_if_null")]
     pub rmse: f64,
     /// Largest channel error.
+    #[serde(deserialize_with = "nan_if_null")]
     pub max: f64,
     /// 99th percentile of the per-pixel error.
+    #[serde(deserialize_with = "nan_if_null")]
     pub p99: f64,
     /// PSNR in dB.
+    #[serde(deserialize_with = "nan_if_null")]
     pub psnr: f64,
-    /// Wrongly shadowed pixels over `judged_px` (see the module documentation).
+    /// Wrongly shadowed pixels over `judged_px` (see the module documentation); NaN when no
+    /// pixel is judged. Figures that JSON cannot hold (NaN) are `null` there.
+    #[serde(deserialize_with = "nan_if_null")]
     pub wrong: f64,
     /// Wrongly shadowed pixels.
     pub wrong_px: u64,
     /// Pixels covered in every image where the frame with shadows off is right.
     pub judged_px: u64,
     /// PSNR of the frame with shadows off against the exact unshadowed image: the floor.
+    #[serde(deserialize_with = "nan_if_null")]
     pub floor_psnr: f64,
     /// Best warm wall time of a frame that reuses its maps, ms.
+    #[serde(deserialize_with = "nan_if_null")]
     pub frame_ms: f64,
     /// Best warm wall time of a frame that draws its maps again, ms.
+    #[serde(deserialize_with = "nan_if_null")]
     pub redrawn_ms: f64,
     /// The shadow pass: median of a redrawn frame minus the same frame reusing the maps, ms.
+    #[serde(deserialize_with = "nan_if_null")]
     pub pass_ms: f64,
     /// Best warm wall time of the frame with shadows off, ms.
+    #[serde(deserialize_with = "nan_if_null")]
     pub unshadowed_ms: f64,
     /// Time to the first image: pipelines, uploads, the maps allocated and drawn, one frame.
+    #[serde(deserialize_with = "nan_if_null")]
     pub first_ms: f64,
 }
 
@@ -231,8 +244,9 @@ pub fn scene(light: Light, settings: ShadowSettings, width: u32, height: u32) ->
     s
 }
 
-/// Of the pixels covered in all four images where `floor` (shadows off) is within [`WRONG`] of
-/// `exact_floor`, those where `actual` is not within [`WRONG`] of `exact`, and their number.
+/// `(wrong, judged)`: of the pixels covered in all four images where `floor` (shadows off) is
+/// within [`WRONG`] of `exact_floor` (`judged`), those where `actual` is not within [`WRONG`] of
+/// `exact` (`wrong`).
 #[must_use]
 pub fn wrongly_shadowed(
     exact: &LinearImage,
@@ -362,7 +376,11 @@ fn measure(
         max: e.max,
         p99: e.p99,
         psnr: e.psnr,
-        wrong: wrong_px as f64 / judged_px.max(1) as f64,
+        wrong: if judged_px == 0 {
+            f64::NAN
+        } else {
+            wrong_px as f64 / judged_px as f64
+        },
         wrong_px,
         judged_px,
         floor_psnr: floor.psnr,
@@ -453,13 +471,7 @@ pub fn csv(rows: &[ShadowRow]) -> String {
 /// # Errors
 /// [`ReportError::Io`] naming the file.
 pub fn write_files(dir: &std::path::Path, rows: &[ShadowRow]) -> Result<(), ReportError> {
-    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
-        path: dir.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    super::output::write(&dir.join("shadows.csv"), &csv(rows))?;
-    let json = serde_json::to_string_pretty(rows).unwrap_or_default();
-    super::output::write(&dir.join("shadows.json"), &json)
+    super::output::write_rows(dir, "shadows", &csv(rows), rows)
 }
 
 /// The wrongly shadowed budget of [`finding`]: one pixel in a thousand.
@@ -472,7 +484,7 @@ fn cheapest<'r>(
     meets: impl Fn(&ShadowRow) -> bool,
 ) -> Option<&'r ShadowRow> {
     rows.iter()
-        .filter(|r| r.light == kind && meets(r))
+        .filter(|r| r.light == kind && r.redrawn_ms.is_finite() && meets(r))
         .min_by(|a, b| a.redrawn_ms.total_cmp(&b.redrawn_ms))
 }
 
@@ -496,7 +508,7 @@ pub fn finding(rows: &[ShadowRow], budget_db: f64) -> String {
     for kind in KINDS {
         let Some(best) = rows
             .iter()
-            .filter(|r| r.light == kind)
+            .filter(|r| r.light == kind && r.psnr.is_finite())
             .max_by(|a, b| a.psnr.total_cmp(&b.psnr))
         else {
             continue;

@@ -392,11 +392,5 @@ pub fn csv(rows: &[TextureRow]) -> String {
 /// # Errors
 /// [`ReportError::Io`] naming the file.
 pub fn write_files(dir: &std::path::Path, rows: &[TextureRow]) -> Result<(), ReportError> {
-    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
-        path: dir.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    super::output::write(&dir.join("texture.csv"), &csv(rows))?;
-    let json = serde_json::to_string_pretty(rows).unwrap_or_default();
-    super::output::write(&dir.join("texture.json"), &json)
+    super::output::write_rows(dir, "texture", &csv(rows), rows)
 }

@@ -36,7 +36,8 @@ pub struct Prepared {
     pub first_ms: f64,
     /// Triangles drawn per frame.
     pub triangles: u64,
-    /// Shadow-map layers allocated (0 without shadowed lights).
+    /// Shadow-map layers drawn: 1 per spot or directional light, 6 per point light (0 without
+    /// shadowed lights; a spare layer some backends need is not counted).
     pub shadow_map_layers: usize,
 }
 
@@ -164,12 +165,13 @@ impl Bench {
     }
 
     /// The cost of drawing `scene`'s shadow maps again, on `prepared` (prepared from `scene`):
-    /// `frames` pairs of a frame moved by 1e-6 of the eye (its camera-relative objects change,
-    /// so the maps are drawn again) and the same frame once more (the maps reused). `None` as
-    /// for [`Bench::measure`].
+    /// `frames` pairs of a frame with the eye moved by 1e-5 of its distance from the origin (at
+    /// least 1e-5: the camera-relative objects change in f32, so the maps are drawn again) and
+    /// the same frame once more (the maps reused). `None` as for [`Bench::measure`].
     ///
     /// # Errors
-    /// Any [`RenderError`], as [`ReportError::Render`].
+    /// Any [`RenderError`], as [`ReportError::Render`]; [`ReportError::InvalidScene`] if the
+    /// maps were not drawn again on a moved frame, or were on a repeated one.
     pub fn measure_redrawn(
         &self,
         prepared: &mut Prepared,
@@ -184,18 +186,25 @@ impl Bench {
             return Ok(None);
         }
         let mut moving = scene.clone();
+        let step = 1e-5 * scene.camera.eye.length().max(1.0);
         let (mut frames_ms, mut passes) = (Vec::new(), Vec::new());
         for i in 0..frames.max(1) {
-            moving.camera.eye.x = scene.camera.eye.x + if i % 2 == 0 { 1e-6 } else { 0.0 };
+            moving.camera.eye.x = scene.camera.eye.x + if i % 2 == 0 { step } else { 0.0 };
+            let before = prepared.scene.shadow_map_draws();
             let with_pass = self.frame(prepared, &moving)?.0;
+            let drawn = prepared.scene.shadow_map_draws();
             let reused = self.frame(prepared, &moving)?.0;
+            if drawn != before + 1 || prepared.scene.shadow_map_draws() != drawn {
+                return Err(ReportError::InvalidScene {
+                    message: "the shadow maps were not drawn once a moved frame".into(),
+                });
+            }
             frames_ms.push(with_pass);
             passes.push(with_pass - reused);
         }
-        passes.sort_by(f64::total_cmp);
         Ok(Some(Redrawn {
             frame_ms: best(&frames_ms),
-            pass_ms: passes[passes.len() / 2],
+            pass_ms: median(&mut passes),
         }))
     }
 
@@ -210,6 +219,16 @@ impl Bench {
             &mut p.image,
         )?;
         Ok((start.elapsed().as_secs_f64() * 1e3, p.images.last_gpu_ms()))
+    }
+}
+
+/// The median (the mean of the middle two of an even count); NaN when empty.
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    match values.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => values[n / 2],
+        n => 0.5 * (values[n / 2 - 1] + values[n / 2]),
     }
 }
 

@@ -65,7 +65,9 @@ pub fn run(args: &ReportArgs) -> Result<()> {
         println!("wrote {}", p.display());
     }
     if !texture_rows.is_empty() {
-        println!("\n{}", texture::table(&texture_rows));
+        if !args.no_table {
+            println!("\n{}", texture::table(&texture_rows));
+        }
         println!("{}", texture::finding(&texture_rows, args.budget));
         texture::write_files(&args.out, &texture_rows)?;
         println!(
@@ -75,7 +77,9 @@ pub fn run(args: &ReportArgs) -> Result<()> {
         );
     }
     if !shadow_rows.is_empty() {
-        println!("\n{}", shadows::table(&shadow_rows));
+        if !args.no_table {
+            println!("\n{}", shadows::table(&shadow_rows));
+        }
         print!("{}", shadows::finding(&shadow_rows, args.budget));
         shadows::write_files(&args.out, &shadow_rows)?;
         println!(
@@ -91,12 +95,15 @@ pub fn run(args: &ReportArgs) -> Result<()> {
 }
 
 /// The rows a run wrote beside a `report.json` (`texture.json`, `shadows.json`); none if it
-/// wrote none.
+/// wrote none (an older run), with a warning if the file is there but unreadable.
 fn read_beside<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<T> {
-    std::fs::read_to_string(path)
-        .ok()
-        .and_then(|text| serde_json::from_str(&text).ok())
-        .unwrap_or_default()
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    serde_json::from_str(&text).unwrap_or_else(|e| {
+        eprintln!("warning: {}: {e}; its rows are left out", path.display());
+        Vec::new()
+    })
 }
 
 /// The sweep's rows, the machine, the texture rows and the shadow rows.
@@ -155,7 +162,16 @@ fn measure(args: &ReportArgs) -> Result<Measurement> {
         shadow_spec.height,
         shadow_spec.row_count()
     );
-    let shadow_rows = shadows::run(&bench, &shadow_spec, spec.warm_frames, &mut |_| {})?;
+    let bar = ProgressBar::new(shadow_spec.row_count() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40.cyan/blue} {pos}/{len} [{elapsed_precise}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let shadow_rows = shadows::run(&bench, &shadow_spec, spec.warm_frames, &mut |r| {
+        bar.set_message(format!("{} {} {}²", r.light, r.filter, r.resolution));
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
     let machine = format!(
         "{} on {} CPU core(s)",
         bench.adapter(),
