@@ -303,6 +303,9 @@ fn shadowed_frames_hold_steady() {
                 .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &scene, &mut image)
                 .unwrap();
         });
+        // dx = sin(0.05 i) repeats only at i = 0: the maps were drawn on (almost) every frame.
+        let draws = prepared.shadow_map_draws();
+        assert!(draws > 250, "{}: maps drawn {draws} times", mode.name());
     }
     let mut shadowed = demo_in(ShadingMode::Phong);
     shadowed.lights = shadowed.lights.iter().map(|l| l.shadowed(true)).collect();
