@@ -31,16 +31,26 @@ kd_map = "t.png"
 map_wrap = "mirrored-repeat"
 map_scale = [MAX, -MAX]
 
+[material.d]
+kd_map = "t.png"
+map_filter = "nearest"
+
+[material.e]
+kd_map = "u.png"
+
 [[object]]
 mesh = "plane"
 material = "a"
 "#;
 
-/// Loads `text` (with `MAX` replaced by 1e6) from a folder holding a 4 × 4 `t.png`.
+/// Loads `text` (with `MAX` replaced by 1e6) from a folder holding 4 × 4 `t.png` and `u.png`.
 fn load(text: &str) -> Result<Scene, String> {
     let dir = tempfile::tempdir().unwrap();
     image::RgbaImage::from_pixel(4, 4, image::Rgba([200, 100, 50, 255]))
         .save(dir.path().join("t.png"))
+        .unwrap();
+    image::RgbaImage::from_pixel(4, 4, image::Rgba([10, 20, 30, 255]))
+        .save(dir.path().join("u.png"))
         .unwrap();
     let path = dir.path().join("scene.toml");
     std::fs::write(&path, text.replace("MAX", "1e6")).unwrap();
@@ -55,11 +65,16 @@ fn maps(scene: &Scene, name: &str) -> [Option<usize>; 3] {
 #[test]
 fn map_keys_reach_the_texture_and_equal_maps_share_one() {
     let scene = load(SCENE).unwrap_or_else(|e| panic!("{e}"));
-    // a's three maps are one texture; b and c differ from it in sampler or transform.
-    assert_eq!(scene.textures.len(), 3);
+    // a's three maps are one texture; b and c differ from it in sampler and transform, d in
+    // its sampler alone, e in its file alone.
+    assert_eq!(scene.textures.len(), 5);
     assert_eq!(maps(&scene, "a"), [Some(0); 3]);
     assert_eq!(maps(&scene, "b"), [None, Some(1), None]);
     assert_eq!(maps(&scene, "c"), [None, Some(2), None]);
+    assert_eq!(maps(&scene, "d"), [None, Some(3), None]);
+    assert_eq!(maps(&scene, "e"), [None, Some(4), None]);
+    assert_eq!(scene.textures[3].sampler.mag, Filter::Nearest);
+    assert_eq!(scene.textures[4].transform, UvTransform::IDENTITY);
     let (a, b, c) = (&scene.textures[0], &scene.textures[1], &scene.textures[2]);
     assert_eq!(a.sampler, Sampler::default());
     assert_eq!(a.transform, UvTransform::IDENTITY);

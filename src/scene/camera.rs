@@ -125,6 +125,23 @@ mod tests {
     }
 
     #[test]
+    fn the_near_plane_moves_no_ray() {
+        // The ray is unprojected from depth 0.5, 2 near-distances away: with near = 5 its point
+        // lies 10 units out, its coordinates far beyond the homogeneous w.
+        let close = Camera::default();
+        let far_near = Camera {
+            near: 5.0,
+            far: 1000.0,
+            ..Camera::default()
+        };
+        for (px, py) in [(0, 0), (99, 0), (37, 61), (99, 79)] {
+            let (_, a) = close.pixel_ray(px, py, 100, 80);
+            let (_, b) = far_near.pixel_ray(px, py, 100, 80);
+            assert!(a.distance(b) < 1e-12, "{px},{py}: {a} vs {b}");
+        }
+    }
+
+    #[test]
     fn reversed_depth_maps_near_to_one() {
         let cam = Camera::default();
         let p = cam.projection(1.0);
