@@ -382,6 +382,9 @@ mod tests {
         // Camera: fov, near and far are each > 0.
         assert!(broken(|s| s.camera.fov_y_deg = 0.0).contains("(0, 180)"));
         assert!(broken(|s| s.camera.near = 0.0).contains("`camera.near`"));
+        // far = 0 breaks its own rule before near < far.
+        let far = broken(|s| s.camera.far = 0.0);
+        assert!(far.contains("`camera.far`") && far.contains("> 0"), "{far}");
         // A map's texture index is below the texture count.
         let image =
             std::sync::Arc::new(TextureImage::new(1, 1, vec![[255; 4]], ColorSpace::Linear));
