@@ -6,7 +6,7 @@ use super::budget;
 use super::error::RenderError;
 use super::mesh_buffers::{buffer_with, load_mesh, GpuMesh, MeshInfo};
 use super::pipeline_cache::PipelineCache;
-use super::shadow_maps::{Caster, ShadowMaps};
+use super::shadow_maps::{device_max, Caster, DeviceMax, ShadowMaps};
 use super::shadow_views::Bounds;
 use super::textures::GpuTextures;
 use super::uniforms::{
@@ -39,7 +39,7 @@ pub struct PreparedScene {
     /// How many times the shadow maps have been drawn.
     shadow_draws: u64,
     /// The device's largest map side and layer count, if the program draws shadows.
-    shadow_limits: Option<(u32, usize)>,
+    shadow_limits: Option<DeviceMax>,
     normals: NormalWeighting,
     draws: Vec<Draw>,
     scratch: Vec<u8>,
@@ -131,9 +131,11 @@ impl PreparedScene {
             .map(|(s, _, _)| budget::known(s))
             .collect();
         budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
-        // Shadow maps too (a user's shader and the floor draw none).
-        if drawing.drawn_as.is_none() {
-            let (layers, resolution) = ShadowMaps::size_for(device, scene);
+        // Shadow maps too. They are the illumination model's: a user's shader and the floor
+        // draw none.
+        let shadow_limits = drawing.drawn_as.is_none().then(|| device_max(device));
+        if let Some(max) = shadow_limits {
+            let (layers, resolution) = ShadowMaps::size_for(scene, max);
             budget::check_shadow_maps(layers, resolution, &scene.limits)?;
         }
         let mut meshes = Vec::with_capacity(sources.list.len());
@@ -179,18 +181,10 @@ impl PreparedScene {
             cache.ensure(device, cache.fullscreen_key());
         }
 
-        // Shadows are the illumination model's (a user's shader and the floor draw none).
-        let shadow_limits = drawing.drawn_as.is_none().then(|| {
-            let l = device.limits();
-            (
-                l.max_texture_dimension_2d,
-                l.max_texture_array_layers as usize,
-            )
-        });
         let shadows = match shadow_limits {
-            Some(_) if scene.lights.iter().any(crate::scene::Light::casts_shadows) => {
+            Some(max) if scene.lights.iter().any(crate::scene::Light::casts_shadows) => {
                 let s = cache.shadowed(device);
-                ShadowMaps::new(device, scene, (&s.maps, &s.pass))
+                ShadowMaps::new(device, scene, max, (&s.maps, &s.pass))
             }
             _ => None,
         };

@@ -232,6 +232,29 @@ fn counts_of(scene: &Scene, max_layers: usize, warn: bool) -> impl Iterator<Item
     })
 }
 
+/// The device's largest map side and layer count (`max_texture_dimension_2d`,
+/// `max_texture_array_layers`).
+pub(crate) type DeviceMax = (u32, usize);
+
+/// [`DeviceMax`] of `device`.
+pub(crate) fn device_max(device: &wgpu::Device) -> DeviceMax {
+    let l = device.limits();
+    (
+        l.max_texture_dimension_2d,
+        l.max_texture_array_layers as usize,
+    )
+}
+
+/// The side of `scene`'s maps on a device whose largest 2-D texture is `max_side`.
+fn map_resolution(scene: &Scene, max_side: u32) -> u32 {
+    scene.shadows.resolution.clamp(1, max_side)
+}
+
+/// Whether `scene`'s maps are sampled with filtering (PCF) rather than nearest (hard).
+fn filtered(scene: &Scene) -> bool {
+    scene.shadows.filter.kernel() > 1
+}
+
 /// The layers to allocate for `needed`: wgpu's GL backend guesses a texture's kind from its
 /// shape (wgpu-hal 30 `get_info_from_desc`): one layer makes a plain 2-D texture and a multiple
 /// of six (square) a cube map, neither of which can be sampled as a 2-D array (every comparison
@@ -242,42 +265,34 @@ fn gl_safe_layers(needed: usize) -> u32 {
 }
 
 impl ShadowMaps {
-    /// The layers (spare layer included) and the resolution [`ShadowMaps::new`] would allocate
-    /// for `scene` on `device`; no layers if no light casts shadows.
-    pub(crate) fn size_for(device: &wgpu::Device, scene: &Scene) -> (u64, u32) {
-        let limits = device.limits();
-        let total: usize = counts_of(scene, limits.max_texture_array_layers as usize, false).sum();
-        let resolution = scene
-            .shadows
-            .resolution
-            .clamp(1, limits.max_texture_dimension_2d);
-        match total {
-            0 => (0, resolution),
-            n => (u64::from(gl_safe_layers(n)), resolution),
-        }
+    /// The layers (spare layer included) and the resolution [`ShadowMaps::new`] allocates for
+    /// `scene` on a device of `max`; no layers if no light casts shadows.
+    pub(crate) fn size_for(scene: &Scene, max: DeviceMax) -> (u64, u32) {
+        let total: usize = counts_of(scene, max.1, false).sum();
+        let layers = if total == 0 { 0 } else { gl_safe_layers(total) };
+        (u64::from(layers), map_resolution(scene, max.0))
     }
 
-    /// The maps `scene` needs, or `None` if no light casts shadows. The resolution is
-    /// `scene.shadows.resolution` within the device's largest 2-D texture.
+    /// The maps `scene` needs on `device` (of `max`), or `None` if no light casts shadows. The
+    /// resolution is `scene.shadows.resolution` within the device's largest 2-D texture.
     pub(crate) fn new(
         device: &wgpu::Device,
         scene: &Scene,
+        max: DeviceMax,
         (layout, pass): (&wgpu::BindGroupLayout, &ShadowPass),
     ) -> Option<Self> {
-        let limits = device.limits();
-        let counts = layer_counts(scene, limits.max_texture_array_layers as usize);
+        let counts = layer_counts(scene, max.1);
         let total: usize = counts.iter().sum();
-        // The same size the budget checked.
-        let (allocated, resolution) = Self::size_for(device, scene);
         if total == 0 {
             return None;
         }
+        let resolution = map_resolution(scene, max.0);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("shade shadow maps"),
             size: wgpu::Extent3d {
                 width: resolution,
                 height: resolution,
-                depth_or_array_layers: allocated as u32,
+                depth_or_array_layers: gl_safe_layers(total),
             },
             mip_level_count: 1,
             sample_count: 1,
@@ -302,7 +317,7 @@ impl ShadowMaps {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
-        let filter = if scene.shadows.filter.kernel() > 1 {
+        let filter = if filtered(scene) {
             wgpu::FilterMode::Linear
         } else {
             wgpu::FilterMode::Nearest
@@ -331,7 +346,7 @@ impl ShadowMaps {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let align = u64::from(limits.min_uniform_buffer_offset_alignment);
+        let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
         let pass_stride = view_size.div_ceil(align) * align;
         let pass_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shade shadow pass views"),
@@ -395,14 +410,14 @@ impl ShadowMaps {
 
     /// Whether these maps hold `scene`'s shadowed lights: the same layers and resolution.
     /// Allocates nothing (it runs on every update).
-    pub(crate) fn fits(maps: Option<&Self>, scene: &Scene, device_max: (u32, usize)) -> bool {
-        let mut counts = counts_of(scene, device_max.1, false);
+    pub(crate) fn fits(maps: Option<&Self>, scene: &Scene, max: DeviceMax) -> bool {
+        let mut counts = counts_of(scene, max.1, false);
         match maps {
             None => counts.all(|n| n == 0),
             Some(m) => {
                 m.counts.iter().copied().eq(counts)
-                    && m.resolution == scene.shadows.resolution.clamp(1, device_max.0)
-                    && m.filtered == (scene.shadows.filter.kernel() > 1)
+                    && m.resolution == map_resolution(scene, max.0)
+                    && m.filtered == filtered(scene)
             }
         }
     }

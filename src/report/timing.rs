@@ -137,11 +137,7 @@ impl Bench {
         scene: &Scene,
         frames: u32,
     ) -> Result<Option<Measured>, ReportError> {
-        if !prepared
-            .images
-            .renderer()
-            .draws_as_prepared(&prepared.scene, scene)
-        {
+        if !prepared.draws(scene) {
             return Ok(None);
         }
         let first = self.frame(prepared, scene)?.0;
@@ -165,9 +161,7 @@ impl Bench {
     }
 
     /// The cost of drawing `scene`'s shadow maps again, on `prepared` (prepared from `scene`):
-    /// `frames` pairs of a frame with the eye moved by 1e-5 of its distance from the origin (at
-    /// least 1e-5: the camera-relative objects change in f32, so the maps are drawn again) and
-    /// the same frame once more (the maps reused). `None` as for [`Bench::measure`].
+    /// `frames` pairs of [`shadow_pass_pair`]. `None` as for [`Bench::measure`].
     ///
     /// # Errors
     /// Any [`RenderError`], as [`ReportError::Render`]; [`ReportError::InvalidScene`] if the
@@ -178,27 +172,20 @@ impl Bench {
         scene: &Scene,
         frames: u32,
     ) -> Result<Option<Redrawn>, ReportError> {
-        if !prepared
-            .images
-            .renderer()
-            .draws_as_prepared(&prepared.scene, scene)
-        {
+        if !prepared.draws(scene) {
             return Ok(None);
         }
         let mut moving = scene.clone();
-        let step = 1e-5 * scene.camera.eye.length().max(1.0);
         let (mut frames_ms, mut passes) = (Vec::new(), Vec::new());
         for i in 0..frames.max(1) {
-            moving.camera.eye.x = scene.camera.eye.x + if i % 2 == 0 { step } else { 0.0 };
-            let before = prepared.scene.shadow_map_draws();
-            let with_pass = self.frame(prepared, &moving)?.0;
-            let drawn = prepared.scene.shadow_map_draws();
-            let reused = self.frame(prepared, &moving)?.0;
-            if drawn != before + 1 || prepared.scene.shadow_map_draws() != drawn {
-                return Err(ReportError::InvalidScene {
-                    message: "the shadow maps were not drawn once a moved frame".into(),
-                });
-            }
+            let (with_pass, reused) = shadow_pass_pair(
+                &mut prepared.images,
+                (&self.device, &self.queue),
+                &mut prepared.scene,
+                (scene, &mut moving),
+                i,
+                &mut prepared.image,
+            )?;
             frames_ms.push(with_pass);
             passes.push(with_pass - reused);
         }
@@ -220,6 +207,48 @@ impl Bench {
         )?;
         Ok((start.elapsed().as_secs_f64() * 1e3, p.images.last_gpu_ms()))
     }
+}
+
+impl Prepared {
+    /// Whether `scene` is drawn from these buffers and pipelines as they are.
+    fn draws(&self, scene: &Scene) -> bool {
+        self.images.renderer().draws_as_prepared(&self.scene, scene)
+    }
+}
+
+/// Pair `i` of a shadow-pass timing (`shade bench`, the report's shadow rows): `moving` (a
+/// copy of `scene`) drawn with the eye moved by 1e-5 of its distance from the origin (at least
+/// 1e-5) on even `i` and back on odd ones — the camera-relative objects change in f32 either
+/// way, so the maps are drawn again — then the same frame once more, reusing them. Returns the
+/// wall milliseconds of the two frames.
+///
+/// # Errors
+/// Any [`RenderError`], as [`ReportError::Render`]; [`ReportError::InvalidScene`] unless the
+/// first frame drew the maps and the second did not.
+pub fn shadow_pass_pair(
+    images: &mut ImageRenderer,
+    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    prepared: &mut PreparedScene,
+    (scene, moving): (&Scene, &mut Scene),
+    i: u32,
+    image: &mut image::RgbaImage,
+) -> Result<(f64, f64), ReportError> {
+    let step = 1e-5 * scene.camera.eye.length().max(1.0);
+    moving.camera.eye.x = scene.camera.eye.x + if i.is_multiple_of(2) { step } else { 0.0 };
+    let before = prepared.shadow_map_draws();
+    let start = Instant::now();
+    images.render_prepared_into(device, queue, prepared, moving, image)?;
+    let with_pass = start.elapsed().as_secs_f64() * 1e3;
+    let drawn = prepared.shadow_map_draws();
+    let start = Instant::now();
+    images.render_prepared_into(device, queue, prepared, moving, image)?;
+    let reused = start.elapsed().as_secs_f64() * 1e3;
+    if drawn != before + 1 || prepared.shadow_map_draws() != drawn {
+        return Err(ReportError::InvalidScene {
+            message: "the shadow maps were not drawn once a moved frame".into(),
+        });
+    }
+    Ok((with_pass, reused))
 }
 
 /// The median (the mean of the middle two of an even count); NaN when empty.

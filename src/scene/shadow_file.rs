@@ -1,12 +1,12 @@
 //! The `[shadows]` table of scene files (see [`super::ShadowSettings`]).
 
-use serde::de::{self, Deserializer};
+use serde::de::Deserializer;
 use serde::Deserialize;
 
 use super::shadows::{
     ShadowFilter, ShadowSettings, MAX_PCF_KERNEL, MAX_SHADOW_BIAS, MAX_SHADOW_RESOLUTION,
 };
-use super::values::Positive;
+use super::values::{checked_f64, checked_u32, Positive};
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -31,40 +31,24 @@ struct Bias(f64);
 
 impl<'de> Deserialize<'de> for Resolution {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = i64::deserialize(d)?;
-        if (1..=i64::from(MAX_SHADOW_RESOLUTION)).contains(&v) {
-            Ok(Resolution(v as u32))
-        } else {
-            Err(de::Error::custom(format!(
-                "{v} is out of range: must be an integer in 1..={MAX_SHADOW_RESOLUTION}"
-            )))
-        }
+        let rule = format!("must be an integer in 1..={MAX_SHADOW_RESOLUTION}");
+        let ok = |v| (1..=i64::from(MAX_SHADOW_RESOLUTION)).contains(&v);
+        checked_u32(d, ok, &rule).map(Resolution)
     }
 }
 
 impl<'de> Deserialize<'de> for Kernel {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = i64::deserialize(d)?;
-        if (1..=i64::from(MAX_PCF_KERNEL)).contains(&v) && v % 2 == 1 {
-            Ok(Kernel(v as u32))
-        } else {
-            Err(de::Error::custom(format!(
-                "{v} is out of range: must be an odd integer in 1..={MAX_PCF_KERNEL}"
-            )))
-        }
+        let rule = format!("must be an odd integer in 1..={MAX_PCF_KERNEL}");
+        let ok = |v| (1..=i64::from(MAX_PCF_KERNEL)).contains(&v) && v % 2 == 1;
+        checked_u32(d, ok, &rule).map(Kernel)
     }
 }
 
 impl<'de> Deserialize<'de> for Bias {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = f64::deserialize(d)?;
-        if v.is_finite() && (0.0..=MAX_SHADOW_BIAS).contains(&v) {
-            Ok(Bias(v))
-        } else {
-            Err(de::Error::custom(format!(
-                "{v} is out of range: must be a number in 0..={MAX_SHADOW_BIAS} (texels)"
-            )))
-        }
+        let rule = format!("must be a number in 0..={MAX_SHADOW_BIAS} (texels)");
+        checked_f64(d, |v| (0.0..=MAX_SHADOW_BIAS).contains(&v), &rule).map(Bias)
     }
 }
 

@@ -5,16 +5,30 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use std::fmt;
 
-fn checked_f64<'de, D: Deserializer<'de>>(
+/// A finite number that `ok` accepts, or the error "`v` is out of range: `rule`".
+pub(super) fn checked_f64<'de, D: Deserializer<'de>>(
     d: D,
     ok: fn(f64) -> bool,
-    rule: &'static str,
+    rule: &str,
 ) -> Result<f64, D::Error> {
     let v = f64::deserialize(d)?;
     if v.is_finite() && ok(v) {
         Ok(v)
     } else {
         Err(de::Error::custom(format!("{v} is out of range: {rule}")))
+    }
+}
+
+/// An integer that `ok` accepts, or the error "`v` is out of range: `rule`".
+pub(super) fn checked_u32<'de, D: Deserializer<'de>>(
+    d: D,
+    ok: fn(i64) -> bool,
+    rule: &str,
+) -> Result<u32, D::Error> {
+    let v = i64::deserialize(d)?;
+    match u32::try_from(v) {
+        Ok(n) if ok(v) => Ok(n),
+        _ => Err(de::Error::custom(format!("{v} is out of range: {rule}"))),
     }
 }
 
@@ -54,14 +68,8 @@ pub const MAX_IMAGE_SIDE: u32 = 65536;
 
 impl<'de> Deserialize<'de> for ImageSize {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = i64::deserialize(d)?;
-        if (1..=i64::from(MAX_IMAGE_SIDE)).contains(&v) {
-            Ok(ImageSize(v as u32))
-        } else {
-            Err(de::Error::custom(format!(
-                "{v} is out of range: must be an integer in 1..={MAX_IMAGE_SIDE}"
-            )))
-        }
+        let rule = format!("must be an integer in 1..={MAX_IMAGE_SIDE}");
+        checked_u32(d, |v| (1..=i64::from(MAX_IMAGE_SIDE)).contains(&v), &rule).map(ImageSize)
     }
 }
 
@@ -74,14 +82,8 @@ pub(crate) const MAX_SEGMENTS: u32 = 4096;
 
 impl<'de> Deserialize<'de> for Segments {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = i64::deserialize(d)?;
-        if (1..=i64::from(MAX_SEGMENTS)).contains(&v) {
-            Ok(Segments(v as u32))
-        } else {
-            Err(de::Error::custom(format!(
-                "{v} is out of range: must be an integer in 1..={MAX_SEGMENTS}"
-            )))
-        }
+        let rule = format!("must be an integer in 1..={MAX_SEGMENTS}");
+        checked_u32(d, |v| (1..=i64::from(MAX_SEGMENTS)).contains(&v), &rule).map(Segments)
     }
 }
 

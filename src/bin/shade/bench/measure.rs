@@ -37,8 +37,8 @@ pub struct Warm {
 }
 
 /// The cost of shadows in a scene whose lights cast them. Warm frames of a still scene reuse
-/// the maps ([`Warm::warm`]); here the camera moves by a micrometre every frame, which makes
-/// every frame draw the maps again (as a viewer whose lights or objects move does), and the same
+/// the maps ([`Warm::warm`]); here the camera moves a hair every frame
+/// (`shade::report::timing::shadow_pass_pair`), which makes every frame draw the maps again (as a viewer whose lights or objects move does), and the same
 /// scene with shadows off is timed beside it.
 #[derive(Debug, Clone)]
 pub struct Shadowed {
@@ -120,13 +120,14 @@ fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm
         for i in 0..frames {
             // A moved frame draws the maps again; the same frame once more reuses them: the
             // difference of the pair is the shadow pass.
-            moving.camera.eye.x = scene.camera.eye.x + if i % 2 == 0 { 1e-6 } else { 0.0 };
-            let t = Instant::now();
-            lit.render_prepared_into(device, queue, &mut lit_scene, &moving, &mut image)?;
-            let with_pass = ms(t);
-            let t = Instant::now();
-            lit.render_prepared_into(device, queue, &mut lit_scene, &moving, &mut image)?;
-            let reused = ms(t);
+            let (with_pass, reused) = shade::report::timing::shadow_pass_pair(
+                &mut lit,
+                (device, queue),
+                &mut lit_scene,
+                (scene, &mut moving),
+                i as u32,
+                &mut image,
+            )?;
             redrawn.push(with_pass);
             pass.push(with_pass - reused);
             let t = Instant::now();
