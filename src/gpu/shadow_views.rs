@@ -440,7 +440,7 @@ fn intersection_points(frustum: &[DVec3; 8], bounds: &Bounds) -> impl Iterator<I
 }
 
 /// The point `p` (world) in the clip space of `view`, divided: (x, y) in −1..1 on the map,
-/// z the stored depth. For tests and the report.
+/// z the stored depth. For tests.
 #[must_use]
 #[cfg(test)]
 pub(crate) fn project(view: &View, p: DVec3) -> DVec3 {

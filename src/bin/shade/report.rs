@@ -135,13 +135,7 @@ fn measure(args: &ReportArgs) -> Result<Measurement> {
         },
         spec.row_count()
     );
-    let bar = ProgressBar::new(spec.row_count());
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40.cyan/blue} {pos}/{len} [{elapsed_precise} eta {eta}] {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(spec.row_count());
     let rows = run_sweep(&spec, &bench, &mut |p| match p {
         Progress::Stage(s) => bar.set_message(s),
         Progress::Row(_) => bar.inc(1),
@@ -162,11 +156,7 @@ fn measure(args: &ReportArgs) -> Result<Measurement> {
         shadow_spec.height,
         shadow_spec.row_count()
     );
-    let bar = ProgressBar::new(shadow_spec.row_count() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40.cyan/blue} {pos}/{len} [{elapsed_precise}] {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(shadow_spec.row_count() as u64);
     let shadow_rows = shadows::run(&bench, &shadow_spec, spec.warm_frames, &mut |r| {
         bar.set_message(format!("{} {} {}²", r.light, r.filter, r.resolution));
         bar.inc(1);
@@ -178,4 +168,16 @@ fn measure(args: &ReportArgs) -> Result<Measurement> {
         std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
     );
     Ok((rows, machine, texture_rows, shadow_rows))
+}
+
+/// The progress bar of a run of `len` rows, on stderr.
+fn progress_bar(len: u64) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40.cyan/blue} {pos}/{len} [{elapsed_precise} eta {eta}] {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }
