@@ -4,7 +4,7 @@
 //! (cargo-mutants found these untested; docs/testing.md.)
 
 use glam::DVec2;
-use shade::texture::{Filter, Sampler, UvTransform, Wrap};
+use shade::texture::{ColorSpace, Filter, Sampler, UvTransform, Wrap};
 use shade::Scene;
 
 const SCENE: &str = r#"
@@ -38,6 +38,14 @@ map_filter = "nearest"
 [material.e]
 kd_map = "u.png"
 
+[material.f]
+kd_map = "t.png"
+map_color_space = "linear"
+
+[material.g]
+ks_map = "t.png"
+map_color_space = "srgb"
+
 [[object]]
 mesh = "plane"
 material = "a"
@@ -66,8 +74,17 @@ fn maps(scene: &Scene, name: &str) -> [Option<usize>; 3] {
 fn map_keys_reach_the_texture_and_equal_maps_share_one() {
     let scene = load(SCENE).unwrap_or_else(|e| panic!("{e}"));
     // a's three maps are one texture; b and c differ from it in sampler and transform, d in
-    // its sampler alone, e in its file alone.
-    assert_eq!(scene.textures.len(), 5);
+    // its sampler alone, e in its file alone, f in its colour space alone; g names a's.
+    assert_eq!(scene.textures.len(), 6);
+    assert_eq!(maps(&scene, "f"), [None, Some(5), None]);
+    assert_eq!(maps(&scene, "g"), [None, None, Some(0)]);
+    assert_eq!(scene.textures[0].image.color, ColorSpace::Srgb);
+    assert_eq!(scene.textures[5].image.color, ColorSpace::Linear);
+    // The same bytes, decoded two ways.
+    assert_eq!(
+        scene.textures[5].image.levels[0],
+        scene.textures[0].image.levels[0]
+    );
     assert_eq!(maps(&scene, "a"), [Some(0); 3]);
     assert_eq!(maps(&scene, "b"), [None, Some(1), None]);
     assert_eq!(maps(&scene, "c"), [None, Some(2), None]);
@@ -97,6 +114,19 @@ fn map_keys_reach_the_texture_and_equal_maps_share_one() {
     );
     assert_eq!(c.transform.scale, DVec2::new(1e6, -1e6));
     assert_eq!(*a.image, *b.image);
+}
+
+#[test]
+fn a_bad_colour_space_names_its_key_and_the_choices() {
+    let e = load(&SCENE.replace("map_color_space = \"linear\"", "map_color_space = \"raw\""))
+        .unwrap_err();
+    assert!(
+        e.contains("scene.toml")
+            && e.contains("map_color_space")
+            && e.contains("srgb")
+            && e.contains("linear"),
+        "{e}"
+    );
 }
 
 #[test]

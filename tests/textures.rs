@@ -334,37 +334,13 @@ fn scene_files_name_maps_relative_to_themselves() {
     let png = image::RgbaImage::from_raw(l.width, l.height, l.texels.concat()).unwrap();
     std::fs::create_dir_all(dir.join("maps")).unwrap();
     png.save(dir.join("maps/gradient.png")).unwrap();
-    let text = r#"
-        [image]
-        width = 96
-        height = 72
-        encoding = "linear"
-        [camera]
-        eye = [0, 4, 0]
-        target = [0, 0, 0]
-        up = [0, 0, -1]
-        fov_y_deg = 70
-        [ambient]
-        intensity = 0.3
-        [[light]]
-        kind = "directional"
-        direction = [0, -1, 0]
-        intensity = 0.7
-        [material.probe]
-        ka = 0.9
-        kd = 0.9
-        ks = 0
-        kd_map = "maps/gradient.png"
-        ka_map = "maps/missing.png"
-        map_scale = [30, 30]
-        map_offset = [-0.37, -0.21]
-        [[object]]
-        mesh = "plane"
-        material = "probe"
-        scale = 50
-    "#;
+    let text = probe_scene_text(
+        "plane",
+        ShadingMode::Phong,
+        "kd_map = \"maps/gradient.png\"\nka_map = \"maps/missing.png\"",
+    );
     let path = dir.join("scene.toml");
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, &text).unwrap();
     let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let m = scene
         .materials
@@ -384,6 +360,21 @@ fn scene_files_name_maps_relative_to_themselves() {
     let c = compare_linear(&render(&scene), &reference(&probe), TOLERANCE);
     assert!(c.compared > 2000 && c.over == 0, "{c:?}");
 
+    // `map_color_space = "linear"` reads the bytes as values, on the GPU as in the reference;
+    // the sRGB reference does not match it.
+    let linear = text.replace("ks = 0\n", "ks = 0\n        map_color_space = \"linear\"\n");
+    std::fs::write(&path, &linear).unwrap();
+    let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut raw = probe.clone();
+    let mut image = (*raw.textures[0].image).clone();
+    image.color = ColorSpace::Linear;
+    raw.textures[0].image = Arc::new(image);
+    let drawn = render(&scene);
+    let c = compare_linear(&drawn, &reference(&raw), TOLERANCE);
+    assert!(c.compared > 2000 && c.over == 0, "linear: {c:?}");
+    let c = compare_linear(&drawn, &reference(&probe), TOLERANCE);
+    assert!(c.over > 100, "linear drawn as sRGB: {c:?}");
+
     // A bad sampler name is an error naming the key and the choices.
     let bad = text.replace("ks = 0\n", "ks = 0\n        map_wrap = \"tile\"\n");
     std::fs::write(&path, bad).unwrap();
@@ -392,4 +383,157 @@ fn scene_files_name_maps_relative_to_themselves() {
         err.contains("scene.toml") && err.contains("map_wrap") && err.contains("mirrored-repeat"),
         "{err}"
     );
+}
+
+/// The probe plane's unit quad (x and z in −1..1, y = 0, facing +y) as a model file: an OBJ
+/// with `vt` (v up the image, so 1 − v) or a glTF with `TEXCOORD_0`, both giving each corner
+/// the built-in plane's coordinates; `textured = false` writes neither.
+fn quad_file(dir: &std::path::Path, kind: &str, textured: bool) -> String {
+    let corners = [[-1.0f32, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]];
+    let uv = |[x, z]: [f32; 2]| [(x + 1.0) / 2.0, (z + 1.0) / 2.0];
+    let name = format!("quad-{}.{kind}", if textured { "uv" } else { "bare" });
+    let text = if kind == "obj" {
+        let mut t = String::new();
+        for [x, z] in corners {
+            t += &format!("v {x} 0 {z}\n");
+        }
+        if textured {
+            for c in corners {
+                let [u, v] = uv(c);
+                t += &format!("vt {u} {}\n", 1.0 - v);
+            }
+            t + "f 1/1 2/2 3/3 4/4\n"
+        } else {
+            t + "f 1 2 3 4\n"
+        }
+    } else {
+        let mut bin: Vec<u8> = Vec::new();
+        for [x, z] in corners {
+            bin.extend([x, 0.0, z].iter().flat_map(|f| f.to_le_bytes()));
+        }
+        for c in corners {
+            bin.extend(uv(c).iter().flat_map(|f| f.to_le_bytes()));
+        }
+        bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+        let attributes = if textured {
+            r#"{"POSITION": 0, "TEXCOORD_0": 1}"#
+        } else {
+            r#"{"POSITION": 0}"#
+        };
+        format!(
+            r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"mesh": 0}}],
+            "meshes": [{{"primitives": [{{"attributes": {attributes}, "indices": 2}}]}}],
+            "buffers": [{{"byteLength": {len}, "uri": "data:application/octet-stream;base64,{data}"}}],
+            "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}},
+                            {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+                            {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}],
+            "accessors": [
+                {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                  "min": [-1, 0, -1], "max": [1, 0, 1]}},
+                {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+                {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#,
+            len = bin.len(),
+            data = base64(&bin),
+        )
+    };
+    std::fs::write(dir.join(&name), text).unwrap();
+    name
+}
+
+/// The textured probe as a scene file: the probe plane's camera and light over `mesh` scaled
+/// to it, in `mode`, material `probe` with the map scale and offset of [`map`] and `maps` (its
+/// map keys, relative to the scene file).
+fn probe_scene_text(mesh: &str, mode: ShadingMode, maps: &str) -> String {
+    let mode = format!("{mode:?}").to_lowercase();
+    format!(
+        "[image]\nwidth = 96\nheight = 72\nencoding = \"linear\"\n\
+         [camera]\neye = [0, 4, 0]\ntarget = [0, 0, 0]\nup = [0, 0, -1]\nfov_y_deg = 70\n\
+         [shading]\nmode = \"{mode}\"\n[ambient]\nintensity = 0.3\n\
+         [[light]]\nkind = \"directional\"\ndirection = [0, -1, 0]\nintensity = 0.7\n\
+         [material.probe]\nka = 0.9\nkd = 0.9\nks = 0\n{maps}\n\
+         map_scale = [30, 30]\nmap_offset = [-0.37, -0.21]\n\
+         [[object]]\nmesh = \"{mesh}\"\nmaterial = \"probe\"\nscale = 50\n"
+    )
+}
+
+/// A scene file placing `mesh` (scaled to the probe plane) with a k_d map, in `mode`.
+fn scene_file_around(dir: &std::path::Path, mesh: &str, mode: ShadingMode) -> std::path::PathBuf {
+    let image = gradient(16);
+    let l = &image.levels[0];
+    image::RgbaImage::from_raw(l.width, l.height, l.texels.concat())
+        .unwrap()
+        .save(dir.join("gradient.png"))
+        .unwrap();
+    let path = dir.join(format!("scene-{mesh}-{mode:?}.toml"));
+    std::fs::write(
+        &path,
+        probe_scene_text(mesh, mode, "kd_map = \"gradient.png\""),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn maps_on_model_files_placed_by_a_scene_file_are_drawn_in_every_mode() {
+    let dir = temp_dir("model-maps");
+    for kind in ["obj", "gltf"] {
+        let mesh = quad_file(&dir, kind, true);
+        for mode in ShadingMode::ALL {
+            let scene = Scene::load(&scene_file_around(&dir, &mesh, mode))
+                .unwrap_or_else(|e| panic!("{e}"));
+            let mut probe = textured(map(gradient(16), Sampler::default(), 30.0), Slot::Kd, mode);
+            probe.materials[0].1.ka = DVec3::splat(0.9);
+            let image = render(&scene);
+            let c = compare_linear(&image, &reference(&probe), TOLERANCE);
+            assert!(c.compared > 2000 && c.over == 0, "{kind} {mode:?}: {c:?}");
+            // The reference without the map is far from it: a dropped map fails here.
+            let mut plain = probe.clone();
+            plain.materials[0].1.maps.kd = None;
+            let c = compare_linear(&image, &reference(&plain), TOLERANCE);
+            assert!(
+                c.over > 1000,
+                "{kind} {mode:?}: the map is not drawn: {c:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_map_on_a_mesh_without_coordinates_is_named_in_a_warning() {
+    let dir = temp_dir("bare-maps");
+    for kind in ["obj", "gltf"] {
+        let mesh = quad_file(&dir, kind, false);
+        let scene = scene_file_around(&dir, &mesh, ShadingMode::Phong);
+        let out = shade()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(dir.join("out.png"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        let warning = stderr
+            .lines()
+            .find(|l| l.contains("no texture coordinates"))
+            .unwrap_or_else(|| panic!("{kind}: no warning: {stderr}"));
+        for word in ["object 0", mesh.as_str(), "probe", "kd_map", "gradient.png"] {
+            assert!(warning.contains(word), "{kind}: {word} missing: {warning}");
+        }
+        // With coordinates there is nothing to say.
+        let mesh = quad_file(&dir, kind, true);
+        let scene = scene_file_around(&dir, &mesh, ShadingMode::Phong);
+        let out = shade()
+            .args(["render", "-o"])
+            .arg(dir.join("out.png"))
+            .arg(&scene)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success() && !stderr.contains("texture coordinates"),
+            "{stderr}"
+        );
+    }
 }

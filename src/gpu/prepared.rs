@@ -154,11 +154,16 @@ impl PreparedScene {
             )?);
         }
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
-        let textured: Vec<bool> = scene
+        let wants_maps: Vec<bool> = scene
             .objects
             .iter()
+            .map(|o| maps_drawn(scene, o, drawing.drawn_as))
+            .collect();
+        super::textures::warn_without_coordinates(scene, &wants_maps, &infos);
+        let textured: Vec<bool> = wants_maps
+            .iter()
             .zip(&infos)
-            .map(|(o, info)| info.has_uvs && maps_drawn(scene, o, drawing.drawn_as))
+            .map(|(&wants, info)| wants && info.has_uvs)
             .collect();
         let layout = textured
             .iter()

@@ -9,6 +9,44 @@ use std::sync::Arc;
 use crate::scene::{Maps, Scene};
 use crate::texture::{ColorSpace, Filter, Sampler, TextureImage, Wrap};
 
+/// Warns of every object whose material has maps to draw (`wants_maps`) but whose mesh has no
+/// texture coordinates: the object, its mesh, its material and each map it cannot draw are
+/// named, and the factors are used alone. A map is never dropped in silence.
+pub(crate) fn warn_without_coordinates(
+    scene: &Scene,
+    wants_maps: &[bool],
+    infos: &[super::mesh_buffers::MeshInfo],
+) {
+    for (i, ((object, &wants), info)) in scene.objects.iter().zip(wants_maps).zip(infos).enumerate()
+    {
+        if !wants || info.has_uvs {
+            continue;
+        }
+        let (material, m) = &scene.materials[object.material];
+        let maps: Vec<String> = [
+            ("ka_map", m.maps.ka),
+            ("kd_map", m.maps.kd),
+            ("ks_map", m.maps.ks),
+        ]
+        .into_iter()
+        .filter_map(|(key, slot)| {
+            let source = &scene.textures.get(slot?)?.source;
+            Some(format!("{key} {source}"))
+        })
+        .collect();
+        let mesh = match &object.mesh {
+            crate::scene::MeshSource::File(path) => format!("mesh file {}", path.display()),
+            crate::scene::MeshSource::Builtin { shape, .. } => format!("built-in {shape:?}"),
+            crate::scene::MeshSource::Shared(_) => "an in-memory mesh".to_owned(),
+        };
+        log::warn!(
+            "object {i} ({mesh}, material `{material}`): the mesh has no texture coordinates, so \
+             {} cannot be drawn; the factors are used without the maps",
+            maps.join(" and ")
+        );
+    }
+}
+
 /// Group 2: k_a, k_d and k_s maps, each a texture and its sampler (shaders/mesh.wgsl).
 pub(crate) fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let entry = |binding: u32| wgpu::BindGroupLayoutEntry {

@@ -1,7 +1,8 @@
 //! One glTF mesh primitive into a shade [`Mesh`] in the mesh's own space: triangles, strips and
 //! fans (other modes are skipped with a warning), indexed or not, morph targets at the node's or
 //! mesh's default weights, normals (flat ones, as glTF requires, where the file has none or
-//! unusable ones), `COLOR_0` and the `TEXCOORD_n` set the material's base colour texture reads.
+//! unusable ones), `COLOR_0` and the `TEXCOORD_n` set the material's base colour texture reads
+//! (`TEXCOORD_0` for a material without one: a scene file may put its own map on the mesh).
 
 use glam::{Vec2, Vec3};
 use gltf::accessor::{DataType, Dimensions};
@@ -13,6 +14,7 @@ use super::{ImportError, Reader};
 use crate::mesh::Mesh;
 
 /// Builds primitive `prim` of mesh `mesh_index`; `Ok(None)` when it has nothing shade draws.
+/// `uv_set` is the set the material's texture reads, if it has one.
 pub(super) fn build(
     reader: &mut Reader,
     doc: &gltf::Document,
@@ -101,6 +103,8 @@ pub(super) fn build(
         }
         None => None,
     };
+    // The material's set; without a texture, TEXCOORD_0 where the primitive has it.
+    let uv_set = uv_set.or_else(|| prim.get(&Semantic::TexCoords(0)).map(|_| 0));
     let uvs = match uv_set.map(|set| (set, prim.get(&Semantic::TexCoords(set)))) {
         Some((set, Some(acc))) => {
             let name = format!("TEXCOORD_{set}");

@@ -1,14 +1,17 @@
 //! Transforms baked into meshes: one object's mesh moved to world space ([`bake`]), and a whole
-//! scene merged into one mesh ([`merge_scene`], what [`super::load_file`] returns).
+//! scene merged into one mesh ([`merge_scene`], what [`super::load_file`] returns). Both carry
+//! every attribute a mesh has: per vertex the normals and colours, per polygon corner the
+//! texture coordinates.
 
-use glam::{DMat3, DMat4, DVec3, Vec3};
+use glam::{DMat3, DMat4, DVec3, Vec2, Vec3};
 
 use crate::mesh::Mesh;
 use crate::scene::{cofactor_normal_matrix, MeshSource, NormalWeighting, Scene};
 
 /// `mesh` with `m` applied: positions by `m`, supplied normals by its cofactor matrix
 /// (renormalised), and every polygon's winding reversed when `m` mirrors (negative determinant),
-/// so that front faces stay counter-clockwise and face normals stay outward.
+/// so that front faces stay counter-clockwise and face normals stay outward. Colours are kept;
+/// texture coordinates are kept with their corners (reversed with the winding).
 #[must_use]
 pub(crate) fn bake(mesh: &Mesh, m: DMat4) -> Mesh {
     let positions: Vec<Vec3> = mesh
@@ -38,6 +41,17 @@ pub(crate) fn bake(mesh: &Mesh, m: DMat4) -> Mesh {
             .collect()
     });
     out.colors.clone_from(&mesh.colors);
+    out.uvs = mesh.uvs.as_ref().map(|_| {
+        (0..mesh.polygon_count())
+            .flat_map(|i| {
+                let mut corners = mesh.polygon_uvs(i).unwrap_or_default().to_vec();
+                if mirrors && corners.len() > 1 {
+                    corners[1..].reverse();
+                }
+                corners
+            })
+            .collect()
+    });
     out
 }
 
@@ -46,7 +60,8 @@ pub(crate) fn bake(mesh: &Mesh, m: DMat4) -> Mesh {
 /// every polygon reversed under a mirroring transform.
 /// Supplied normals are kept when every object has them, dropped (left to the renderer's
 /// averaging) when none has, and averaged for the objects without them otherwise. Vertex colours
-/// are kept, white for objects without.
+/// are kept, white for objects without. Texture coordinates are kept when any object has them,
+/// (0, 0) at the corners of objects without (a map there samples one texel; logged).
 ///
 /// # Errors
 /// A message when an object's mesh file cannot be read or the result would overflow a mesh.
@@ -75,6 +90,7 @@ pub fn merge_scene(scene: &Scene) -> Result<Mesh, String> {
     let all_normals = parts.iter().all(|m| m.normals.is_some());
     let any_normals = parts.iter().any(|m| m.normals.is_some());
     let any_colors = parts.iter().any(|m| m.colors.is_some());
+    let any_uvs = parts.iter().any(|m| m.uvs.is_some());
     let total: usize = parts.iter().map(Mesh::vertex_count).sum();
     if u32::try_from(total).is_err() {
         return Err(format!("{total} vertices do not fit in one mesh"));
@@ -82,6 +98,8 @@ pub fn merge_scene(scene: &Scene) -> Result<Mesh, String> {
     let mut positions = Vec::with_capacity(total);
     let mut normals = Vec::with_capacity(if any_normals { total } else { 0 });
     let mut colors = Vec::with_capacity(if any_colors { total } else { 0 });
+    let corners: usize = parts.iter().map(Mesh::corner_count).sum();
+    let mut uvs = Vec::with_capacity(if any_uvs { corners } else { 0 });
     let mut polygons: Vec<Vec<u32>> = Vec::new();
     for part in &parts {
         let base = positions.len() as u32;
@@ -98,6 +116,12 @@ pub fn merge_scene(scene: &Scene) -> Result<Mesh, String> {
                 None => colors.extend(std::iter::repeat_n(Vec3::ONE, part.vertex_count())),
             }
         }
+        if any_uvs {
+            match &part.uvs {
+                Some(c) => uvs.extend_from_slice(c),
+                None => uvs.extend(std::iter::repeat_n(Vec2::ZERO, part.corner_count())),
+            }
+        }
         polygons.extend(
             part.polygons()
                 .map(|p| p.iter().map(|&i| base + i).collect()),
@@ -112,6 +136,14 @@ pub fn merge_scene(scene: &Scene) -> Result<Mesh, String> {
     }
     if any_colors {
         mesh.colors = Some(colors);
+    }
+    if any_uvs {
+        if parts.iter().any(|m| m.uvs.is_none()) {
+            log::info!(
+                "merging meshes with and without texture coordinates: (0, 0) for the missing ones"
+            );
+        }
+        mesh.uvs = Some(uvs);
     }
     Ok(mesh)
 }
@@ -133,6 +165,60 @@ mod tests {
         let face = crate::mesh::face_normal(&flipped_x.positions, flipped_x.polygon(0)).unwrap();
         assert!((face - DVec3::Z).length() < 1e-6, "{face}");
         assert_eq!(flipped_x.normals.as_ref().unwrap()[0], Vec3::Z);
+    }
+
+    /// A triangle and a quad, each corner's coordinate telling which corner it is.
+    fn textured() -> Mesh {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
+        let uvs = (0..7).map(|i| Vec2::new(i as f32, 0.5)).collect();
+        Mesh::new(p, [vec![0u32, 1, 2], vec![0, 1, 2, 3]]).with_corner_uvs(uvs)
+    }
+
+    #[test]
+    fn baking_keeps_each_corners_texture_coordinate() {
+        let mesh = textured();
+        let moved = bake(&mesh, DMat4::from_translation(DVec3::new(1.0, 2.0, 3.0)));
+        assert_eq!(moved.uvs, mesh.uvs);
+        // Mirrored, the winding is reversed after the first corner and the coordinates follow
+        // their corners.
+        let mirrored = bake(&mesh, DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0)));
+        assert_eq!(mirrored.polygon(1), &[0, 3, 2, 1]);
+        let u = |m: &Mesh, i| {
+            m.polygon_uvs(i)
+                .unwrap()
+                .iter()
+                .map(|c| c.x)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(u(&mirrored, 0), [0.0, 2.0, 1.0]);
+        assert_eq!(u(&mirrored, 1), [3.0, 6.0, 5.0, 4.0]);
+        assert_eq!(mirrored.validate(), Ok(()));
+    }
+
+    #[test]
+    fn merging_keeps_texture_coordinates_and_fills_the_missing_ones() {
+        use crate::scene::{Object, SharedMesh};
+        let mut scene = Scene::default();
+        let object = |mesh: Mesh| Object {
+            mesh: MeshSource::Shared(SharedMesh::new(mesh)),
+            material: 0,
+            transform: crate::scene::Transform::default(),
+            shading: None,
+        };
+        scene.objects = vec![object(textured())];
+        let one = merge_scene(&scene).unwrap();
+        assert_eq!(one.uvs, textured().uvs);
+        // A second object without coordinates gets (0, 0) at each of its 3 corners.
+        let bare = Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], [[0u32, 1, 2]]);
+        scene.objects.push(object(bare.clone()));
+        let two = merge_scene(&scene).unwrap();
+        let mut expected = textured().uvs.unwrap();
+        expected.extend([Vec2::ZERO; 3]);
+        assert_eq!(two.uvs, Some(expected));
+        assert_eq!(two.validate(), Ok(()));
+        // None has them: none are made up.
+        scene.objects = vec![object(bare)];
+        assert_eq!(merge_scene(&scene).unwrap().uvs, None);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! `[material.NAME]` in scene files: the factors, and the texture maps that multiply them
 //! (`ka_map`, `kd_map`, `ks_map`, paths relative to the scene file, with the `map_*` sampler
-//! and transform keys shared by a material's maps).
+//! and transform keys shared by a material's maps, and `map_color_space`: how their bytes are
+//! decoded).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -29,6 +30,14 @@ pub(super) struct MaterialFile {
     map_scale: Option<Spanned<[f64; 2]>>,
     map_offset: Option<Spanned<[f64; 2]>>,
     map_rotation_deg: Option<Spanned<f64>>,
+    map_color_space: Option<ColorSpaceName>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum ColorSpaceName {
+    Srgb,
+    Linear,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -59,6 +68,11 @@ impl Builder<'_> {
         let d = Material::default();
         let sampler = self.sampler(f);
         let transform = self.uv_transform(f)?;
+        // Colour maps are sRGB-encoded (the default); "linear" reads the bytes as values.
+        let color = match f.map_color_space {
+            None | Some(ColorSpaceName::Srgb) => ColorSpace::Srgb,
+            Some(ColorSpaceName::Linear) => ColorSpace::Linear,
+        };
         let mut map = |file: &Option<Spanned<String>>| -> Result<Option<usize>, SceneError> {
             let Some(file) = file else { return Ok(None) };
             let full = self
@@ -73,12 +87,15 @@ impl Builder<'_> {
             }
             let source = full.display().to_string();
             if let Some(i) = textures.iter().position(|t| {
-                t.source == source && t.sampler == sampler && t.transform == transform
+                t.source == source
+                    && t.sampler == sampler
+                    && t.transform == transform
+                    && t.image.color == color
             }) {
                 return Ok(Some(i));
             }
             let limits = crate::files::Limits::default();
-            match crate::texture::read_file(&full, ColorSpace::Srgb, &limits, self.root) {
+            match crate::texture::read_file(&full, color, &limits, self.root) {
                 Ok(image) => {
                     textures.push(TextureMap {
                         image: Arc::new(image),
