@@ -272,11 +272,12 @@ fn stages(
         }
         PipelineKind::Custom => ("vs_phong", "fs_custom", Some(SmoothVertex::LAYOUT)),
         PipelineKind::Fullscreen => ("vs_fullscreen", "fs_fullscreen", None),
+        // The floor reads positions alone: its pipelines declare no other attribute.
         PipelineKind::Floor { faceted: false } => {
-            ("vs_floor", "fs_floor", Some(SmoothVertex::LAYOUT))
+            ("vs_floor", "fs_floor", Some(SmoothVertex::POSITION_LAYOUT))
         }
         PipelineKind::Floor { faceted: true } => {
-            ("vs_floor", "fs_floor", Some(FacetVertex::LAYOUT))
+            ("vs_floor", "fs_floor", Some(FacetVertex::POSITION_LAYOUT))
         }
     }
 }
@@ -298,7 +299,8 @@ fn create(
     let compilation_options = wgpu::PipelineCompilationOptions::default();
     let mut buffers: Vec<Option<wgpu::VertexBufferLayout<'static>>> =
         buffers.into_iter().map(Some).collect();
-    if key.vertex_color && !buffers.is_empty() {
+    let floor = matches!(key.kind, PipelineKind::Floor { .. });
+    if key.vertex_color && !buffers.is_empty() && !floor {
         buffers.push(Some(COLOR_LAYOUT));
     }
     if key.textured() && !buffers.is_empty() {

@@ -366,6 +366,14 @@ impl SmoothVertex {
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
     };
+    /// Location 0 alone at this stride, for a vertex stage that reads positions only (the
+    /// floor): a pipeline declares no attribute its shader leaves unread (the validation layer
+    /// warns of each, `UNASSIGNED-CoreValidation-Shader-OutputNotConsumed`).
+    pub const POSITION_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<SmoothVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3],
+    };
 }
 
 impl FacetVertex {
@@ -374,6 +382,12 @@ impl FacetVertex {
         array_stride: std::mem::size_of::<FacetVertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3],
+    };
+    /// Location 0 alone at this stride (see [`SmoothVertex::POSITION_LAYOUT`]).
+    pub const POSITION_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<FacetVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3],
     };
 }
 

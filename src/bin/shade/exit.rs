@@ -1,9 +1,17 @@
-//! Exit codes, and errors printed as one line first, then the details.
+//! Exit codes, errors printed as one line first, then the details, and how the process ends.
+//!
+//! The process ends without tearing down its GPU device. A device made here ([`device`]) is
+//! never dropped, and [`end`] leaves with `_exit` once stdout and stderr are flushed: no
+//! `vkDestroyDevice`, no `atexit` handlers, no library destructors while the driver's threads
+//! live. Every output has been written, flushed and renamed into place by then, so a driver
+//! that crashes in its teardown (lavapipe's worker threads against LLVM's destructors, or
+//! anything else past the last result) can no longer turn a success into exit 134 or 139
+//! (README, "Bad input, faults and limits": exit status; tests/exit_status.rs).
 
-use std::process::ExitCode;
+use std::io::Write;
 
 use shade::import::ImportError;
-use shade::{RenderError, SceneError};
+use shade::{HeadlessGpu, RenderError, SceneError};
 
 /// Success.
 pub const OK: u8 = 0;
@@ -63,8 +71,32 @@ fn code(e: &anyhow::Error) -> u8 {
     BAD_INPUT
 }
 
+/// A headless device kept to the end of the process (never torn down: see the module docs).
+pub fn device() -> Result<&'static HeadlessGpu, RenderError> {
+    Ok(Box::leak(Box::new(HeadlessGpu::new()?)))
+}
+
+/// [`device`] with timestamp queries where the adapter has them.
+pub fn device_with_timestamps() -> Result<&'static HeadlessGpu, RenderError> {
+    Ok(Box::leak(Box::new(HeadlessGpu::with_timestamps()?)))
+}
+
+/// Ends the process with `code` after flushing stdout and stderr, without running destructors,
+/// `atexit` handlers or the GPU driver's teardown.
+pub fn end(code: u8) -> ! {
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    #[cfg(unix)]
+    // SAFETY: `_exit` only ends the process; everything this process must write is written.
+    unsafe {
+        libc::_exit(i32::from(code))
+    }
+    #[cfg(not(unix))]
+    std::process::exit(i32::from(code))
+}
+
 /// Prints `e` (its first line, then the rest and its causes) and returns its exit code.
-pub fn report(e: &anyhow::Error) -> ExitCode {
+pub fn report(e: &anyhow::Error) -> u8 {
     let text = e.to_string();
     let mut lines = text.lines();
     eprintln!("error: {}", lines.next().unwrap_or("unknown error"));
@@ -76,5 +108,5 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
     }
     let c = code(e);
     debug_assert_ne!(c, OK);
-    ExitCode::from(c)
+    c
 }

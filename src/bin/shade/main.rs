@@ -6,16 +6,15 @@ mod check;
 mod exit;
 mod render;
 mod report;
+mod shader_cache;
 mod stats;
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use shade::gpu::low_level::scene_variants;
 use shade::gpu::Program;
-use shade::HeadlessGpu;
 
 #[derive(Parser)]
 #[command(
@@ -59,20 +58,23 @@ struct ShaderArgs {
     general: bool,
 }
 
-fn main() -> ExitCode {
+fn main() {
+    shader_cache::keep_widths_apart();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
-    if let Command::Check(args) = &cli.command {
-        return match check::run(args) {
-            Ok(true) => ExitCode::SUCCESS,
-            Ok(false) => ExitCode::from(exit::MISMATCH),
+    let code = if let Command::Check(args) = &cli.command {
+        match check::run(args) {
+            Ok(true) => exit::OK,
+            Ok(false) => exit::MISMATCH,
             Err(e) => exit::report(&e),
-        };
-    }
-    match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => exit::report(&e),
-    }
+        }
+    } else {
+        match run(cli) {
+            Ok(()) => exit::OK,
+            Err(e) => exit::report(&e),
+        }
+    };
+    exit::end(code)
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -83,7 +85,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Shader(args) => shader(&args),
         Command::Report(args) => report::run(&args),
         Command::Info => {
-            let gpu = HeadlessGpu::new()?;
+            let gpu = exit::device()?;
             println!("{}", gpu.describe());
             Ok(())
         }

@@ -159,7 +159,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
     apply_overrides(&mut scene, args)?;
     let mut stats = stats::Stats::new(start);
     stats.lap("load_ms");
-    let gpu = HeadlessGpu::new()?;
+    let gpu = exit::device()?;
     log::info!("rendering on {}", gpu.describe());
     stats.lap("gpu_start_ms");
     let (w, h) = (scene.image.width, scene.image.height);
@@ -169,7 +169,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
         || h > max
         || u64::from(w) * u64::from(h) > STREAMED_PIXELS;
     if streamed {
-        render_streamed(args, &gpu, &scene, output, exr)?;
+        render_streamed(args, gpu, &scene, output, exr)?;
         stats.lap("render_ms");
     } else if exr {
         let image = shade::gpu::render_image_f32(&gpu.device, &gpu.queue, &scene)?;
@@ -320,9 +320,8 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
     drop(names);
     std::fs::create_dir_all(&dir)
         .map_err(|e| write_error(&dir, &format!("cannot create the output folder: {e}")))?;
-    let gpu = HeadlessGpu::new()?;
+    let mut gpu = exit::device()?;
     log::info!("rendering on {}", gpu.describe());
-    let mut gpu = gpu;
     let mut recovered = false;
     // A test hook, not an interface: destroy the device after this many scenes, as a driver
     // reset would (tests/batch_and_bench.rs shows the batch recovers).
@@ -353,7 +352,7 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
             };
             let scene = &scene;
             let options = RendererOptions::for_encoding(scene.image.encoding);
-            let mut rendered = render_in_batch(&mut renderers, &gpu, options, args, scene);
+            let mut rendered = render_in_batch(&mut renderers, gpu, options, args, scene);
             if let (Err(shade::RenderError::DeviceLost { .. }), false) = (&rendered, recovered) {
                 // Once per batch: a new device, new renderers, and this scene again.
                 eprintln!(
@@ -363,10 +362,10 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 );
                 recovered = true;
                 renderers.clear();
-                match HeadlessGpu::new() {
+                match exit::device() {
                     Ok(new) => {
                         gpu = new;
-                        rendered = render_in_batch(&mut renderers, &gpu, options, args, scene);
+                        rendered = render_in_batch(&mut renderers, gpu, options, args, scene);
                     }
                     Err(e) => rendered = Err(e),
                 }

@@ -9,7 +9,6 @@ use shade::report::timing::Bench;
 use shade::report::{
     output, plots, run_sweep, shadow_plots, shadows, texture, Progress, SweepSpec,
 };
-use shade::HeadlessGpu;
 
 /// Options of `shade report`.
 #[derive(clap::Args)]
@@ -123,8 +122,8 @@ fn measure(args: &ReportArgs) -> Result<Measurement> {
     if let Some(frames) = args.frames {
         spec.warm_frames = frames.max(1);
     }
-    let gpu = HeadlessGpu::with_timestamps()?;
-    let bench = Bench::new(&gpu).context("creating the timing device")?;
+    let gpu = crate::exit::device_with_timestamps()?;
+    let bench = Bench::new(gpu).context("creating the timing device")?;
     eprintln!(
         "measuring on {} ({}): {} configurations",
         bench.adapter(),

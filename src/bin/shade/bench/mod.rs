@@ -175,7 +175,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         .iter()
         .map(|p| Ok((p.clone(), crate::render::load(Some(p), (None, None), None)?)))
         .collect::<Result<_>>()?;
-    let gpu = HeadlessGpu::with_timestamps()?;
+    let gpu = crate::exit::device_with_timestamps()?;
     let progress = |what: &str| {
         if !args.json {
             eprintln!("  timing {what}");
@@ -188,7 +188,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let mut results = Vec::new();
     for (path, scene) in &scenes {
         progress(&path.display().to_string());
-        results.push(time_scene(&gpu, path, scene, args, tmp.path())?);
+        results.push(time_scene(gpu, path, scene, args, tmp.path())?);
     }
     let batch = if args.cold_runs > 0 && scenes.len() > 1 {
         progress("the batch");
@@ -212,7 +212,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         None
     };
     let scaling = if args.scaling {
-        scaling::run(&gpu, args.frames.min(10), args.quick, &progress)?
+        scaling::run(gpu, args.frames.min(10), args.quick, &progress)?
     } else {
         Vec::new()
     };
@@ -249,7 +249,7 @@ fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
     } else {
         args.scenes.clone()
     };
-    let gpu = HeadlessGpu::new()?;
+    let gpu = crate::exit::device()?;
     let mut runs = Vec::new();
     for path in &paths {
         if !args.json {
@@ -258,7 +258,7 @@ fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
         let scene = crate::render::load(Some(path), (None, None), None)?;
         let name = path.file_stem().unwrap_or_default().to_string_lossy();
         runs.extend(
-            soak::scene(&gpu, &name, &scene, n)
+            soak::scene(gpu, &name, &scene, n)
                 .with_context(|| format!("soaking {}", path.display()))?,
         );
     }

@@ -15,7 +15,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
 use shade::golden::{BlessPolicy, Checker, GoldenError, Tolerance};
 use shade::gpu::ImageRenderer;
-use shade::{HeadlessGpu, Renderer, RendererOptions};
+use shade::{Renderer, RendererOptions};
 
 use crate::exit::BadInput;
 use crate::render;
@@ -183,7 +183,7 @@ fn check(args: &CheckArgs) -> Result<Results> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let gpu = HeadlessGpu::new()?;
+    let gpu = crate::exit::device()?;
     let checker = Checker::new(&refs)
         .output(&args.out)
         .tolerance(tolerance)
