@@ -43,6 +43,7 @@ width = 320
 height = 200
 background = [0.1, 0.2, 0.3]
 encoding = "linear"
+tone_map = "reinhard"
 
 [camera]
 eye = [1.0, 2.0, 3.0]
@@ -56,6 +57,7 @@ far = 50
 mode = "gouraud"
 specular = "blinn-phong"
 normals = "angle"
+interpolation = "screen"
 
 [ambient]
 color = [1.0, 0.5, 0.5]
@@ -105,6 +107,8 @@ scale = 2
     assert_eq!((s.image.width, s.image.height), (320, 200));
     assert_eq!(s.image.background, DVec3::new(0.1, 0.2, 0.3));
     assert_eq!(s.image.encoding, Encoding::Linear);
+    assert_eq!(s.image.tone_map, shade::scene::ToneMap::Reinhard);
+    assert_eq!(s.shading.interpolation, shade::scene::Interpolation::Screen);
     assert_eq!(s.camera.eye, DVec3::new(1.0, 2.0, 3.0));
     assert_eq!(s.camera.up, DVec3::Z);
     assert_eq!(

@@ -108,7 +108,8 @@ fn map_resolution_one_and_the_devices_largest() {
     one.shadows.resolution = 1;
     let v = row("resolution 1", &one);
     assert!(v.interior > 0, "{v}");
-    // The device's largest 2-D texture (16384 on lavapipe): one layer of it.
+    // The device's largest 2-D texture (16384 on lavapipe): one map (two layers with the
+    // spare one GL needs, 2 GiB).
     let max = common::gpu().device.limits().max_texture_dimension_2d;
     let mut big = shadow_scene(vec![spot], ShadingMode::Phong);
     big.shadows.resolution = max.min(shade::scene::MAX_SHADOW_RESOLUTION);

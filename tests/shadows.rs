@@ -262,3 +262,38 @@ fn maps_are_drawn_again_only_when_views_or_objects_change() {
     let unshadowed = renderer.prepare(&gpu.device, &gpu.queue, &plain).unwrap();
     assert_eq!(unshadowed.shadow_map_draws(), 0);
 }
+
+#[test]
+fn a_users_shader_draws_no_maps_and_imports_leave_shadows_off_unless_asked() {
+    // docs/wgsl.md: a Program::Custom scene builds no shadow pass, whatever its lights say.
+    let gpu = common::gpu();
+    let custom = shade::gpu::Program::Custom(
+        "fn user_shade(s: Surface) -> vec3<f32> { return s.normal * 0.5 + 0.5; }".into(),
+    );
+    let mut renderer =
+        shade::Renderer::with_program(&gpu.device, shade::RendererOptions::default(), custom)
+            .unwrap_or_else(|e| panic!("{e}"));
+    let scene = shadow_scene(vec![spot(), point()], ShadingMode::Phong);
+    let p = renderer.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
+    assert!(!p.has_shadow_maps());
+    // The same scene lit by the model has them: the check above can fail.
+    let mut lit = shade::Renderer::new(&gpu.device, shade::RendererOptions::default());
+    assert!(lit
+        .prepare(&gpu.device, &gpu.queue, &scene)
+        .unwrap()
+        .has_shadow_maps());
+
+    // docs/models.md: model files import with shadows off; `ImportOptions::shadows` turns every
+    // imported light's on (`shade render --shadows`).
+    let model = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/khronos-sample-assets/Box/glTF-Binary/Box.glb");
+    let plain = shade::import::load_scene(&model).unwrap();
+    assert!(!plain.lights.is_empty());
+    assert!(plain.lights.iter().all(|l| !l.casts_shadows()));
+    let options = shade::import::ImportOptions {
+        shadows: true,
+        ..Default::default()
+    };
+    let shadowed = shade::import::load_scene_with(&model, &options).unwrap();
+    assert!(shadowed.lights.iter().all(Light::casts_shadows));
+}
