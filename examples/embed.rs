@@ -177,6 +177,11 @@ pub fn run(dir: &Path, frames: usize) -> Result<Vec<PathBuf>> {
 }
 
 fn main() -> std::process::ExitCode {
+    // Before any thread or driver exists: a forced llvmpipe width gets a Mesa shader cache of its
+    // own (Mesa 22.3 would load code another width compiled, and corrupt memory).
+    if let Some(folder) = shade::gpu::llvmpipe_cache_folder() {
+        std::env::set_var("MESA_SHADER_CACHE_DIR", folder);
+    }
     match cli() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -68,7 +68,7 @@ impl HeadlessGpu {
             info.driver,
             info.driver_info
         );
-        warn_of_a_shared_shader_cache(&info);
+        super::shader_cache::warn_if_shared(&info);
         if let Ok(expected) = std::env::var("SHADE_EXPECT_ADAPTER") {
             if !expected.is_empty() && !info.name.to_lowercase().contains(&expected.to_lowercase())
             {
@@ -114,25 +114,6 @@ impl HeadlessGpu {
             "{} ({:?}, {:?}, driver: {} {})",
             i.name, i.backend, i.device_type, i.driver, i.driver_info
         )
-    }
-}
-
-/// Mesa 22.3's llvmpipe keys its on-disk shader cache without its SIMD width: with
-/// `LP_NATIVE_VECTOR_WIDTH` forced, code compiled at another width is loaded from a shared cache
-/// and writes past buffers sized for this one (heap corruption, crashes). The `shade` command
-/// line gives each width its own cache folder; a library process that forces the width and
-/// shares Mesa's default folder is warned, since a library must not change the environment.
-fn warn_of_a_shared_shader_cache(info: &wgpu::AdapterInfo) {
-    let forced = std::env::var("LP_NATIVE_VECTOR_WIDTH").is_ok_and(|w| !w.is_empty());
-    let own_folder = std::env::var("MESA_SHADER_CACHE_DIR").is_ok_and(|d| !d.is_empty());
-    let disabled =
-        std::env::var("MESA_SHADER_CACHE_DISABLE").is_ok_and(|d| d == "true" || d == "1");
-    if forced && !own_folder && !disabled && info.name.contains("llvmpipe") {
-        log::warn!(
-            "LP_NATIVE_VECTOR_WIDTH is set but MESA_SHADER_CACHE_DIR is not: Mesa's llvmpipe may \
-             load shaders another width compiled into the shared cache and corrupt memory; give \
-             this width a cache folder of its own (MESA_SHADER_CACHE_DIR), as `shade` itself does"
-        );
     }
 }
 

@@ -397,7 +397,7 @@ fn check_limits(
 impl GpuMesh {
     /// Uploads the forms of `mesh` that are asked for; with `textured` (some object draws it
     /// with a map) and texture coordinates in the mesh, each form also gets its coordinates,
-    /// the smooth one with its vertices split at seams ([`smooth_vertices_with_uvs`]).
+    /// the smooth one with its vertices split at seams (`smooth_vertices_with_uvs`).
     ///
     /// # Errors
     /// [`RenderError::TooLarge`] if a buffer would exceed the device's `max_buffer_size`.

@@ -19,6 +19,7 @@ mod pipeline_cache;
 mod prepared;
 mod readback;
 mod renderer;
+mod shader_cache;
 mod shadow_maps;
 mod shadow_views;
 mod texels;
@@ -38,6 +39,7 @@ pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use prepared::PreparedScene;
 pub use readback::{copy_texture_to_buffer, PendingReadback};
 pub use renderer::Renderer;
+pub use shader_cache::llvmpipe_cache_folder;
 pub use texels::{texels_to_rgba8, READBACK_FORMATS};
 pub use variants::Program;
 

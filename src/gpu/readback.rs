@@ -191,7 +191,7 @@ impl PendingReadback {
         Ok(out)
     }
 
-    /// Waits for the copy and returns it as an RGBA8 image, converted by [`texels_to_rgba8`]:
+    /// Waits for the copy and returns it as an RGBA8 image, converted by [`texels_to_rgba8`](crate::gpu::texels_to_rgba8):
     /// 8-bit formats as stored (the format decides the encoding), BGRA swizzled to RGBA,
     /// `Rgba16Float` encoded as `float_encoding` says.
     ///

@@ -29,7 +29,7 @@ use crate::texture::{
 
 /// Half the side of the plane, in world units.
 const HALF: f64 = 40.0;
-/// Texels along each side of the checker texture (cells of [`CELL`] texels).
+/// Texels along each side of the checker texture (cells of `CELL` texels).
 pub const TEXELS: u32 = 64;
 /// Texels per checker cell side.
 const CELL: u32 = 2;
@@ -88,7 +88,7 @@ pub fn filters() -> Vec<(&'static str, Sampler)> {
     ]
 }
 
-/// The checker: [`TEXELS`]² linear texels, cells of [`CELL`] texels, red and green.
+/// The checker: [`TEXELS`]² linear texels, cells of `CELL` texels, red and green.
 #[must_use]
 pub fn checker() -> TextureImage {
     let texels = (0..TEXELS * TEXELS)
