@@ -5,7 +5,7 @@
 //! reported to end in SIGSEGV or abort (9 of 24 renders on Mesa 22.3.6). The cause: Mesa keys
 //! its on-disk shader cache without the width, so a 128-bit process loaded vertex code compiled
 //! 8 lanes wide by an earlier run and wrote past its 4-lane buffers
-//! (`src/bin/shade/shader_cache.rs`). The command line now gives each width its own cache, and
+//! (`src/gpu/environment.rs`). The command line now gives each width its own cache, and
 //! ends without tearing the driver down (`src/bin/shade/exit.rs`). These tests warm a cache at
 //! the default width and then run batches at 128 against it, run the shipped scenes through
 //! `shade render` (5 passes of 12, `SHADE_EXIT_RUNS` for more), a batch and a `shade check` at

@@ -29,6 +29,7 @@ impl HeadlessGpu {
     ///
     /// # Errors
     /// [`RenderError::NoAdapter`] (with a hint to install `mesa-vulkan-drivers`),
+    /// [`RenderError::UnknownBackend`] (a `WGPU_BACKEND` name wgpu does not know),
     /// [`RenderError::UnexpectedAdapter`] or [`RenderError::RequestDevice`].
     pub fn new() -> Result<Self, RenderError> {
         Self::with_features(wgpu::Features::empty())
@@ -54,8 +55,7 @@ impl HeadlessGpu {
 
     /// A device with those of `wanted` the adapter has.
     fn with_features(wanted: wgpu::Features) -> Result<Self, RenderError> {
-        let backends =
-            wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
+        let backends = backends_from_env()?;
         let adapter =
             pollster::block_on(pick_adapter(backends)).ok_or_else(|| RenderError::NoAdapter {
                 backends: format!("{backends:?}"),
@@ -68,7 +68,7 @@ impl HeadlessGpu {
             info.driver,
             info.driver_info
         );
-        super::shader_cache::warn_if_shared(&info);
+        super::environment::warn_if_shared(&info);
         if let Ok(expected) = std::env::var("SHADE_EXPECT_ADAPTER") {
             if !expected.is_empty() && !info.name.to_lowercase().contains(&expected.to_lowercase())
             {
@@ -151,8 +151,43 @@ pub(crate) fn lost_or(
     }
 }
 
+/// `WGPU_BACKEND` as backends. Unset or empty (as a CI matrix leaves it) means Vulkan, then GL;
+/// otherwise every comma-separated name must be one wgpu reads (`vulkan`/`vk`, `gl`/`gles`/
+/// `opengl`, `metal`/`mtl`, `dx12`/`d3d12`), or the error names it.
+fn backends_from_env() -> Result<wgpu::Backends, RenderError> {
+    let default = wgpu::Backends::VULKAN | wgpu::Backends::GL;
+    match std::env::var("WGPU_BACKEND") {
+        Ok(value) if !value.trim().is_empty() => parse_backends(&value),
+        _ => Ok(default),
+    }
+}
+
+/// [`backends_from_env`] of a non-empty value.
+fn parse_backends(value: &str) -> Result<wgpu::Backends, RenderError> {
+    let mut backends = wgpu::Backends::empty();
+    for name in value.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        backends |= match name.to_lowercase().as_str() {
+            "vulkan" | "vk" => wgpu::Backends::VULKAN,
+            "gl" | "gles" | "opengl" => wgpu::Backends::GL,
+            "metal" | "mtl" => wgpu::Backends::METAL,
+            "dx12" | "d3d12" => wgpu::Backends::DX12,
+            _ => {
+                return Err(RenderError::UnknownBackend {
+                    value: value.to_owned(),
+                    name: name.to_owned(),
+                })
+            }
+        };
+    }
+    Ok(backends)
+}
+
 fn instance(backends: wgpu::Backends) -> wgpu::Instance {
-    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    // Flags and backend options from the environment; the backends are ours (WGPU_BACKEND is
+    // read by `backends_from_env`, where an empty value is no warning).
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.flags = desc.flags.with_env();
+    desc.backend_options = desc.backend_options.with_env();
     desc.backends = backends;
     wgpu::Instance::new(desc)
 }
@@ -178,4 +213,20 @@ async fn pick_adapter(backends: wgpu::Backends) -> Option<wgpu::Adapter> {
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn backend_names_are_wgpus_and_an_unknown_one_is_named() {
+        assert_eq!(parse_backends("vulkan").unwrap(), wgpu::Backends::VULKAN);
+        assert_eq!(
+            parse_backends(" GL , vk,").unwrap(),
+            wgpu::Backends::GL | wgpu::Backends::VULKAN
+        );
+        let e = parse_backends("vulkan,opngl").unwrap_err().to_string();
+        assert!(e.contains("`opngl`") && e.contains("vulkan, gl"), "{e}");
+    }
 }

@@ -15,6 +15,17 @@ pub enum RenderError {
         /// The backends that were asked.
         backends: String,
     },
+    /// `WGPU_BACKEND` names a backend wgpu does not know.
+    #[error(
+        "WGPU_BACKEND=`{value}`: `{name}` is not a backend; use vulkan, gl, metal or dx12 \
+         (comma-separated), or leave it unset or empty for Vulkan, then GL"
+    )]
+    UnknownBackend {
+        /// The variable's value.
+        value: String,
+        /// The name in it that is not a backend.
+        name: String,
+    },
     /// The adapter is not the one `SHADE_EXPECT_ADAPTER` asks for.
     #[error("adapter `{found}` does not match SHADE_EXPECT_ADAPTER=`{expected}`")]
     UnexpectedAdapter {

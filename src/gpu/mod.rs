@@ -9,6 +9,7 @@
 mod attachments;
 mod budget;
 mod device;
+mod environment;
 mod error;
 mod float_target;
 mod frame;
@@ -19,7 +20,6 @@ mod pipeline_cache;
 mod prepared;
 mod readback;
 mod renderer;
-mod shader_cache;
 mod shadow_maps;
 mod shadow_views;
 mod texels;
@@ -31,6 +31,7 @@ mod variants;
 
 pub use attachments::{FrameAttachments, RendererOptions, DEPTH_FORMAT};
 pub use device::HeadlessGpu;
+pub use environment::{headless_environment, llvmpipe_cache_folder};
 pub use error::RenderError;
 pub use float_target::{FloatTarget, Precision};
 pub use frame::{encode_frame, read_texture, render_to_image};
@@ -39,7 +40,6 @@ pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use prepared::PreparedScene;
 pub use readback::{copy_texture_to_buffer, PendingReadback};
 pub use renderer::Renderer;
-pub use shader_cache::llvmpipe_cache_folder;
 pub use texels::{texels_to_rgba8, READBACK_FORMATS};
 pub use variants::Program;
 

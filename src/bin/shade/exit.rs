@@ -55,6 +55,7 @@ fn code(e: &anyhow::Error) -> u8 {
     if let Some(e) = e.downcast_ref::<RenderError>() {
         return match e {
             RenderError::Mesh { .. }
+            | RenderError::UnknownBackend { .. }
             | RenderError::OverBudget { .. }
             | RenderError::Scene(_)
             | RenderError::Shader { .. } => BAD_INPUT,

@@ -3,10 +3,10 @@
 
 mod bench;
 mod check;
+mod environment;
 mod exit;
 mod render;
 mod report;
-mod shader_cache;
 mod stats;
 
 use std::path::PathBuf;
@@ -59,7 +59,7 @@ struct ShaderArgs {
 }
 
 fn main() {
-    shader_cache::keep_widths_apart();
+    environment::prepare();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
     let code = if let Command::Check(args) = &cli.command {

@@ -1,6 +1,10 @@
-//! One Mesa shader cache per llvmpipe SIMD width.
+//! The environment a headless process gives the GPU drivers before they load: one Mesa shader
+//! cache per llvmpipe SIMD width, and Mesa's device-select layer left out where no Wayland
+//! session can be reached. A library must not change its process's environment (other threads
+//! may be reading it), so shade computes the variables ([`headless_environment`]) and an
+//! application sets them, first thing in `main`; the `shade` binary does.
 //!
-//! Mesa 22.3's llvmpipe (the rasterizer behind lavapipe and behind GL's llvmpipe) keys its
+//! **The shader cache.** Mesa 22.3's llvmpipe (the rasterizer behind lavapipe and behind GL's llvmpipe) keys its
 //! on-disk shader cache without its vector width. A process run with `LP_NATIVE_VECTOR_WIDTH=128`
 //! (llvmpipe's width on aarch64 and on x86 without AVX, forced on an AVX machine) then loads
 //! vertex code that an earlier run compiled 8 lanes wide, while it sizes its own vertex buffers
@@ -10,9 +14,14 @@
 //! bits, `shade report --quick` and `shade bench --quick` in every run, the viewer example in 9
 //! of 10.
 //!
-//! The remedy is a cache folder per forced width. A library must not change its process's
-//! environment (other threads may be reading it), so shade computes the folder and an
-//! application sets it, first thing in `main`; the `shade` binary and the viewer example do.
+//! The remedy is a cache folder per forced width; the viewer and embed examples set it too.
+//!
+//! **The device-select layer.** Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` asks
+//! Wayland for the default GPU while adapters are enumerated. Without `XDG_RUNTIME_DIR` (most CI
+//! containers, ssh sessions) libwayland prints `error: XDG_RUNTIME_DIR is invalid or not set in
+//! the environment.` twice, on every successful run, where no compositor could be reached
+//! anyway. `NODEVICE_SELECT=1`, the layer's own switch, leaves it out there; shade then orders
+//! adapters itself (real GPUs before CPU rasterisers, `WGPU_ADAPTER_NAME` to choose).
 
 use std::path::PathBuf;
 
@@ -37,6 +46,44 @@ pub fn llvmpipe_cache_folder() -> Option<PathBuf> {
         var("XDG_CACHE_HOME").as_deref(),
         var("HOME").as_deref(),
     )
+}
+
+/// The variables a headless application should set before any GPU instance exists (and before
+/// other threads start), each one it has not set itself: `MESA_SHADER_CACHE_DIR` for a forced
+/// llvmpipe width ([`llvmpipe_cache_folder`]), and `NODEVICE_SELECT=1` where `XDG_RUNTIME_DIR`
+/// is unset and nothing asks Mesa's device-select layer for a device (`MESA_VK_DEVICE_SELECT`,
+/// `DRI_PRIME`).
+///
+/// ```
+/// // First thing in `main`:
+/// for (name, value) in shade::gpu::headless_environment() {
+///     std::env::set_var(name, value);
+/// }
+/// ```
+#[must_use]
+pub fn headless_environment() -> Vec<(&'static str, std::ffi::OsString)> {
+    let var = |name: &str| std::env::var(name).ok();
+    let mut out = Vec::new();
+    if let Some(folder) = llvmpipe_cache_folder() {
+        out.push(("MESA_SHADER_CACHE_DIR", folder.into_os_string()));
+    }
+    if device_select_unreachable(
+        var("XDG_RUNTIME_DIR").as_deref(),
+        [
+            var("NODEVICE_SELECT").as_deref(),
+            var("MESA_VK_DEVICE_SELECT").as_deref(),
+            var("DRI_PRIME").as_deref(),
+        ],
+    ) {
+        out.push(("NODEVICE_SELECT", "1".into()));
+    }
+    out
+}
+
+/// Whether the device-select layer can only fail (no `XDG_RUNTIME_DIR`) and nothing asks it for
+/// a device (`asked`: `NODEVICE_SELECT`, `MESA_VK_DEVICE_SELECT`, `DRI_PRIME`).
+fn device_select_unreachable(xdg_runtime_dir: Option<&str>, asked: [Option<&str>; 3]) -> bool {
+    xdg_runtime_dir.is_none_or(str::is_empty) && asked.iter().all(Option::is_none)
 }
 
 /// [`llvmpipe_cache_folder`] from the variables' values.
@@ -81,6 +128,21 @@ pub(crate) fn warn_if_shared(adapter: &wgpu::AdapterInfo) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_device_select_layer_is_left_out_only_where_it_can_only_fail() {
+        let none = [None; 3];
+        assert!(device_select_unreachable(None, none));
+        assert!(device_select_unreachable(Some(""), none));
+        assert!(!device_select_unreachable(Some("/run/user/0"), none));
+        // A user who asks the layer for something keeps it.
+        assert!(!device_select_unreachable(None, [Some("0"), None, None]));
+        assert!(!device_select_unreachable(
+            None,
+            [None, Some("1002:73bf"), None]
+        ));
+        assert!(!device_select_unreachable(None, [None, None, Some("1")]));
+    }
 
     #[test]
     fn each_width_gets_its_own_folder_under_mesas() {
