@@ -177,10 +177,10 @@ pub fn run(dir: &Path, frames: usize) -> Result<Vec<PathBuf>> {
 }
 
 fn main() -> std::process::ExitCode {
-    // Before any thread or driver exists: a forced llvmpipe width gets a Mesa shader cache of its
-    // own (Mesa 22.3 would load code another width compiled, and corrupt memory).
-    if let Some(folder) = shade::gpu::llvmpipe_cache_folder() {
-        std::env::set_var("MESA_SHADER_CACHE_DIR", folder);
+    // Before any thread or driver exists: what a headless process gives the drivers (a forced
+    // llvmpipe width's own shader cache; no device-select layer where it can only print errors).
+    for (name, value) in shade::gpu::headless_environment() {
+        std::env::set_var(name, value);
     }
     match cli() {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -8,8 +8,9 @@
 //! (`src/gpu/environment.rs`). The command line now gives each width its own cache, and
 //! ends without tearing the driver down (`src/bin/shade/exit.rs`). These tests warm a cache at
 //! the default width and then run batches at 128 against it, run the shipped scenes through
-//! `shade render` (5 passes of 12, `SHADE_EXIT_RUNS` for more), a batch and a `shade check` at
-//! width 128, and require exit 0, every output in place and the default width's bytes.
+//! `shade render` (5 passes of 12, `SHADE_EXIT_RUNS` for more), and three batches and three
+//! `shade check`s at width 128. All must exit 0 with every output in place; the probe batches
+//! and the checks must draw the default width's bytes.
 
 mod common;
 
@@ -107,7 +108,9 @@ fn a_cache_warmed_at_the_default_width_is_not_read_at_128() {
         }
     }
     // The narrow runs kept a cache of their own beside the shared one.
-    assert!(cache.join("llvmpipe-width-128").is_dir());
+    if std::env::var_os("MESA_SHADER_CACHE_DISABLE").is_none() {
+        assert!(cache.join("llvmpipe-width-128").is_dir());
+    }
 }
 
 fn scenes() -> Vec<PathBuf> {
@@ -143,6 +146,7 @@ fn renders_of_the_shipped_scenes_exit_0_at_width_128() {
         let output = dir.join(format!("{i}.png"));
         let out = shade()
             .env(NARROW.0, NARROW.1)
+            .env("MESA_SHADER_CACHE_DIR", dir.join("cache"))
             .arg("render")
             .arg(scene)
             .arg("-o")
@@ -171,6 +175,7 @@ fn renders_of_the_shipped_scenes_exit_0_at_width_128() {
 /// `shade check` of the shipped scenes against `refs`, at width 128 when `narrow`.
 fn check(dir: &Path, refs: &Path, out: &str, narrow: bool) -> Output {
     shade_at(narrow)
+        .env("MESA_SHADER_CACHE_DIR", dir.join("cache"))
         .env_remove("SHADE_BLESS")
         .env_remove("CI")
         .arg("check")

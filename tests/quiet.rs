@@ -59,6 +59,8 @@ fn successful_runs_are_quiet_without_a_session_on_vulkan_and_gl() {
             }
             let what = format!("WGPU_BACKEND={backend:?}, XDG_RUNTIME_DIR {xdg:?}");
             let png = dir.join("demo.png");
+            let _ = std::fs::remove_file(&png);
+            let _ = std::fs::remove_dir_all(dir.join("batch"));
             let out = bare(&[os("render"), os("-o"), os(&png)], &extra);
             assert_quiet(&format!("render, {what}"), &out);
             assert!(image::open(&png).is_ok(), "{what}");
@@ -67,6 +69,11 @@ fn successful_runs_are_quiet_without_a_session_on_vulkan_and_gl() {
                 &extra,
             );
             assert_quiet(&format!("batch, {what}"), &out);
+            assert_eq!(
+                std::fs::read_dir(dir.join("batch")).unwrap().count(),
+                12,
+                "{what}"
+            );
             let refs = dir.join(format!("refs-{backend}"));
             let check = [
                 os("check"),
@@ -80,8 +87,10 @@ fn successful_runs_are_quiet_without_a_session_on_vulkan_and_gl() {
                 &extra,
             );
             assert_quiet(&format!("check --bless, {what}"), &out);
+            let _ = std::fs::remove_dir_all(dir.join("check"));
             let out = bare(&[&check[..], &[os(&dir.join("check"))]].concat(), &extra);
             assert_quiet(&format!("check, {what}"), &out);
+            assert!(dir.join("check/results.json").is_file(), "{what}");
         }
     }
 }

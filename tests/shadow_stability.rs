@@ -22,8 +22,18 @@ fn row(name: &str, scene: &shade::Scene) -> probe::Verdict {
     v
 }
 
+/// On GL every call takes the one context lock, and wgpu gives up on it after 6 s: the 16384²
+/// map held it longer than that on llvmpipe under load (another test's `create_buffer` then
+/// panicked, "Could not lock adapter context"), so this file's tests run one at a time.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 #[test]
 fn a_light_inside_a_closed_mesh_lights_nothing_outside_it() {
+    let _serial = one_at_a_time();
     // Inside the sphere, a shadowed point light: the plane outside is in its shadow everywhere
     // (ambient only); the sphere's outer faces face away from it.
     let scene = shadow_scene(
@@ -40,6 +50,7 @@ fn a_light_inside_a_closed_mesh_lights_nothing_outside_it() {
 
 #[test]
 fn a_light_on_a_surface() {
+    let _serial = one_at_a_time();
     // On top of the sphere: the sphere hides the plane below it; on the plane itself: L·N = 0.
     for (name, at) in [
         ("light on the sphere", DVec3::new(0.0, 2.5, 0.0)),
@@ -53,6 +64,7 @@ fn a_light_on_a_surface() {
 
 #[test]
 fn a_huge_plane_under_a_directional_light() {
+    let _serial = one_at_a_time();
     // A 1e6-unit plane with the unit sphere on it: the map is fitted to what the camera sees
     // of the bounds (the frustum ∩ the box), not to the whole plane.
     let mut scene = shadow_scene(
@@ -74,6 +86,7 @@ fn a_huge_plane_under_a_directional_light() {
 
 #[test]
 fn zero_area_casters_cast_nothing() {
+    let _serial = one_at_a_time();
     // Degenerate triangles (collinear, and all three corners equal) above the plane.
     let p = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
     let mesh = shade::mesh::Mesh::new(
@@ -97,6 +110,7 @@ fn zero_area_casters_cast_nothing() {
 
 #[test]
 fn map_resolution_one_and_the_devices_largest() {
+    let _serial = one_at_a_time();
     let spot = Light::spot(
         DVec3::new(4.0, 5.0, 2.0),
         DVec3::new(-0.8, -1.0, -0.4),
@@ -125,6 +139,7 @@ fn map_resolution_one_and_the_devices_largest() {
 /// whose largest texture is smaller the budget is lowered to match).
 #[test]
 fn shadow_maps_over_the_budget_are_a_typed_error_before_anything_is_allocated() {
+    let _serial = one_at_a_time();
     let gpu = common::gpu();
     let side = u64::from(gpu.device.limits().max_texture_dimension_2d.min(16384));
     let default_budget = shade::import::Limits::default().max_shadow_map_bytes;

@@ -506,6 +506,7 @@ fn a_map_on_a_mesh_without_coordinates_is_named_in_a_warning() {
         let mesh = quad_file(&dir, kind, false);
         let scene = scene_file_around(&dir, &mesh, ShadingMode::Phong);
         let out = shade()
+            .env("RUST_LOG", "warn")
             .arg("render")
             .arg(&scene)
             .arg("-o")

@@ -151,14 +151,15 @@ pub(crate) fn lost_or(
     }
 }
 
-/// `WGPU_BACKEND` as backends. Unset or empty (as a CI matrix leaves it) means Vulkan, then GL;
+/// `WGPU_BACKEND` as backends. Unset or naming none (empty, as a CI matrix leaves it, or only
+/// commas) means Vulkan, then GL;
 /// otherwise every comma-separated name must be one wgpu reads (`vulkan`/`vk`, `gl`/`gles`/
 /// `opengl`, `metal`/`mtl`, `dx12`/`d3d12`), or the error names it.
 fn backends_from_env() -> Result<wgpu::Backends, RenderError> {
     let default = wgpu::Backends::VULKAN | wgpu::Backends::GL;
     match std::env::var("WGPU_BACKEND") {
-        Ok(value) if !value.trim().is_empty() => parse_backends(&value),
-        _ => Ok(default),
+        Ok(value) => parse_backends(&value).map(|b| if b.is_empty() { default } else { b }),
+        Err(_) => Ok(default),
     }
 }
 
@@ -226,6 +227,7 @@ mod tests {
             parse_backends(" GL , vk,").unwrap(),
             wgpu::Backends::GL | wgpu::Backends::VULKAN
         );
+        assert_eq!(parse_backends(" , ").unwrap(), wgpu::Backends::empty());
         let e = parse_backends("vulkan,opngl").unwrap_err().to_string();
         assert!(e.contains("`opngl`") && e.contains("vulkan, gl"), "{e}");
     }

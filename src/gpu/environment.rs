@@ -26,8 +26,10 @@
 use std::path::PathBuf;
 
 /// The Mesa shader cache folder for the `LP_NATIVE_VECTOR_WIDTH` in force:
-/// `MESA_SHADER_CACHE_DIR` (or the folder Mesa would use, `$XDG_CACHE_HOME`, else `~/.cache`)
-/// followed by `llvmpipe-width-N`; `None` when the width is not forced. Set it as
+/// `MESA_SHADER_CACHE_DIR` (else `$XDG_CACHE_HOME`, else `~/.cache`) followed by
+/// `llvmpipe-width-N` (kept as it is when it already ends so); `None` when the width is not
+/// forced, or when there is no such base (then disable the cache:
+/// `MESA_SHADER_CACHE_DISABLE=true`, as [`headless_environment`] does). Set it as
 /// `MESA_SHADER_CACHE_DIR` before any GPU instance exists (and before other threads start):
 ///
 /// ```
@@ -50,7 +52,8 @@ pub fn llvmpipe_cache_folder() -> Option<PathBuf> {
 
 /// The variables a headless application should set before any GPU instance exists (and before
 /// other threads start), each one it has not set itself: `MESA_SHADER_CACHE_DIR` for a forced
-/// llvmpipe width ([`llvmpipe_cache_folder`]), and `NODEVICE_SELECT=1` where `XDG_RUNTIME_DIR`
+/// llvmpipe width ([`llvmpipe_cache_folder`]; `MESA_SHADER_CACHE_DISABLE=true` where there is no
+/// folder for it), and `NODEVICE_SELECT=1` where `XDG_RUNTIME_DIR`
 /// is unset and nothing asks Mesa's device-select layer for a device (`MESA_VK_DEVICE_SELECT`,
 /// `DRI_PRIME`).
 ///
@@ -64,8 +67,10 @@ pub fn llvmpipe_cache_folder() -> Option<PathBuf> {
 pub fn headless_environment() -> Vec<(&'static str, std::ffi::OsString)> {
     let var = |name: &str| std::env::var(name).ok();
     let mut out = Vec::new();
-    if let Some(folder) = llvmpipe_cache_folder() {
-        out.push(("MESA_SHADER_CACHE_DIR", folder.into_os_string()));
+    match llvmpipe_cache_folder() {
+        Some(folder) => out.push(("MESA_SHADER_CACHE_DIR", folder.into_os_string())),
+        None if width_forced() => out.push(("MESA_SHADER_CACHE_DISABLE", "true".into())),
+        None => {}
     }
     if device_select_unreachable(
         var("XDG_RUNTIME_DIR").as_deref(),
@@ -97,12 +102,25 @@ fn folder_for_width(
     if width.is_empty() {
         return None;
     }
+    let folder = format!("llvmpipe-width-{width}");
     let non_empty = |v: Option<&str>| v.filter(|v| !v.is_empty()).map(PathBuf::from);
-    let base = non_empty(mesa_dir)
-        .or_else(|| non_empty(xdg_cache))
-        .or_else(|| non_empty(home).map(|h| h.join(".cache")))
-        .unwrap_or_else(std::env::temp_dir);
-    Some(base.join(format!("llvmpipe-width-{width}")))
+    if let Some(dir) = non_empty(mesa_dir) {
+        // Already this width's own (a `shade` started by `shade` inherits it): keep it.
+        if dir.file_name().is_some_and(|n| n == folder.as_str()) {
+            return Some(dir);
+        }
+        return Some(dir.join(folder));
+    }
+    // No shared, predictable fallback (Mesa runs the code it loads from there): without a home
+    // there is no folder, and the caller disables the cache.
+    let base = non_empty(xdg_cache).or_else(|| non_empty(home).map(|h| h.join(".cache")))?;
+    Some(base.join(folder))
+}
+
+/// Whether `LP_NATIVE_VECTOR_WIDTH` forces a width.
+fn width_forced() -> bool {
+    std::env::var("LP_NATIVE_VECTOR_WIDTH")
+        .is_ok_and(|w| w.chars().any(|c| c.is_ascii_alphanumeric()))
 }
 
 /// Warns a process that forces llvmpipe's width on `adapter` while sharing Mesa's default
@@ -166,5 +184,12 @@ mod tests {
             f(Some("../128"), None, None, Some("/h")),
             Some(PathBuf::from("/h/.cache/llvmpipe-width-128"))
         );
+        // Set once, kept: a child process does not nest a second folder.
+        assert_eq!(
+            f(Some("128"), Some("/m/llvmpipe-width-128"), None, None),
+            Some(PathBuf::from("/m/llvmpipe-width-128"))
+        );
+        // No base: no shared folder in /tmp.
+        assert_eq!(f(Some("128"), None, None, None), None);
     }
 }

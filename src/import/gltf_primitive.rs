@@ -103,22 +103,34 @@ pub(super) fn build(
         }
         None => None,
     };
-    // The material's set; without a texture, TEXCOORD_0 where the primitive has it.
+    // The material's set; without a texture, TEXCOORD_0 where the primitive has it. No material
+    // reads that one, so a bad one is a warning and the mesh goes without, as it used to.
+    let fallback = uv_set.is_none();
     let uv_set = uv_set.or_else(|| prim.get(&Semantic::TexCoords(0)).map(|_| 0));
     let uvs = match uv_set.map(|set| (set, prim.get(&Semantic::TexCoords(set)))) {
         Some((set, Some(acc))) => {
             let name = format!("TEXCOORD_{set}");
-            let types = [DataType::F32, DataType::U8, DataType::U16];
-            accessor::expect(&acc, &name, &[Dimensions::Vec2], &types, true).map_err(fail)?;
-            let raw = accessor::read_f32(&acc, buffers, false, max).map_err(fail)?;
-            let uvs: Vec<Vec2> = raw.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect();
-            if let Some(v) = uvs.iter().position(|uv| !uv.is_finite()) {
-                return Err(reader.invalid(format!(
-                    "{at}: {name} of vertex {v} is not finite ({})",
-                    uvs[v]
-                )));
+            let read = || -> Result<Vec<Vec2>, ImportError> {
+                let types = [DataType::F32, DataType::U8, DataType::U16];
+                accessor::expect(&acc, &name, &[Dimensions::Vec2], &types, true).map_err(fail)?;
+                let raw = accessor::read_f32(&acc, buffers, false, max).map_err(fail)?;
+                let uvs: Vec<Vec2> = raw.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect();
+                if let Some(v) = uvs.iter().position(|uv| !uv.is_finite()) {
+                    return Err(reader.invalid(format!(
+                        "{at}: {name} of vertex {v} is not finite ({})",
+                        uvs[v]
+                    )));
+                }
+                Ok(uvs)
+            };
+            match read() {
+                Ok(uvs) => Some(uvs),
+                Err(e) if fallback => {
+                    log::warn!("{e}; the mesh is read without texture coordinates");
+                    None
+                }
+                Err(e) => return Err(e),
             }
-            Some(uvs)
         }
         Some((set, None)) => {
             log::warn!(

@@ -61,7 +61,7 @@ pub(crate) fn bake(mesh: &Mesh, m: DMat4) -> Mesh {
 /// Supplied normals are kept when every object has them, dropped (left to the renderer's
 /// averaging) when none has, and averaged for the objects without them otherwise. Vertex colours
 /// are kept, white for objects without. Texture coordinates are kept when any object has them,
-/// (0, 0) at the corners of objects without (a map there samples one texel; logged).
+/// (0, 0) at the corners of objects without (a map there samples one texel; a warning says so).
 ///
 /// # Errors
 /// A message when an object's mesh file cannot be read or the result would overflow a mesh.
@@ -138,9 +138,12 @@ pub fn merge_scene(scene: &Scene) -> Result<Mesh, String> {
         mesh.colors = Some(colors);
     }
     if any_uvs {
-        if parts.iter().any(|m| m.uvs.is_none()) {
-            log::info!(
-                "merging meshes with and without texture coordinates: (0, 0) for the missing ones"
+        let bare = parts.iter().filter(|m| m.uvs.is_none()).count();
+        if bare > 0 {
+            log::warn!(
+                "{bare} of {} parts have no texture coordinates: they get (0, 0), so a map on \
+                 this mesh draws one texel over them",
+                parts.len()
             );
         }
         mesh.uvs = Some(uvs);
