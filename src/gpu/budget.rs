@@ -106,7 +106,9 @@ pub(crate) fn check_shadow_maps(
     })
 }
 
-fn describe(source: &MeshSource) -> String {
+/// A mesh source as errors and warnings name it: the file, the built-in shape and its segments,
+/// or "in-memory mesh".
+pub(super) fn describe(source: &MeshSource) -> String {
     match source {
         MeshSource::Builtin { shape, segments } => {
             format!("{} with {segments} segments", shape.name())

@@ -98,11 +98,7 @@ fn folder_for_width(
     xdg_cache: Option<&str>,
     home: Option<&str>,
 ) -> Option<PathBuf> {
-    let width: String = width?.chars().filter(char::is_ascii_alphanumeric).collect();
-    if width.is_empty() {
-        return None;
-    }
-    let folder = format!("llvmpipe-width-{width}");
+    let folder = format!("llvmpipe-width-{}", forced_width(width)?);
     let non_empty = |v: Option<&str>| v.filter(|v| !v.is_empty()).map(PathBuf::from);
     if let Some(dir) = non_empty(mesa_dir) {
         // Already this width's own (a `shade` started by `shade` inherits it): keep it.
@@ -117,10 +113,16 @@ fn folder_for_width(
     Some(base.join(folder))
 }
 
+/// The width a value of `LP_NATIVE_VECTOR_WIDTH` forces, as it may stand in a path (its letters
+/// and digits); `None` when it forces none.
+fn forced_width(value: Option<&str>) -> Option<String> {
+    let width: String = value?.chars().filter(char::is_ascii_alphanumeric).collect();
+    (!width.is_empty()).then_some(width)
+}
+
 /// Whether `LP_NATIVE_VECTOR_WIDTH` forces a width.
 fn width_forced() -> bool {
-    std::env::var("LP_NATIVE_VECTOR_WIDTH")
-        .is_ok_and(|w| w.chars().any(|c| c.is_ascii_alphanumeric()))
+    forced_width(std::env::var("LP_NATIVE_VECTOR_WIDTH").ok().as_deref()).is_some()
 }
 
 /// Warns a process that forces llvmpipe's width on `adapter` while sharing Mesa's default
@@ -129,7 +131,7 @@ pub(crate) fn warn_if_shared(adapter: &wgpu::AdapterInfo) {
     let set = |name: &str| std::env::var(name).is_ok_and(|v| !v.is_empty());
     let disabled =
         std::env::var("MESA_SHADER_CACHE_DISABLE").is_ok_and(|v| v == "true" || v == "1");
-    if set("LP_NATIVE_VECTOR_WIDTH")
+    if width_forced()
         && !set("MESA_SHADER_CACHE_DIR")
         && !disabled
         && adapter.name.contains("llvmpipe")

@@ -23,22 +23,15 @@ pub(crate) fn warn_without_coordinates(
             continue;
         }
         let (material, m) = &scene.materials[object.material];
-        let maps: Vec<String> = [
-            ("ka_map", m.maps.ka),
-            ("kd_map", m.maps.kd),
-            ("ks_map", m.maps.ks),
-        ]
-        .into_iter()
-        .filter_map(|(key, slot)| {
-            let source = &scene.textures.get(slot?)?.source;
-            Some(format!("{key} {source}"))
-        })
-        .collect();
-        let mesh = match &object.mesh {
-            crate::scene::MeshSource::File(path) => format!("mesh file {}", path.display()),
-            crate::scene::MeshSource::Builtin { shape, .. } => format!("built-in {shape:?}"),
-            crate::scene::MeshSource::Shared(_) => "an in-memory mesh".to_owned(),
-        };
+        let maps: Vec<String> = ["ka_map", "kd_map", "ks_map"]
+            .into_iter()
+            .zip(m.maps.slots())
+            .filter_map(|(key, slot)| {
+                let source = &scene.textures.get(slot?)?.source;
+                Some(format!("{key} {source}"))
+            })
+            .collect();
+        let mesh = super::budget::describe(&object.mesh);
         log::warn!(
             "object {i} ({mesh}, material `{material}`): the mesh has no texture coordinates, so \
              {} cannot be drawn; the factors are used without the maps",

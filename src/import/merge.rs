@@ -21,14 +21,7 @@ pub(crate) fn bake(mesh: &Mesh, m: DMat4) -> Mesh {
         .collect();
     let normal_matrix = cofactor_normal_matrix(DMat3::from_mat4(m));
     let mirrors = m.determinant() < 0.0;
-    let polygons = mesh.polygons().map(|p| {
-        let mut p = p.to_vec();
-        if mirrors {
-            // Keep the first vertex first (fan triangulation starts there), reverse the rest.
-            p[1..].reverse();
-        }
-        p
-    });
+    let polygons = mesh.polygons().map(|p| wound(p, mirrors));
     let mut out = Mesh::new(positions, polygons);
     out.normals = mesh.normals.as_ref().map(|n| {
         n.iter()
@@ -41,18 +34,24 @@ pub(crate) fn bake(mesh: &Mesh, m: DMat4) -> Mesh {
             .collect()
     });
     out.colors.clone_from(&mesh.colors);
+    // Each corner's coordinate follows its corner through the same reordering.
     out.uvs = mesh.uvs.as_ref().map(|_| {
         (0..mesh.polygon_count())
-            .flat_map(|i| {
-                let mut corners = mesh.polygon_uvs(i).unwrap_or_default().to_vec();
-                if mirrors && corners.len() > 1 {
-                    corners[1..].reverse();
-                }
-                corners
-            })
+            .flat_map(|i| wound(mesh.polygon_uvs(i).unwrap_or_default(), mirrors))
             .collect()
     });
     out
+}
+
+/// One polygon's corners (indices or their attributes) in the baked winding: as they are, or,
+/// under a mirroring matrix, with the first kept first (fan triangulation starts there) and
+/// the rest reversed.
+fn wound<T: Clone>(corners: &[T], mirrors: bool) -> Vec<T> {
+    let mut corners = corners.to_vec();
+    if mirrors && corners.len() > 1 {
+        corners[1..].reverse();
+    }
+    corners
 }
 
 /// Every object of `scene` in one mesh in world space, transforms baked in: positions by the
