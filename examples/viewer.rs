@@ -168,7 +168,7 @@ impl Viewer {
             .context("the surface is not supported by the adapter")?;
         // shade writes linear values: an sRGB surface encodes them, as image viewers expect.
         let formats = surface.get_capabilities(&adapter).formats;
-        if let Some(&srgb) = formats.iter().find(|f| f.is_srgb()) {
+        if let Some(&srgb) = formats.iter().find(|f| f.has_srgb_suffix()) {
             config.format = srgb;
         }
         surface.configure(&device, &config);

@@ -31,6 +31,8 @@
 //                         | front and back colours, chosen by front_facing   |
 // vs_phong / fs_phong     | Phong: normal interpolated, model per pixel       | inputs: model space
 // phong_normal(w, n, ff)  | interpolated normal, or the geometric one if zero | camera-relative world
+// screen_w                | screen: clip w, beside varyings multiplied by it  | clip space w
+//                         | (screen_space.wgsl)                               |
 // target_value(c)         | what a fragment writes: c (and alpha 1), within   | —
 //                         | half's range on a half-float target (target_half) |
 // target_bits(c)          | the f32 bit pattern of target_value(c), for a     | —
@@ -42,9 +44,11 @@
 // With vertex colours, a second buffer gives @location(3) colour (flat: the polygon's mean).
 // With texture maps (`textured`), the next buffer gives @location(4) texture coordinates (per
 // corner for flat; the smooth vertices are split where coordinates differ across a seam).
-// Interpolated values are declared @interpolate(perspective) (perspective-correct); a variant
-// for `interpolation = "screen"` has each of those attributes replaced by @interpolate(linear),
-// linear in screen space (src/gpu/variants/sources.rs).
+// Interpolated values are declared @interpolate(perspective) (perspective-correct). A variant for
+// `interpolation = "screen"` (`screen`) interpolates them linearly in screen space without
+// @interpolate(linear), which GLES lacks: the vertex stage sends each value multiplied by its clip
+// w, and w itself (screen_w); the ratio of the two perspective-correct interpolants is the
+// screen-linear one, exactly up to rounding (*_to_screen, *_from_screen in screen_space.wgsl).
 //
 // Fragment entry points come in two forms: `fs_*` writes the colour, `fs_*_bits` (target_bits)
 // its f32 bit pattern into a Rgba32Uint target. That is the float target where the adapter cannot
@@ -56,7 +60,7 @@
 // and in non-uniform control flow (the light loops). A variant without `shadows` has none.
 //
 // Specialisation features used here (see lighting.wgsl): shadows, lights_overflow, ambient,
-// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, map_ka, map_kd, map_ks, textured, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
+// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, screen, map_ka, map_kd, map_ks, textured, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 //#if directional || point || spot
@@ -324,6 +328,9 @@ struct FlatOut {
     @location(2) @interpolate(flat) specular: vec3<f32>,
     @location(3) @interpolate(perspective) uv: vec2<f32>,
     //#endif
+    //#if screen
+    @location(4) @interpolate(perspective) screen_w: f32,
+    //#endif
 }
 
 @vertex
@@ -360,10 +367,17 @@ fn vs_flat(
     //#else
     out.color = illuminate(c, n, tint);
     //#endif
+    //#if screen
+    out = flat_to_screen(out);
+    //#endif
     return out;
 }
 
-fn flat_color(in: FlatOut) -> vec3<f32> {
+fn flat_color(interpolated: FlatOut) -> vec3<f32> {
+    var in = interpolated;
+    //#if screen
+    in = flat_from_screen(interpolated);
+    //#endif
     //#if textured
     return combine(Parts(in.color, in.diffuse, in.specular), map_values(in.uv));
     //#else
@@ -396,6 +410,9 @@ struct GouraudOut {
     @location(4) @interpolate(perspective) back_diffuse: vec3<f32>,
     @location(5) @interpolate(perspective) back_specular: vec3<f32>,
     @location(6) @interpolate(perspective) uv: vec2<f32>,
+    //#endif
+    //#if screen
+    @location(7) @interpolate(perspective) screen_w: f32,
     //#endif
 }
 
@@ -439,10 +456,17 @@ fn vs_gouraud(
     out.back = illuminate(p, -n, tint);
     //#endif
     //#endif
+    //#if screen
+    out = gouraud_to_screen(out);
+    //#endif
     return out;
 }
 
-fn gouraud_color(in: GouraudOut, front_facing: bool) -> vec3<f32> {
+fn gouraud_color(interpolated: GouraudOut, front_facing: bool) -> vec3<f32> {
+    var in = interpolated;
+    //#if screen
+    in = gouraud_from_screen(interpolated);
+    //#endif
     //#if textured
     let front = shows_front(front_facing);
     let diffuse = select(in.back_diffuse, in.front_diffuse, front);
@@ -477,6 +501,9 @@ struct PhongOut {
     //#if textured
     @location(3) @interpolate(perspective) uv: vec2<f32>,
     //#endif
+    //#if screen
+    @location(4) @interpolate(perspective) screen_w: f32,
+    //#endif
 }
 
 @vertex
@@ -501,6 +528,9 @@ fn vs_phong(
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
     out.world = p;
     out.normal = normal_to_world(normal);
+    //#if screen
+    out = phong_to_screen(out);
+    //#endif
     return out;
 }
 
@@ -530,7 +560,11 @@ fn phong_normal(world: vec3<f32>, normal: vec3<f32>, front_facing: bool) -> vec3
     return n;
 }
 
-fn phong_color(in: PhongOut, front_facing: bool) -> vec3<f32> {
+fn phong_color(interpolated: PhongOut, front_facing: bool) -> vec3<f32> {
+    var in = interpolated;
+    //#if screen
+    in = phong_from_screen(interpolated);
+    //#endif
     var tint = vec3<f32>(1.0);
     //#if vertex_color
     tint = in.tint;

@@ -35,9 +35,14 @@
 //!
 //! The first run fails and says how to create the references: `SHADE_BLESS=1 cargo test`.
 #![warn(missing_docs)]
+// docs.rs (nightly, `--cfg docsrs`) marks each item with the features it needs.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
+#[cfg(doctest)]
+mod doc_blocks;
 pub mod files;
 pub mod golden;
+#[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod import;
 pub mod lighting;
@@ -48,13 +53,15 @@ pub mod report;
 pub mod scene;
 pub mod texture;
 
+#[cfg(feature = "gpu")]
 pub use gpu::{render_image, HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};
 
-/// The glam of shade's scene types (version 0.30): `shade::glam::DVec3`.
+/// The glam of shade's scene types (version 0.34): `shade::glam::DVec3`.
 pub use glam;
 /// The image crate of shade's images (version 0.25).
 pub use image;
 pub use scene::{Scene, SceneError};
-/// The wgpu shade is built on (version 30): its types are in shade's API, so use these rather
+/// The wgpu shade is built on (version 31): its types are in shade's API, so use these rather
 /// than a wgpu of your own choosing.
+#[cfg(feature = "gpu")]
 pub use wgpu;

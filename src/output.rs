@@ -4,13 +4,27 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "gpu")]
 use crate::gpu::RenderError;
+
+/// An output file that could not be written (encoding, writing or renaming failed); any existing
+/// file at `path` is left as it was. [`WriteError`](crate::RenderError::Write) carries
+/// the same two fields (`From` converts).
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot write {}: {message}", path.display())]
+pub struct WriteError {
+    /// The output file.
+    pub path: PathBuf,
+    /// What went wrong.
+    pub message: String,
+}
 
 /// Encodes `image` as PNG and writes it to `path` atomically.
 ///
 /// # Errors
-/// [`RenderError::Write`] if encoding, writing or renaming fails; `path` is then untouched.
-pub fn write_png(image: &image::RgbaImage, path: &Path) -> Result<(), RenderError> {
+/// [`WriteError`] if encoding, writing or renaming fails; `path` is then untouched.
+pub fn write_png(image: &image::RgbaImage, path: &Path) -> Result<(), WriteError> {
     let bytes = encode_png(image).map_err(|e| write_error(path, e))?;
     write_atomically(path, &bytes)
 }
@@ -46,10 +60,11 @@ pub fn encode_png(image: &image::RgbaImage) -> Result<Vec<u8>, image::ImageError
 
 /// Encodes a linear float image as OpenEXR (32-bit float RGBA) and writes it to `path`
 /// atomically.
+#[cfg(feature = "exr")]
 ///
 /// # Errors
-/// [`RenderError::Write`] if encoding, writing or renaming fails; `path` is then untouched.
-pub fn write_exr(image: &image::Rgba32FImage, path: &Path) -> Result<(), RenderError> {
+/// [`WriteError`] if encoding, writing or renaming fails; `path` is then untouched.
+pub fn write_exr(image: &image::Rgba32FImage, path: &Path) -> Result<(), WriteError> {
     let mut bytes = Vec::new();
     image::DynamicImage::ImageRgba32F(image.clone())
         .write_to(
@@ -64,8 +79,8 @@ pub fn write_exr(image: &image::Rgba32FImage, path: &Path) -> Result<(), RenderE
 /// sees the old file or the whole new one, never a part.
 ///
 /// # Errors
-/// [`RenderError::Write`]; `path` is then untouched.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
+/// [`WriteError`]; `path` is then untouched.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let mut file = AtomicFile::create(path)?;
     file.write_all(bytes).map_err(|e| write_error(path, e))?;
     file.commit()
@@ -77,73 +92,102 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
 #[derive(Debug)]
 pub struct AtomicFile {
     path: PathBuf,
-    temp: tempfile::NamedTempFile,
+    temp: PathBuf,
+    /// `None` once committed (nothing left to remove).
+    file: Option<std::fs::File>,
 }
 
+/// Temporary files made by this process so far: with the process id, a name no other writer
+/// (thread or process) picks.
+static TEMPORARIES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 impl AtomicFile {
-    /// A temporary file beside `path`.
+    /// A temporary file beside `path`: `.NAME.PID.N.tmp`, created only if no such file exists,
+    /// as an ordinary file (0644 under the usual umask).
     ///
     /// # Errors
-    /// [`RenderError::Write`] if the folder cannot hold it.
-    pub fn create(path: &Path) -> Result<Self, RenderError> {
+    /// [`WriteError`] if the folder cannot hold it.
+    pub fn create(path: &Path) -> Result<Self, WriteError> {
         let dir = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
         let name = path
             .file_name()
-            .ok_or_else(|| write_error(path, "the output path names no file"))?;
-        let prefix = format!(".{}.", name.to_string_lossy());
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        // A temporary file is private (0600); an output is an ordinary file (0644, as with the
-        // usual umask).
-        #[cfg(unix)]
-        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
-        let temp = builder
-            .tempfile_in(&dir)
-            .map_err(|e| write_error(path, e))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            temp,
-        })
+            .ok_or_else(|| write_error(path, "the output path names no file"))?
+            .to_string_lossy()
+            .into_owned();
+        loop {
+            let n = TEMPORARIES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let temp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
+            match std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create_new(true)
+                .open(&temp)
+            {
+                Ok(file) => {
+                    return Ok(Self {
+                        path: path.to_path_buf(),
+                        temp,
+                        file: Some(file),
+                    })
+                }
+                // Left behind by an earlier process of the same id that was killed: next name.
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => return Err(write_error(path, e)),
+            }
+        }
     }
 
     /// Syncs the written bytes and renames the file over the target path.
     ///
     /// # Errors
-    /// [`RenderError::Write`]; the target is then untouched.
-    pub fn commit(self) -> Result<(), RenderError> {
-        self.temp
-            .as_file()
-            .sync_all()
-            .map_err(|e| write_error(&self.path, e))?;
-        self.temp
-            .persist(&self.path)
-            .map(|_| ())
-            .map_err(|e| write_error(&self.path, e.error))
+    /// [`WriteError`]; the target is then untouched.
+    pub fn commit(mut self) -> Result<(), WriteError> {
+        let file = self.file.take().expect("an uncommitted file");
+        file.sync_all().map_err(|e| write_error(&self.path, e))?;
+        drop(file);
+        if let Err(e) = std::fs::rename(&self.temp, &self.path) {
+            let _ = std::fs::remove_file(&self.temp);
+            return Err(write_error(&self.path, e));
+        }
+        Ok(())
+    }
+
+    fn file(&mut self) -> &mut std::fs::File {
+        self.file.as_mut().expect("an uncommitted file")
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
     }
 }
 
 impl std::io::Seek for AtomicFile {
     fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
-        self.temp.seek(pos)
+        self.file().seek(pos)
     }
 }
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.temp.write(buf)
+        self.file().write(buf)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        self.temp.flush()
+        self.file().flush()
     }
 }
 
-/// Where [`write_png_rows`] and [`write_exr_rows`] take the image's rows from: called once with a
+/// Where [`write_png_rows`] and `write_exr_rows` take the image's rows from: called once with a
 /// sink that takes the next rows (tightly packed RGBA, any number of whole rows at a time, top to
 /// bottom), it returns when it has given every row.
+#[cfg(feature = "gpu")]
 pub type RowSource<'a, T> =
     &'a mut dyn FnMut(&mut dyn FnMut(&[T]) -> Result<(), RenderError>) -> Result<(), RenderError>;
 
@@ -154,6 +198,7 @@ pub type RowSource<'a, T> =
 /// # Errors
 /// [`RenderError::Write`], or `rows`' own error, or too few or too many rows; `path` is then
 /// untouched.
+#[cfg(feature = "gpu")]
 pub fn write_png_rows(
     path: &Path,
     (width, height): (u32, u32),
@@ -161,7 +206,7 @@ pub fn write_png_rows(
 ) -> Result<(), RenderError> {
     let mut file = AtomicFile::create(path)?;
     {
-        let fail = |e: &dyn std::fmt::Display| write_error(path, e);
+        let fail = |e: &dyn std::fmt::Display| RenderError::from(write_error(path, e));
         let mut encoder = png::Encoder::new(std::io::BufWriter::new(&mut file), width, height);
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
@@ -185,7 +230,7 @@ pub fn write_png_rows(
         stream.finish().map_err(|e| fail(&e))?;
         writer.finish().map_err(|e| fail(&e))?;
     }
-    file.commit()
+    Ok(file.commit()?)
 }
 
 /// Writes a `width`×`height` linear RGBA f32 OpenEXR file to `path` from rows given a band at a
@@ -194,6 +239,7 @@ pub fn write_png_rows(
 ///
 /// # Errors
 /// As [`write_png_rows`].
+#[cfg(all(feature = "gpu", feature = "exr"))]
 pub fn write_exr_rows(
     path: &Path,
     (width, height): (u32, u32),
@@ -208,7 +254,7 @@ pub fn write_exr_rows(
     use exr::meta::BlockDescription;
 
     const LINES: usize = 16;
-    let fail = |e: &dyn std::fmt::Display| write_error(path, e);
+    let fail = |e: &dyn std::fmt::Display| RenderError::from(write_error(path, e));
     let (w, h) = (width as usize, height as usize);
     // Channels sorted by name, as OpenEXR stores them: A, B, G, R.
     let channels = ["A", "B", "G", "R"]
@@ -287,17 +333,18 @@ pub fn write_exr_rows(
         return Err(e);
     }
     result.map_err(|e| fail(&e))?;
-    file.commit()
+    Ok(file.commit()?)
 }
 
+#[cfg(all(feature = "gpu", feature = "exr"))]
 fn smallvec_of(header: exr::meta::header::Header) -> exr::meta::Headers {
     let mut headers = exr::meta::Headers::new();
     headers.push(header);
     headers
 }
 
-fn write_error(path: &Path, e: impl std::fmt::Display) -> RenderError {
-    RenderError::Write {
+fn write_error(path: &Path, e: impl std::fmt::Display) -> WriteError {
+    WriteError {
         path: path.to_path_buf(),
         message: e.to_string(),
     }
@@ -313,10 +360,7 @@ mod tests {
         let dir = scratch.path();
         let target = dir.join("missing-folder").join("out.png");
         let img = image::RgbaImage::new(2, 2);
-        assert!(matches!(
-            write_png(&img, &target),
-            Err(RenderError::Write { .. })
-        ));
+        assert!(matches!(write_png(&img, &target), Err(WriteError { .. })));
         let ok = dir.join("out.png");
         write_png(&img, &ok).unwrap();
         assert_eq!(image::open(&ok).unwrap().width(), 2);

@@ -61,6 +61,7 @@ fn draw(renderer: &Renderer, prepared: &shade::PreparedScene, scene: &Scene) -> 
         format: options.color_format,
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
+        texture_binding_view_dimension: None,
     });
     let attachments = FrameAttachments::new(&gpu.device, options, size).unwrap();
     render_to_image(

@@ -76,6 +76,7 @@ fn app_texture(device: &wgpu::Device, format: TextureFormat, (w, h): (u32, u32))
         format,
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
+        texture_binding_view_dimension: None,
     })
 }
 
@@ -249,7 +250,7 @@ fn encoded_byte(encoding: Encoding, v: f64) -> u8 {
 fn stored_encoding(format: TextureFormat, encoding: Encoding) -> Encoding {
     match format {
         TextureFormat::Rgba16Float => encoding,
-        f if f.is_srgb() => Encoding::Srgb,
+        f if f.has_srgb_suffix() => Encoding::Srgb,
         _ => Encoding::Linear,
     }
 }

@@ -164,6 +164,7 @@ fn frames_on_the_callers_device_hold_steady() {
             format: options.color_format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
+            texture_binding_view_dimension: None,
         });
         holds_steady(
             &format!("caller's device, {} with {samples}x MSAA", mode.name()),

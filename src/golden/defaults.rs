@@ -88,6 +88,7 @@ fn cargo_test_command(exe: &Path) -> Option<String> {
 static LAST_ADAPTER: Mutex<Option<String>> = Mutex::new(None);
 
 /// Records the adapter of `device` as the one that renders from now on.
+#[cfg(feature = "gpu")]
 pub(crate) fn note_adapter(device: &wgpu::Device) {
     let info = device.adapter_info();
     let text = format!(

@@ -78,6 +78,7 @@ impl Default for RendererOptions {
 ///     format: options.color_format,
 ///     usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
 ///     view_formats: &[],
+///     texture_binding_view_dimension: None,
 /// });
 /// let view = texture.create_view(&Default::default());
 /// let mut encoder = device.create_command_encoder(&Default::default());
@@ -140,6 +141,7 @@ impl FrameAttachments {
                     format,
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                     view_formats: &[],
+                    texture_binding_view_dimension: None,
                 })
                 .create_view(&wgpu::TextureViewDescriptor::default())
         };
@@ -301,6 +303,7 @@ impl OffscreenTarget {
             format: options.color_format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
+            texture_binding_view_dimension: None,
         });
         Ok(Self {
             color_view: color.create_view(&wgpu::TextureViewDescriptor::default()),

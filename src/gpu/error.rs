@@ -121,3 +121,12 @@ pub enum RenderError {
         message: String,
     },
 }
+
+impl From<crate::output::WriteError> for RenderError {
+    fn from(e: crate::output::WriteError) -> Self {
+        RenderError::Write {
+            path: e.path,
+            message: e.message,
+        }
+    }
+}

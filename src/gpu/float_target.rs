@@ -119,6 +119,7 @@ impl FloatTarget {
             format: self.format(),
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
+            texture_binding_view_dimension: None,
         });
         drop(texture);
         pollster::block_on(scope.pop()).is_none()

@@ -300,6 +300,8 @@ impl ShadowMaps {
             format: SHADOW_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
+            // A layered binding on every backend, whatever the layer count (GL infers it otherwise).
+            texture_binding_view_dimension: Some(wgpu::TextureViewDimension::D2Array),
         });
         let layers = (0..total as u32)
             .map(|layer| {

@@ -263,9 +263,13 @@ fn perspective(
     bounds: Bounds,
     resolution: u32,
 ) -> View {
-    let view = DMat4::look_to_rh(position, forward, up_for(forward));
+    let view = glam::dcamera::rh::view::look_to_mat4(position, forward, up_for(forward));
     let near = near_of(position, bounds);
-    let proj = DMat4::perspective_infinite_reverse_rh(2.0 * tan_half.atan(), 1.0, near);
+    let proj = glam::dcamera::rh::proj::directx::perspective_infinite_reverse(
+        2.0 * tan_half.atan(),
+        1.0,
+        near,
+    );
     View {
         world_to_clip: proj * view,
         texel_base: 0.0,
@@ -283,7 +287,7 @@ fn orthographic(
     margin: f64,
 ) -> View {
     let center = (bounds.min + bounds.max) / 2.0;
-    let view = DMat4::look_to_rh(center, direction, up_for(direction));
+    let view = glam::dcamera::rh::view::look_to_mat4(center, direction, up_for(direction));
     let to_light = |p: DVec3| view.transform_point3(p);
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for c in bounds.corners() {
@@ -341,7 +345,14 @@ fn orthographic(
     // Looking down -z: the nearest caster is at z = zhi, the farthest at zlo.
     let depth = (zhi - zlo).max(side * 1e-6);
     let (near, far) = (-zhi - depth * 0.01, -zlo + depth * 0.01);
-    let proj = DMat4::orthographic_rh(cx - half, cx + half, cy - half, cy + half, far, near);
+    let proj = glam::dcamera::rh::proj::directx::orthographic(
+        cx - half,
+        cx + half,
+        cy - half,
+        cy + half,
+        far,
+        near,
+    );
     View {
         world_to_clip: proj * view,
         texel_base: 2.0 * half / res,

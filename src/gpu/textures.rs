@@ -128,6 +128,7 @@ fn upload(
         format,
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
+        texture_binding_view_dimension: None,
     });
     for (level, l) in image.levels.iter().enumerate() {
         queue.write_texture(

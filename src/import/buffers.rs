@@ -1,6 +1,12 @@
 //! glTF buffers: the GLB binary chunk, `data:` URIs (base64) and files relative to the model,
 //! read with bounded memory and checked against their declared `byteLength`.
 
+// Shared by the glTF and the MTL readers: a build with one of them uses only its part.
+#![cfg_attr(
+    not(all(feature = "gltf", feature = "obj")),
+    allow(dead_code, unused_imports)
+)]
+
 use std::path::{Component, Path, PathBuf};
 
 use super::{ImportError, Reader};
@@ -9,6 +15,7 @@ use super::{ImportError, Reader};
 /// accessor that is drawn reads from it.
 pub(super) type Buffer = Result<Vec<u8>, String>;
 
+#[cfg(feature = "gltf")]
 /// Loads every buffer of `doc`. `blob` is the GLB binary chunk, if any. Limits and I/O errors
 /// other than a missing file fail at once.
 pub(super) fn load(

@@ -15,16 +15,24 @@
 //! assert!(err.to_string().contains("model.glb"));
 //! ```
 
+#[cfg(feature = "gltf")]
 mod accessor;
+#[cfg(any(feature = "gltf", feature = "obj"))]
 mod buffers;
 mod framing;
+#[cfg(feature = "gltf")]
 mod glb;
+#[cfg(feature = "gltf")]
 mod gltf_file;
+#[cfg(feature = "gltf")]
 mod gltf_nodes;
+#[cfg(feature = "gltf")]
 mod gltf_primitive;
 mod materials;
 mod merge;
+#[cfg(feature = "obj")]
 mod obj;
+#[cfg(any(feature = "gltf", feature = "obj"))]
 mod textures;
 
 use std::io::Read;
@@ -49,6 +57,17 @@ pub enum ImportError {
     Unsupported {
         /// The file.
         path: PathBuf,
+    },
+    /// The file's format is one shade reads, but this build leaves its reader out: the crate
+    /// was built without the named cargo feature (`gltf` for .gltf and .glb, `obj` for .obj).
+    #[error("{}: this build of shade reads no {format} files (enable the cargo feature `{feature}`)", path.display())]
+    FeatureOff {
+        /// The file.
+        path: PathBuf,
+        /// The format's name.
+        format: &'static str,
+        /// The cargo feature that reads it.
+        feature: &'static str,
     },
     /// The file (or a file it refers to) could not be read.
     #[error("{}: {what}: {source}", path.display())]
@@ -110,6 +129,7 @@ impl ImportError {
     pub fn path(&self) -> &Path {
         match self {
             ImportError::Unsupported { path }
+            | ImportError::FeatureOff { path, .. }
             | ImportError::Io { path, .. }
             | ImportError::Parse { path, .. }
             | ImportError::Invalid { path, .. }
@@ -166,12 +186,19 @@ pub fn load_scene(path: &Path) -> Result<Scene, ImportError> {
 ///
 /// # Errors
 /// [`ImportError`] naming the file and the problem.
+// With no reader built in, `Format` has no value and the body after it cannot run.
+#[cfg_attr(
+    not(any(feature = "gltf", feature = "obj")),
+    allow(unreachable_code, unused_mut, unused_variables)
+)]
 pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, ImportError> {
     let format = Format::of(path)?;
     guarded(path, || {
         let mut reader = Reader::new(path, options.limits, options.root.clone());
         let imported = match format {
+            #[cfg(feature = "obj")]
             Format::Obj => obj::load(&mut reader)?,
+            #[cfg(feature = "gltf")]
             Format::Gltf => gltf_file::load(&mut reader)?,
         };
         let mut scene = framing::finish(&reader, imported, options)?;
@@ -211,10 +238,12 @@ pub fn load_file_with(path: &Path, options: &ImportOptions) -> Result<Mesh, Impo
     })
 }
 
-/// The two families of files.
+/// The two families of files (each only where its reader is built in).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Format {
+    #[cfg(feature = "obj")]
     Obj,
+    #[cfg(feature = "gltf")]
     Gltf,
 }
 
@@ -224,9 +253,21 @@ impl Format {
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
+        #[cfg(not(all(feature = "obj", feature = "gltf")))]
+        let off = |format, feature| ImportError::FeatureOff {
+            path: path.to_path_buf(),
+            format,
+            feature,
+        };
         match ext.as_deref() {
+            #[cfg(feature = "obj")]
             Some("obj") => Ok(Format::Obj),
+            #[cfg(feature = "gltf")]
             Some("gltf" | "glb") => Ok(Format::Gltf),
+            #[cfg(not(feature = "obj"))]
+            Some("obj") => Err(off("OBJ", "obj")),
+            #[cfg(not(feature = "gltf"))]
+            Some("gltf" | "glb") => Err(off("glTF", "gltf")),
             _ => Err(ImportError::Unsupported {
                 path: path.to_path_buf(),
             }),
@@ -247,6 +288,8 @@ pub(crate) struct Imported {
 }
 
 /// The file being imported and the running totals checked against [`Limits`].
+// A build with one reader (or none) leaves some of the running totals unread.
+#[cfg_attr(not(all(feature = "gltf", feature = "obj")), allow(dead_code))]
 pub(crate) struct Reader {
     pub path: PathBuf,
     pub limits: Limits,
@@ -257,6 +300,7 @@ pub(crate) struct Reader {
     objects: usize,
 }
 
+#[cfg_attr(not(all(feature = "gltf", feature = "obj")), allow(dead_code))]
 impl Reader {
     fn new(path: &Path, limits: Limits, root: Option<PathBuf>) -> Self {
         Self {
@@ -435,5 +479,31 @@ mod tests {
         let err = load_scene(Path::new("model.stl")).unwrap_err();
         assert!(matches!(err, ImportError::Unsupported { .. }), "{err}");
         assert_eq!(err.path(), Path::new("model.stl"));
+    }
+}
+
+/// A build without a reader names the feature that has it (run by CI's no-feature unit tests).
+#[cfg(all(test, not(feature = "gltf"), not(feature = "obj")))]
+mod without_readers {
+    use super::*;
+
+    #[test]
+    fn a_model_file_names_the_feature_that_reads_it() {
+        for (file, feature) in [("m.glb", "gltf"), ("m.gltf", "gltf"), ("m.obj", "obj")] {
+            let err = load_scene(Path::new(file)).unwrap_err();
+            assert!(
+                matches!(err, ImportError::FeatureOff { feature: f, .. } if f == feature),
+                "{err}"
+            );
+            let text = err.to_string();
+            assert!(
+                text.starts_with(file) && text.contains(&format!("`{feature}`")),
+                "{text}"
+            );
+        }
+        assert!(matches!(
+            load_scene(Path::new("m.stl")),
+            Err(ImportError::Unsupported { .. })
+        ));
     }
 }

@@ -5,6 +5,12 @@
 //! a PNG or JPEG, corrupt) is a warning naming the file and the material; the material then keeps
 //! its factor alone. A model never fails to load because of a texture.
 
+// Shared by the glTF and the MTL readers: a build with one of them uses only its part.
+#![cfg_attr(
+    not(all(feature = "gltf", feature = "obj")),
+    allow(dead_code, unused_imports)
+)]
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -38,6 +44,7 @@ impl Images {
         })
     }
 
+    #[cfg(feature = "gltf")]
     /// glTF image `image`: a buffer view, a `data:` URI or a file beside the model.
     pub fn gltf(
         &mut self,
@@ -138,6 +145,7 @@ fn data_uri_image(uri: &str) -> Result<Vec<u8>, String> {
     }
 }
 
+#[cfg(feature = "gltf")]
 /// The bytes of an image stored in a buffer view.
 fn view_bytes(view: &gltf::buffer::View, buffers: &[Buffer]) -> Result<Vec<u8>, String> {
     let b = view.buffer().index();
@@ -159,6 +167,7 @@ fn view_bytes(view: &gltf::buffer::View, buffers: &[Buffer]) -> Result<Vec<u8>, 
         })
 }
 
+#[cfg(feature = "gltf")]
 /// The texture-coordinate set a glTF texture reference reads: `KHR_texture_transform`'s
 /// `texCoord` where given, else the reference's own.
 pub(super) fn gltf_set(info: &gltf::texture::Info) -> u32 {
@@ -167,6 +176,7 @@ pub(super) fn gltf_set(info: &gltf::texture::Info) -> u32 {
         .unwrap_or_else(|| info.tex_coord())
 }
 
+#[cfg(feature = "gltf")]
 /// A map for glTF texture reference `info` whose image is `image`.
 pub(super) fn gltf_map(
     info: &gltf::texture::Info,
@@ -198,6 +208,7 @@ pub(super) fn gltf_map(
     }
 }
 
+#[cfg(feature = "gltf")]
 /// A glTF sampler; unset filters are trilinear, as most viewers choose.
 pub(super) fn gltf_sampler(s: &gltf::texture::Sampler) -> Sampler {
     use gltf::texture::{MagFilter, MinFilter, WrappingMode};

@@ -39,7 +39,7 @@ impl Camera {
     /// subtracted (camera-relative rendering), which keeps f32 precision near the viewer.
     #[must_use]
     pub fn view_rotation(&self) -> DMat4 {
-        DMat4::look_to_rh(
+        glam::dcamera::rh::view::look_to_mat4(
             DVec3::ZERO,
             (self.target - self.eye).normalize(),
             self.up.normalize(),
@@ -51,7 +51,12 @@ impl Camera {
     /// f32 depth precision evenly over distance.
     #[must_use]
     pub fn projection(&self, aspect: f64) -> DMat4 {
-        DMat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.far, self.near)
+        glam::dcamera::rh::proj::directx::perspective(
+            self.fov_y_deg.to_radians(),
+            aspect,
+            self.far,
+            self.near,
+        )
     }
 
     /// Camera-relative world → clip space.

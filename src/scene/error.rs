@@ -128,6 +128,8 @@ pub(crate) fn with_suggestion(message: &str) -> String {
         return message.to_string();
     };
     let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    #[cfg(not(feature = "scene-files"))]
+    let nearest = |_: &str, _: &[&str]| -> Option<&str> { None };
     match nearest(unknown, &candidates) {
         Some(best) => format!("{message}; did you mean `{best}`?"),
         None => message.to_string(),
@@ -136,6 +138,7 @@ pub(crate) fn with_suggestion(message: &str) -> String {
 
 /// The candidate closest to `word`: one that starts with it (or it with the candidate), else the
 /// one within an edit distance of max(2, len / 3).
+#[cfg(feature = "scene-files")]
 fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
     let w = word.to_ascii_lowercase();
     if let Some(c) = candidates
@@ -182,6 +185,7 @@ mod tests {
         assert_eq!(line_column(t, 11), (2, 6));
     }
 
+    #[cfg(feature = "scene-files")]
     #[test]
     fn unknown_names_get_the_nearest_suggestion() {
         let m = "unknown field `fov`, expected one of `eye`, `target`, `up`, `fov_y_deg`, `near`, `far`";

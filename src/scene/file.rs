@@ -1,4 +1,4 @@
-//! The TOML scene file. Every key is documented in `README.md` ("Scene files"); the defaults
+//! The TOML scene file. Every key is documented in `docs/scene-files.md`; the defaults
 //! live in the `Default` impls of the scene types.
 
 use std::collections::BTreeMap;
@@ -22,8 +22,7 @@ use super::{
 /// The text of the built-in demo scene (`assets/scenes/demo.toml`).
 pub const DEMO_SCENE: &str = include_str!("../../assets/scenes/demo.toml");
 
-/// The name of the material objects get when they name none.
-pub const DEFAULT_MATERIAL: &str = "default";
+use super::DEFAULT_MATERIAL;
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]

@@ -5,17 +5,24 @@
 
 mod build;
 mod camera;
+// The scene-file readers' helpers (spans, suggestions, checked values) go unused without them.
+#[cfg_attr(not(feature = "scene-files"), allow(dead_code))]
 mod error;
+#[cfg(feature = "scene-files")]
 mod file;
 mod light;
 mod material;
+#[cfg(feature = "scene-files")]
 mod material_file;
 mod object;
+#[cfg(feature = "scene-files")]
 mod shadow_file;
 mod shadows;
 mod validate;
+#[cfg_attr(not(feature = "scene-files"), allow(dead_code))]
 mod values;
 
+#[cfg(feature = "scene-files")]
 use std::path::Path;
 
 use glam::DVec3;
@@ -23,7 +30,11 @@ use glam::DVec3;
 pub use crate::mesh::NormalWeighting;
 pub use camera::Camera;
 pub use error::SceneError;
+#[cfg(feature = "scene-files")]
 pub use file::{parse_scene, DEMO_SCENE};
+
+/// The name of a scene's material 0, the one objects without a material of their own use.
+pub const DEFAULT_MATERIAL: &str = "default";
 pub use light::{Ambient, Attenuation, Light};
 pub use material::{Maps, Material};
 pub use object::{cofactor_normal_matrix, BuiltinMesh, MeshSource, Object, SharedMesh, Transform};
@@ -238,7 +249,7 @@ impl Default for Scene {
             ambient: Ambient::NONE,
             lights: Vec::new(),
             shadows: ShadowSettings::default(),
-            materials: vec![(file::DEFAULT_MATERIAL.to_string(), Material::default())],
+            materials: vec![(DEFAULT_MATERIAL.to_string(), Material::default())],
             textures: Vec::new(),
             objects: Vec::new(),
             limits: crate::files::Limits::default(),
@@ -249,6 +260,7 @@ impl Default for Scene {
 
 impl Scene {
     /// Reads and validates a TOML scene file.
+    #[cfg(feature = "scene-files")]
     ///
     /// # Errors
     /// [`SceneError`] naming the file, line, column and key of the first problem.
@@ -262,6 +274,7 @@ impl Scene {
     ///
     /// # Errors
     /// As [`Scene::load`]; [`SceneError::OutsideRoot`] for a file outside the root.
+    #[cfg(feature = "scene-files")]
     pub fn load_within(path: &Path, root: Option<&Path>) -> Result<Scene, SceneError> {
         if let Some(root) = root {
             crate::files::confine(root, path).map_err(|outside| SceneError::OutsideRoot {
@@ -277,7 +290,8 @@ impl Scene {
     }
 
     /// The built-in demo scene: a grey cube under a white point light and a green spotlight,
-    /// beside three spheres shaded flat, Gouraud and Phong.
+    /// beside three spheres shaded flat, Gouraud and Phong (assets/scenes/demo.toml).
+    #[cfg(feature = "scene-files")]
     ///
     /// ```
     /// let scene = shade::Scene::demo();
@@ -336,9 +350,10 @@ impl Scene {
 
 /// `[r, g, b]` → `DVec3`.
 #[must_use]
+#[cfg_attr(not(feature = "scene-files"), allow(dead_code))]
 pub(crate) fn dvec3(v: [f64; 3]) -> DVec3 {
     DVec3::from_array(v)
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "scene-files"))]
 mod tests;

@@ -267,7 +267,7 @@ fn validate_light(i: usize, light: &Light) -> Checked {
     )
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "scene-files"))]
 mod tests {
     use super::*;
     use crate::scene::{Attenuation, BuiltinMesh, Object, Transform};

@@ -219,6 +219,7 @@ fn decoding_is_bounded_and_names_the_file() {
     assert!(err.to_string().contains("cut.png"), "{err}");
 }
 
+#[cfg(feature = "jpeg")]
 #[test]
 fn decodes_every_channel_layout() {
     let encode = |color: png::ColorType, depth: png::BitDepth, data: &[u8]| {

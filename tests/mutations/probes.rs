@@ -7,8 +7,8 @@ use glam::{DVec2, DVec3};
 use shade::gpu::Program;
 use shade::mesh::Mesh;
 use shade::scene::{
-    Ambient, BuiltinMesh, Light, Material, MeshSource, Scene, ShadingMode, SharedMesh,
-    SpecularForm, ToneMap,
+    Ambient, BuiltinMesh, Interpolation, Light, Material, MeshSource, Scene, ShadingMode,
+    SharedMesh, SpecularForm, ToneMap,
 };
 use shade::texture::{ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap};
 
@@ -336,6 +336,23 @@ pub fn probes() -> Vec<Probe> {
                 segments,
             )),
         );
+    }
+    // `interpolation = "screen"` (shaders/screen_space.wgsl): on a plane facing the camera the
+    // screen-linear values are the perspective-correct ones, so the oracle is the same; a
+    // conversion that forgets to divide (or to multiply) by w is off by the factor w = 4.
+    for (name, mode) in [
+        ("screen-space interpolation, Gouraud", ShadingMode::Gouraud),
+        ("screen-space interpolation, Phong", ShadingMode::Phong),
+    ] {
+        let mut s = quad(
+            near.clone(),
+            lit(0.3, 0.7, 0.4, 5.0),
+            SpecularForm::Phong,
+            mode,
+            1,
+        );
+        s.shading.interpolation = Interpolation::Screen;
+        add(name, phong(s));
     }
     // Vertex normals tilted apart and of lengths 0.5 to 3: the picture must be that of the unit
     // normals, interpolated and normalised again per pixel.

@@ -6,7 +6,7 @@
 //! live. Every output has been written, flushed and renamed into place by then, so a driver
 //! that crashes in its teardown (lavapipe's worker threads against LLVM's destructors, or
 //! anything else past the last result) can no longer turn a success into exit 134 or 139
-//! (README, "Bad input, faults and limits": exit status; tests/exit_status.rs).
+//! (docs/faults.md: exit status; tests/exit_status.rs).
 
 use std::io::Write;
 
@@ -62,6 +62,9 @@ fn code(e: &anyhow::Error) -> u8 {
             RenderError::Write { .. } => IO_FAILURE,
             _ => GPU_FAILURE,
         };
+    }
+    if e.downcast_ref::<shade::output::WriteError>().is_some() {
+        return IO_FAILURE;
     }
     if e.downcast_ref::<BadInput>().is_some() {
         return BAD_INPUT;

@@ -403,6 +403,7 @@ impl FeatureKey {
         add(self.two_sided, "two_sided");
         add(self.geometric_normal, "geometric_normal");
         add(self.vertex_color, "vertex_color");
+        add(self.screen, "screen");
         add(self.map_ka, "map_ka");
         add(self.map_kd, "map_kd");
         add(self.map_ks, "map_ks");
@@ -451,6 +452,7 @@ impl FeatureKey {
                 (self.map_kd, "map_kd"),
                 (self.map_ks, "map_ks"),
                 (self.textured(), "textured"),
+                (self.screen, "screen"),
             ] {
                 if !on {
                     all.remove(name);

@@ -35,6 +35,7 @@ pub const KNOWN_FEATURES: &[&str] = &[
     "two_sided",
     "geometric_normal",
     "vertex_color",
+    "screen",
     "map_ka",
     "map_kd",
     "map_ks",

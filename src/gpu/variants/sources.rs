@@ -22,12 +22,15 @@ pub const FLOOR_WGSL: &str = include_str!("../../../shaders/floor.wgsl");
 pub const SHADOW_MAPS_WGSL: &str = include_str!("../../../shaders/shadow_maps.wgsl");
 /// `shaders/shadow.wgsl`.
 pub const SHADOW_WGSL: &str = include_str!("../../../shaders/shadow.wgsl");
+/// `interpolation = "screen"`: the vertex outputs' conversions (composed after mesh.wgsl).
+pub const SCREEN_SPACE_WGSL: &str = include_str!("../../../shaders/screen_space.wgsl");
 
 /// Every WGSL file of the crate, by name, for validation tests and `shade shader`.
-pub const WGSL_FILES: [(&str, &str); 6] = [
+pub const WGSL_FILES: [(&str, &str); 7] = [
     ("lighting.wgsl", LIGHTING_WGSL),
     ("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
     ("mesh.wgsl", MESH_WGSL),
+    ("screen_space.wgsl", SCREEN_SPACE_WGSL),
     ("custom.wgsl", CUSTOM_WGSL),
     ("floor.wgsl", FLOOR_WGSL),
     ("shadow.wgsl", SHADOW_WGSL),
@@ -96,11 +99,6 @@ pub fn variant_source(key: &FeatureKey) -> String {
             &format!("const SHADOW_REACH: i32 = {reach};"),
         );
     }
-    if key.screen {
-        // Screen-space interpolation: the one attribute the preprocessor's blocks cannot
-        // switch without declaring each varying twice.
-        return source.replace("@interpolate(perspective)", "@interpolate(linear)");
-    }
     source
 }
 
@@ -119,17 +117,19 @@ pub fn shadow_pass_source() -> String {
 /// directives are comments).
 #[must_use]
 pub fn mesh_shader_source() -> String {
-    let (lighting, shadows, mesh) = (
+    let files = [
         file("lighting.wgsl", LIGHTING_WGSL),
         file("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
         file("mesh.wgsl", MESH_WGSL),
-    );
-    let mut s = String::with_capacity(lighting.len() + shadows.len() + mesh.len() + 2);
-    s.push_str(&lighting);
-    s.push('\n');
-    s.push_str(&shadows);
-    s.push('\n');
-    s.push_str(&mesh);
+        file("screen_space.wgsl", SCREEN_SPACE_WGSL),
+    ];
+    let mut s = String::with_capacity(files.iter().map(|f| f.len() + 1).sum());
+    for (i, f) in files.iter().enumerate() {
+        if i > 0 {
+            s.push('\n');
+        }
+        s.push_str(f);
+    }
     s
 }
 
@@ -249,7 +249,8 @@ mod tests {
         let user = "// my toon shader\nfn user_shade(s: Surface) -> vec3<f32> {\n    return s.normal * 0.5 + 0.5;\n}\nfn broken() -> f32 {\n    return 1u;\n}\n";
         let err = validate_wgsl("user shader", &custom_shader_source(user)).unwrap_err();
         assert!(
-            err.contains("user shader:5:") && err.contains("6 │"),
+            // naga 31 points at the offending expression (line 6, column 12).
+            err.contains("user shader:6:12") && err.contains("6 │"),
             "{err}"
         );
     }

@@ -38,7 +38,7 @@ pub struct BenchArgs {
     /// the exponent of time against each.
     #[arg(long)]
     pub scaling: bool,
-    /// Smaller sweeps (for a quick look; the README's numbers use the full ones).
+    /// Smaller sweeps (for a quick look; docs/performance.md's numbers use the full ones).
     #[arg(long)]
     pub quick: bool,
     /// Print the results as JSON on stdout instead of tables.
