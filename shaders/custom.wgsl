@@ -23,7 +23,11 @@ struct Surface {
     uv: vec2<f32>,
 }
 
-fn custom_color(in: PhongOut, front_facing: bool) -> vec3<f32> {
+fn custom_color(interpolated: PhongOut, front_facing: bool) -> vec3<f32> {
+    var in = interpolated;
+    //#if screen
+    in = phong_from_screen(interpolated);
+    //#endif
     var s: Surface;
     s.position = in.world;
     s.normal = phong_normal(in.world, in.normal, front_facing);

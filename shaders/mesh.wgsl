@@ -48,7 +48,8 @@
 // `interpolation = "screen"` (`screen`) interpolates them linearly in screen space without
 // @interpolate(linear), which GLES lacks: the vertex stage sends each value multiplied by its clip
 // w, and w itself (screen_w); the ratio of the two perspective-correct interpolants is the
-// screen-linear one, exactly up to rounding (*_to_screen, *_from_screen in screen_space.wgsl).
+// screen-linear one, exactly up to rounding where the near plane clips nothing (*_to_screen,
+// *_from_screen in screen_space.wgsl).
 //
 // Fragment entry points come in two forms: `fs_*` writes the colour, `fs_*_bits` (target_bits)
 // its f32 bit pattern into a Rgba32Uint target. That is the float target where the adapter cannot

@@ -11,7 +11,10 @@
 //
 // Why it is exact: perspective-correct interpolation of a·w gives Σλᵢaᵢ / Σ(λᵢ/wᵢ), and of w
 // gives 1 / Σ(λᵢ/wᵢ), for screen-space barycentrics λᵢ; their ratio is Σλᵢaᵢ, the value linear in
-// screen space. Rounding adds a few ulps (one product and one quotient per value).
+// screen space. Rounding adds a few ulps (one product and one quotient per value). Where the
+// near plane clips a triangle, the clipper's new vertices carry the perspective-correct value
+// there, and the clipped parts are screen-linear between those vertices: for a triangle that
+// crosses the near plane, screen-space interpolation has no single meaning, and this is shade's.
 //
 // Specialisation features used here: screen, mode_flat, mode_gouraud, mode_phong, textured,
 // vertex_color.

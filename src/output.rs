@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use crate::gpu::RenderError;
 
 /// An output file that could not be written (encoding, writing or renaming failed); any existing
-/// file at `path` is left as it was. [`WriteError`](crate::RenderError::Write) carries
-/// the same two fields (`From` converts).
+/// file at `path` is left as it was. With the `gpu` feature, `RenderError::Write` carries the
+/// same two fields (`From` converts).
 #[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("cannot write {}: {message}", path.display())]
@@ -145,9 +145,11 @@ impl AtomicFile {
     /// # Errors
     /// [`WriteError`]; the target is then untouched.
     pub fn commit(mut self) -> Result<(), WriteError> {
-        let file = self.file.take().expect("an uncommitted file");
-        file.sync_all().map_err(|e| write_error(&self.path, e))?;
-        drop(file);
+        // A failed sync leaves the file with `self`, whose drop removes it.
+        self.file()
+            .sync_all()
+            .map_err(|e| write_error(&self.path, e))?;
+        drop(self.file.take());
         if let Err(e) = std::fs::rename(&self.temp, &self.path) {
             let _ = std::fs::remove_file(&self.temp);
             return Err(write_error(&self.path, e));

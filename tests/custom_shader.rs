@@ -50,6 +50,37 @@ fn normals_shader_on_a_sphere() {
     assert_eq!(image.get_pixel(1, 1).0, [0, 0, 0, 255]);
 }
 
+/// A user's shader sees the same surface under `interpolation = "screen"` (where its values are
+/// converted back from × w, shaders/screen_space.wgsl) as under perspective interpolation, on a
+/// face parallel to the image, where the two interpolations agree: the cube's front face.
+#[test]
+fn a_users_shader_sees_screen_interpolated_values_converted_back() {
+    let mut scene = small(Scene::default());
+    scene.image.encoding = Encoding::Linear;
+    scene.objects = shade::scene::parse_scene(
+        "[[object]]\nmesh = \"cube\"\n",
+        std::path::Path::new("x.toml"),
+    )
+    .unwrap()
+    .objects;
+    let user = "fn user_shade(s: Surface) -> vec3<f32> {\n\
+                return vec3<f32>(s.position.xy * 0.5 + 0.5, s.view.z * 0.5 + s.normal.z * 0.25);\n}";
+    let render = |interpolation| {
+        let mut s = scene.clone();
+        s.shading.interpolation = interpolation;
+        render_custom_image(&gpu().device, &gpu().queue, &s, user).unwrap()
+    };
+    let perspective = render(shade::scene::Interpolation::Perspective);
+    let screen = render(shade::scene::Interpolation::Screen);
+    let report = shade::golden::compare(&perspective, &screen, &common::SAME_PICTURE);
+    assert!(report.passed, "{report}");
+    assert_ne!(
+        perspective.get_pixel(64, 48).0,
+        [0, 0, 0, 255],
+        "the cube is drawn"
+    );
+}
+
 #[test]
 fn fullscreen_uv_gradient() {
     let mut scene = small(Scene::default());

@@ -496,7 +496,11 @@ impl fmt::Display for FeatureKey {
             PipelineKind::Floor { faceted: true } => "floor faceted",
         };
         if self.general {
-            return write!(f, "{kind} general (every feature)");
+            write!(f, "{kind} general (every feature)")?;
+            if self.screen {
+                write!(f, " interpolation=screen")?;
+            }
+            return Ok(());
         }
         let spec = self.specular.map_or("none", SpecularForm::name);
         let maps: Vec<&str> = [

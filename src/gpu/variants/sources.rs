@@ -144,7 +144,7 @@ pub fn user_variant_source(key: &FeatureKey, user_wgsl: &str) -> String {
     if !user_wgsl.ends_with('\n') {
         s.push('\n');
     }
-    s.push_str("// ---- shade: lighting.wgsl, mesh.wgsl, custom.wgsl ----\n");
+    s.push_str("// ---- shade: lighting.wgsl, shadow_maps.wgsl, mesh.wgsl, screen_space.wgsl, custom.wgsl ----\n");
     s.push_str(&variant_source(key));
     s
 }
