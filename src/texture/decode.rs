@@ -113,6 +113,14 @@ pub fn decode(
             })
         }
     };
+    #[cfg(not(feature = "jpeg"))]
+    if format == ::image::ImageFormat::Jpeg {
+        return Err(TextureError::Decode {
+            file: source.to_owned(),
+            message: "this build of shade reads no JPEG images (enable the cargo feature `jpeg`)"
+                .to_owned(),
+        });
+    }
     let decode_error = |e: ::image::ImageError| TextureError::Decode {
         file: source.to_owned(),
         message: e.to_string(),
@@ -144,4 +152,21 @@ pub fn decode(
     }
     let texels = image.pixels().map(|p| p.0).collect();
     Ok(TextureImage::new(w, h, texels, color))
+}
+
+/// Without the `jpeg` feature a JPEG is an error that names the feature (run by CI's no-feature
+/// unit tests).
+#[cfg(all(test, not(feature = "jpeg")))]
+mod without_jpeg {
+    #[test]
+    fn a_jpeg_names_the_feature_that_reads_it() {
+        let jpeg_start = [0xFF, 0xD8, 0xFF, 0xE0, 0, 16, b'J', b'F', b'I', b'F', 0];
+        let err = super::decode(&jpeg_start, super::ColorSpace::Srgb, 1 << 20, "wood.jpg")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("wood.jpg") && err.contains("`jpeg`"),
+            "{err}"
+        );
+    }
 }
