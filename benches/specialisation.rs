@@ -76,10 +76,7 @@ struct Row {
 
 fn measure(gpu: &HeadlessGpu, name: &'static str, scene: &Scene, general: bool) -> Row {
     let (device, queue) = (&gpu.device, &gpu.queue);
-    let options = RendererOptions {
-        color_format: wgpu::TextureFormat::Rgba8UnormSrgb,
-        sample_count: 1,
-    };
+    let options = RendererOptions::new(wgpu::TextureFormat::Rgba8UnormSrgb, 1);
     let program = || {
         if general {
             Program::General

@@ -16,17 +16,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use glam::DMat3;
 use shade::gpu::{copy_texture_to_buffer, encode_frame, FrameAttachments};
-use shade::scene::{Encoding, Light};
+use shade::scene::{Encoding, LightKind};
 use shade::{Renderer, RendererOptions, Scene};
 
 /// Frames written when no `--frames` is given.
 pub const FRAMES: usize = 12;
 
 /// What the application renders into: a BGRA sRGB texture, 4 samples per pixel.
-pub const OPTIONS: RendererOptions = RendererOptions {
-    color_format: wgpu::TextureFormat::Bgra8UnormSrgb,
-    sample_count: 4,
-};
+pub const OPTIONS: RendererOptions = RendererOptions::new(wgpu::TextureFormat::Bgra8UnormSrgb, 4);
 
 /// Frame size in pixels.
 pub const SIZE: (u32, u32) = (320, 240);
@@ -92,10 +89,11 @@ pub fn base_scene() -> Scene {
 pub fn frame_scene(base: &Scene, frame: usize, frames: usize) -> Scene {
     let t = frame as f64 / frames.max(1) as f64;
     let mut scene = base.clone();
-    if let Some(Light::Point { position, .. }) = scene
+    if let Some(LightKind::Point { position, .. }) = scene
         .lights
         .iter_mut()
-        .find(|l| matches!(l, Light::Point { .. }))
+        .map(|l| &mut l.kind)
+        .find(|k| matches!(k, LightKind::Point { .. }))
     {
         *position = DMat3::from_rotation_y((100.0 * t).to_radians()) * *position;
     }

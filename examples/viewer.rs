@@ -177,10 +177,7 @@ impl Viewer {
             .get_texture_format_features(config.format)
             .flags
             .sample_count_supported(4);
-        let options = RendererOptions {
-            color_format: config.format,
-            sample_count: if msaa { 4 } else { 1 },
-        };
+        let options = RendererOptions::new(config.format, if msaa { 4 } else { 1 });
         let mut renderer = Renderer::new(&device, options);
         let prepared = renderer.prepare(&device, &queue, &self.scene)?;
         let attachments = FrameAttachments::new(&device, options, (config.width, config.height))?;

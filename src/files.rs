@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 /// Bounds on what one import may read and build, so that hostile or enormous files fail with
 /// [`ImportError::TooLarge`](crate::import::ImportError::TooLarge) instead of exhausting memory or time.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
     /// Bytes read from disk in all, over the model file, its buffers and material libraries
@@ -25,6 +26,21 @@ pub struct Limits {
     /// Checked before anything is allocated.
     pub max_shadow_map_bytes: u64,
 }
+
+crate::chain::chained!(const Limits {
+    /// Sets [`Limits::max_bytes`].
+    max_bytes: u64,
+    /// Sets [`Limits::max_vertices`].
+    max_vertices: usize,
+    /// Sets [`Limits::max_triangles`].
+    max_triangles: usize,
+    /// Sets [`Limits::max_objects`].
+    max_objects: usize,
+    /// Sets [`Limits::max_texture_texels`].
+    max_texture_texels: u64,
+    /// Sets [`Limits::max_shadow_map_bytes`].
+    max_shadow_map_bytes: u64,
+});
 
 impl Default for Limits {
     fn default() -> Self {

@@ -24,7 +24,7 @@
 //! fn my_scene_and_my_shader_look_right() {
 //!     let gpu = shade::HeadlessGpu::new().unwrap(); // lavapipe where there is no GPU
 //!     let scene = shade::Scene::load("tests/my-scene.toml".as_ref()).unwrap();
-//!     let checker = shade::golden::Checker::new("tests/golden"); // artefacts under target/
+//!     let checker = shade::golden::Checker::new("tests/golden").adapter_info(gpu.describe());
 //!     let image = shade::render_image(&gpu.device, &gpu.queue, &scene).unwrap();
 //!     shade::assert_golden!(checker, "my-scene", image);
 //!     let wgsl = "fn user_shade(s: Surface) -> vec3<f32> { return s.normal * 0.5 + 0.5; }";
@@ -38,6 +38,7 @@
 // docs.rs (nightly, `--cfg docsrs`) marks each item with the features it needs.
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
+mod chain;
 #[cfg(doctest)]
 mod doc_blocks;
 pub mod files;

@@ -20,7 +20,7 @@ mod visibility;
 pub use bvh::{hit as ray_triangle, Bvh};
 pub use visibility::{shade_visible, Occluders};
 
-use crate::scene::{Ambient, Attenuation, Light, Material, SpecularForm, ToneMap};
+use crate::scene::{Ambient, Attenuation, Light, LightKind, Material, SpecularForm, ToneMap};
 
 /// Below this distance a positional light is "on the surface": its direction is undefined and it
 /// contributes nothing (the limit of `L·N` for a light approaching a surface along it is 0).
@@ -105,9 +105,9 @@ pub fn light_contribution(
         return DVec3::ZERO;
     };
     // L, f_at and the spot factor; a positional light on the surface point contributes nothing.
-    let (l, f_at, spot) = match *light {
-        Light::Directional { direction, .. } => (-direction.normalize(), 1.0, 1.0),
-        Light::Point {
+    let (l, f_at, spot) = match light.kind {
+        LightKind::Directional { direction, .. } => (-direction.normalize(), 1.0, 1.0),
+        LightKind::Point {
             position,
             attenuation,
             ..
@@ -117,7 +117,7 @@ pub fn light_contribution(
             };
             (l, attenuation_factor(attenuation, d), 1.0)
         }
-        Light::Spot {
+        LightKind::Spot {
             position,
             direction,
             cone_deg,
@@ -145,36 +145,54 @@ pub fn light_contribution(
     light.radiance() * f_at * spot * (diffuse + specular)
 }
 
-/// The whole equation, unclamped: ambient plus the sum over `lights`.
+/// What the equation is evaluated with at a surface: the ambient light, the lights, the
+/// surface's material and the specular form. The arguments [`shade`], [`shade_clamped`] and
+/// [`shade_visible`] share, in one place.
+#[derive(Debug, Clone, Copy)]
+pub struct Model<'a> {
+    /// `I_a`.
+    pub ambient: &'a Ambient,
+    /// The lights, summed over.
+    pub lights: &'a [Light],
+    /// `k_a`, `k_d`, `k_s` and `n`.
+    pub material: &'a Material,
+    /// `(R·V)^n` or `(N·H)^n`.
+    pub form: SpecularForm,
+}
+
+impl<'a> Model<'a> {
+    /// `scene`'s ambient light, lights and specular form, with `material`.
+    #[must_use]
+    pub fn of(scene: &'a crate::scene::Scene, material: &'a Material) -> Self {
+        Self {
+            ambient: &scene.ambient,
+            lights: &scene.lights,
+            material,
+            form: scene.shading.specular,
+        }
+    }
+
+    /// The same model with other lights.
+    #[must_use]
+    pub fn with_lights(self, lights: &'a [Light]) -> Self {
+        Self { lights, ..self }
+    }
+}
+
+/// The whole equation, unclamped: ambient plus the sum over the model's lights at surface point
+/// `p` with unit normal `normal`, seen from `eye`.
 #[must_use]
-pub fn shade(
-    ambient: &Ambient,
-    lights: &[Light],
-    material: &Material,
-    form: SpecularForm,
-    p: DVec3,
-    normal: DVec3,
-    eye: DVec3,
-) -> DVec3 {
-    lights
-        .iter()
-        .fold(ambient.radiance() * material.ka, |acc, light| {
-            acc + light_contribution(light, material, form, p, normal, eye)
-        })
+pub fn shade(model: &Model<'_>, p: DVec3, normal: DVec3, eye: DVec3) -> DVec3 {
+    model.lights.iter().fold(
+        model.ambient.radiance() * model.material.ka,
+        |acc, light| acc + light_contribution(light, model.material, model.form, p, normal, eye),
+    )
 }
 
 /// [`shade`] clamped to `[0, 1]` per channel, as the renderer stores it before encoding.
 #[must_use]
-pub fn shade_clamped(
-    ambient: &Ambient,
-    lights: &[Light],
-    material: &Material,
-    form: SpecularForm,
-    p: DVec3,
-    normal: DVec3,
-    eye: DVec3,
-) -> DVec3 {
-    shade(ambient, lights, material, form, p, normal, eye).clamp(DVec3::ZERO, DVec3::ONE)
+pub fn shade_clamped(model: &Model<'_>, p: DVec3, normal: DVec3, eye: DVec3) -> DVec3 {
+    shade(model, p, normal, eye).clamp(DVec3::ZERO, DVec3::ONE)
 }
 
 /// Applies a tone map to a lit value: clamp to [0, 1], Reinhard `c / (1 + c)`, or nothing.

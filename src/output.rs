@@ -4,12 +4,10 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-#[cfg(feature = "gpu")]
-use crate::gpu::RenderError;
-
 /// An output file that could not be written (encoding, writing or renaming failed); any existing
 /// file at `path` is left as it was. With the `gpu` feature, `RenderError::Write` carries the
-/// same two fields (`From` converts).
+/// same two fields (`From` converts). This module names no other of shade's: the row writers
+/// return the caller's error type.
 #[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("cannot write {}: {message}", path.display())]
@@ -97,10 +95,6 @@ pub struct AtomicFile {
     file: Option<std::fs::File>,
 }
 
-/// Temporary files made by this process so far: with the process id, a name no other writer
-/// (thread or process) picks.
-static TEMPORARIES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-
 impl AtomicFile {
     /// A temporary file beside `path`: `.NAME.PID.N.tmp`, created only if no such file exists,
     /// as an ordinary file (0644 under the usual umask).
@@ -117,8 +111,9 @@ impl AtomicFile {
             .ok_or_else(|| write_error(path, "the output path names no file"))?
             .to_string_lossy()
             .into_owned();
-        loop {
-            let n = TEMPORARIES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        // The first free `N`: `create_new` makes the claim atomic, so two writers (threads or
+        // processes) never share a temporary, and no counter in process state is needed.
+        for n in 0u64.. {
             let temp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
             match std::fs::OpenOptions::new()
                 .read(true)
@@ -133,11 +128,12 @@ impl AtomicFile {
                         file: Some(file),
                     })
                 }
-                // Left behind by an earlier process of the same id that was killed: next name.
+                // Another writer's, or left by a killed process of the same id: next name.
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
                 Err(e) => return Err(write_error(path, e)),
             }
         }
+        unreachable!("a u64 of temporary names runs out only after the disk")
     }
 
     /// Syncs the written bytes and renames the file over the target path.
@@ -188,27 +184,28 @@ impl Write for AtomicFile {
 
 /// Where [`write_png_rows`] and `write_exr_rows` take the image's rows from: called once with a
 /// sink that takes the next rows (tightly packed RGBA, any number of whole rows at a time, top to
-/// bottom), it returns when it has given every row.
+/// bottom), it returns when it has given every row. `E` is the caller's error (the CLI's is
+/// `RenderError`), which a [`WriteError`] converts into.
 #[cfg(feature = "gpu")]
-pub type RowSource<'a, T> =
-    &'a mut dyn FnMut(&mut dyn FnMut(&[T]) -> Result<(), RenderError>) -> Result<(), RenderError>;
+pub type RowSource<'a, T, E> =
+    &'a mut dyn FnMut(&mut dyn FnMut(&[T]) -> Result<(), E>) -> Result<(), E>;
 
 /// Writes a `width`×`height` RGBA8 PNG to `path` from rows given a band at a time by `rows`, with
 /// the encoder settings of [`encode_png`]; only the current band is in memory. The file appears
 /// complete or not at all.
 ///
 /// # Errors
-/// [`RenderError::Write`], or `rows`' own error, or too few or too many rows; `path` is then
-/// untouched.
+/// A [`WriteError`] (converted to `E`), or `rows`' own error, or too few or too many rows;
+/// `path` is then untouched.
 #[cfg(feature = "gpu")]
-pub fn write_png_rows(
+pub fn write_png_rows<E: From<WriteError>>(
     path: &Path,
     (width, height): (u32, u32),
-    rows: RowSource<'_, u8>,
-) -> Result<(), RenderError> {
+    rows: RowSource<'_, u8, E>,
+) -> Result<(), E> {
     let mut file = AtomicFile::create(path)?;
     {
-        let fail = |e: &dyn std::fmt::Display| RenderError::from(write_error(path, e));
+        let fail = |e: &dyn std::fmt::Display| E::from(write_error(path, e));
         let mut encoder = png::Encoder::new(std::io::BufWriter::new(&mut file), width, height);
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
@@ -242,11 +239,11 @@ pub fn write_png_rows(
 /// # Errors
 /// As [`write_png_rows`].
 #[cfg(all(feature = "gpu", feature = "exr"))]
-pub fn write_exr_rows(
+pub fn write_exr_rows<E: From<WriteError>>(
     path: &Path,
     (width, height): (u32, u32),
-    rows: RowSource<'_, f32>,
-) -> Result<(), RenderError> {
+    rows: RowSource<'_, f32, E>,
+) -> Result<(), E> {
     use exr::block::chunk::Chunk;
     use exr::block::writer::ChunksWriter;
     use exr::block::{BlockIndex, UncompressedBlock};
@@ -256,7 +253,7 @@ pub fn write_exr_rows(
     use exr::meta::BlockDescription;
 
     const LINES: usize = 16;
-    let fail = |e: &dyn std::fmt::Display| RenderError::from(write_error(path, e));
+    let fail = |e: &dyn std::fmt::Display| E::from(write_error(path, e));
     let (w, h) = (width as usize, height as usize);
     // Channels sorted by name, as OpenEXR stores them: A, B, G, R.
     let channels = ["A", "B", "G", "R"]
@@ -269,7 +266,7 @@ pub fn write_exr_rows(
         LineOrder::Increasing,
     );
     let mut file = AtomicFile::create(path)?;
-    let mut failure: Option<RenderError> = None;
+    let mut failure: Option<E> = None;
     let result = exr::block::write(
         std::io::BufWriter::new(&mut file),
         smallvec_of(header),

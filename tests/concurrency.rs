@@ -1,12 +1,12 @@
 //! One renderer used from several threads, and many renders at once, give the serial images.
-//! Frames go through shade's own frame paths: `ImageRenderer` headless, `render_to_image` on the
-//! caller's device; none is recorded by hand here.
+//! Frames go through shade's own frame paths: `ImageRenderer` headless, and on the caller's
+//! device the embedder's recipe (`encode_frame` and `copy_texture_to_buffer`, tests/common).
 
 mod common;
 
 use std::sync::RwLock;
 
-use shade::gpu::{render_to_image, FrameAttachments};
+use shade::gpu::FrameAttachments;
 use shade::{Renderer, RendererOptions, Scene};
 
 fn scenes() -> Vec<Scene> {
@@ -48,27 +48,12 @@ fn draw(renderer: &Renderer, prepared: &shade::PreparedScene, scene: &Scene) -> 
     let gpu = common::gpu();
     let size = (scene.image.width, scene.image.height);
     let options = renderer.options();
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("thread target"),
-        size: wgpu::Extent3d {
-            width: size.0,
-            height: size.1,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: options.color_format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-        texture_binding_view_dimension: None,
-    });
+    let texture = common::app_texture(&gpu.device, options.color_format, size);
     let attachments = FrameAttachments::new(&gpu.device, options, size).unwrap();
-    render_to_image(
+    common::frame_to_image(
         &gpu.device,
         &gpu.queue,
-        renderer,
-        prepared,
+        (renderer, prepared),
         &attachments,
         &texture,
         scene.image.encoding,
@@ -82,10 +67,7 @@ fn one_renderer_shared_by_threads_draws_like_a_serial_one() {
     assert_send_sync::<Renderer>();
     assert_send_sync::<shade::PreparedScene>();
     let gpu = common::gpu();
-    let options = RendererOptions {
-        color_format: wgpu::TextureFormat::Rgba8UnormSrgb,
-        sample_count: 1,
-    };
+    let options = RendererOptions::new(wgpu::TextureFormat::Rgba8UnormSrgb, 1);
     let scenes = scenes();
     let serial: Vec<_> = scenes.iter().map(common::render).collect();
     let renderer = RwLock::new(Renderer::new(&gpu.device, options));

@@ -14,8 +14,8 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use image::RgbaImage;
 use shade::golden::{compare, Report, Tolerance};
-use shade::gpu::{render_to_image, FrameAttachments, READBACK_FORMATS};
-use shade::scene::{Ambient, Encoding, Light, ShadingMode, SpecularForm};
+use shade::gpu::{FrameAttachments, READBACK_FORMATS};
+use shade::scene::{Ambient, Encoding, LightKind, ShadingMode, SpecularForm};
 use shade::{PreparedScene, Renderer, RendererOptions, Scene};
 use wgpu::TextureFormat;
 
@@ -55,44 +55,21 @@ fn demo(width: u32, height: u32) -> Scene {
 }
 
 fn options(color_format: TextureFormat, sample_count: u32) -> RendererOptions {
-    RendererOptions {
-        color_format,
-        sample_count,
-    }
-}
-
-/// A texture as an application would make it.
-fn app_texture(device: &wgpu::Device, format: TextureFormat, (w, h): (u32, u32)) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("application target"),
-        size: wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-        texture_binding_view_dimension: None,
-    })
+    RendererOptions::new(color_format, sample_count)
 }
 
 /// `scene` drawn on the application's device into an application texture of `options`.
 fn render_app(scene: &Scene, options: RendererOptions) -> RgbaImage {
     let (_, device, queue) = app();
     let size = (scene.image.width, scene.image.height);
-    let texture = app_texture(device, options.color_format, size);
+    let texture = common::app_texture(device, options.color_format, size);
     let mut renderer = Renderer::new(device, options);
     let prepared = renderer.prepare(device, queue, scene).unwrap();
     let attachments = FrameAttachments::new(device, options, size).unwrap();
-    render_to_image(
+    common::frame_to_image(
         device,
         queue,
-        &renderer,
-        &prepared,
+        (&renderer, &prepared),
         &attachments,
         &texture,
         scene.image.encoding,
@@ -153,10 +130,11 @@ fn compare_masked(
 /// The demo's point light turned `degrees` about the vertical axis.
 fn point_light_turned(scene: &Scene, degrees: f64) -> Scene {
     let mut scene = scene.clone();
-    let Some(Light::Point { position, .. }) = scene
+    let Some(LightKind::Point { position, .. }) = scene
         .lights
         .iter_mut()
-        .find(|l| matches!(l, Light::Point { .. }))
+        .map(|l| &mut l.kind)
+        .find(|k| matches!(k, LightKind::Point { .. }))
     else {
         panic!("the scene has no point light");
     };
@@ -241,6 +219,7 @@ fn encoded_byte(encoding: Encoding, v: f64) -> u8 {
         Encoding::Linear => v,
         Encoding::Srgb if v <= 0.003_130_8 => 12.92 * v,
         Encoding::Srgb => 1.055 * v.powf(1.0 / 2.4) - 0.055,
+        other => panic!("an encoding this test does not know: {other:?}"),
     };
     (e * 255.0).round() as u8
 }
@@ -335,7 +314,7 @@ fn a_light_moved_between_frames_changes_the_image_without_preparing_again() {
     let scene = demo(240, 180);
     let size = (scene.image.width, scene.image.height);
     let opts = options(TextureFormat::Rgba8UnormSrgb, 4);
-    let texture = app_texture(device, opts.color_format, size);
+    let texture = common::app_texture(device, opts.color_format, size);
     let attachments = FrameAttachments::new(device, opts, size).unwrap();
     let mut renderer = Renderer::new(device, opts);
     // Prepared once; every later change is `update`.
@@ -344,11 +323,10 @@ fn a_light_moved_between_frames_changes_the_image_without_preparing_again() {
         renderer
             .update(device, queue, &mut prepared, s, size)
             .unwrap();
-        render_to_image(
+        common::frame_to_image(
             device,
             queue,
-            &renderer,
-            &prepared,
+            (&renderer, &prepared),
             &attachments,
             &texture,
             Encoding::Srgb,
@@ -358,8 +336,8 @@ fn a_light_moved_between_frames_changes_the_image_without_preparing_again() {
 
     let moved = point_light_turned(&scene, 30.0);
     let mut recoloured = moved.clone();
-    if let Some(Light::Point { color, .. }) = recoloured.lights.first_mut() {
-        *color = DVec3::new(1.0, 0.4, 0.1);
+    if let Some(light) = recoloured.lights.first_mut() {
+        light.color = DVec3::new(1.0, 0.4, 0.1);
     }
     let first = frame(&scene);
     let after_move = frame(&moved);

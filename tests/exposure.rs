@@ -66,11 +66,7 @@ fn exposure(image: &image::RgbaImage, background: [u8; 4]) -> Exposure {
 #[test]
 fn sample_models_neither_clip_nor_sink() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    let options = ImportOptions {
-        width: Some(256),
-        height: Some(192),
-        ..ImportOptions::default()
-    };
+    let options = ImportOptions::default().width(Some(256)).height(Some(192));
     let mut failures = Vec::new();
     println!("{:<40} {:>8} {:>10}", "model", "clipped", "luminance");
     for rel in MODELS {

@@ -73,7 +73,7 @@ fn warm_frames_follow_the_scene_and_reuse_the_image() {
     let first = image.as_raw().as_ptr();
     // Move the light: a warm frame, the same allocation, the moved light's picture.
     let before = image.clone();
-    if let shade::scene::Light::Point { position, .. } = &mut s.lights[0] {
+    if let shade::scene::LightKind::Point { position, .. } = &mut s.lights[0].kind {
         position.x = -2.0;
     }
     images
@@ -89,20 +89,22 @@ fn warm_frames_follow_the_scene_and_reuse_the_image() {
     // A second point light needs the loop variant: the update builds it, and draws it right.
     let pipelines = images.renderer().pipeline_count();
     s.lights.push(s.lights[0]);
-    if let shade::scene::Light::Point { position, .. } = &mut s.lights[1] {
+    if let shade::scene::LightKind::Point { position, .. } = &mut s.lights[1].kind {
         position.x = 2.0;
     }
-    let both = images
-        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
+    images
+        .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &s, &mut image)
         .unwrap();
+    let both = image.clone();
     assert_eq!(images.renderer().pipeline_count(), pipelines + 1);
     assert_eq!(both, fresh(&s));
     // Another object: prepared again inside the update, drawn right.
     s.objects.push(s.objects[0].clone());
     s.objects[1].transform.translate.x = 1.5;
-    let two = images
-        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
+    images
+        .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &s, &mut image)
         .unwrap();
+    let two = image.clone();
     assert_eq!(two, fresh(&s));
 }
 
@@ -110,10 +112,7 @@ fn warm_frames_follow_the_scene_and_reuse_the_image() {
 fn bgra_targets_come_back_as_rgba() {
     let gpu = common::gpu();
     let s = with_lights(POINT);
-    let mut images = images(RendererOptions {
-        color_format: wgpu::TextureFormat::Bgra8UnormSrgb,
-        sample_count: 1,
-    });
+    let mut images = images(RendererOptions::new(wgpu::TextureFormat::Bgra8UnormSrgb, 1));
     assert_eq!(
         images.render(&gpu.device, &gpu.queue, &s).unwrap(),
         fresh(&s)
@@ -202,12 +201,7 @@ fn with_nothing(s: &Scene) -> image::RgbaImage {
 fn lights_beyond_the_uniform_array_are_read() {
     let dark = "[[light]]\nkind = \"point\"\nposition = [0, 5, 0]\nintensity = 0\n";
     let alone = fresh(&with_lights(POINT));
-    let tolerance = Tolerance {
-        per_channel: 1,
-        max_bad_fraction: 0.0,
-        hard_max: 1,
-        flip: None,
-    };
+    let tolerance = Tolerance::EXACT.per_channel(1).hard_max(1);
     // The last in the uniform array, the first past it (256) and the last of all.
     for lit in [255, 256, 299] {
         let text = format!("{}{POINT}{}", dark.repeat(lit), dark.repeat(299 - lit));
@@ -294,17 +288,20 @@ fn adding_lights_of_a_kind_with_several_needs_no_new_pipelines() {
     let mut s = with_lights(&format!("{POINT}{dim}"));
     let mut images = images(RendererOptions::default());
     let mut prepared = images.prepare(&gpu.device, &gpu.queue, &s).unwrap();
-    let before = images
-        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
+    let mut image = image::RgbaImage::new(0, 0);
+    images
+        .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &s, &mut image)
         .unwrap();
+    let before = image.clone();
     let pipelines = images.renderer().pipeline_count();
     s.lights.push(s.lights[0]);
-    if let shade::scene::Light::Point { position, .. } = &mut s.lights[2] {
+    if let shade::scene::LightKind::Point { position, .. } = &mut s.lights[2].kind {
         *position = glam::DVec3::new(0.0, -3.0, 3.0);
     }
-    let after = images
-        .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &s)
+    images
+        .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &s, &mut image)
         .unwrap();
+    let after = image.clone();
     assert_eq!(images.renderer().pipeline_count(), pipelines);
     assert_ne!(before, after, "the added light changed nothing");
     assert_eq!(after, fresh(&s));

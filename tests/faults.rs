@@ -255,10 +255,7 @@ fn without_a_root_files_are_read_where_they_are_named() {
     let scene = shade::import::load_scene(&file).unwrap();
     assert_eq!(scene.objects.len(), 1);
     // And the library's root does what the CLI's does.
-    let options = shade::import::ImportOptions {
-        root: Some(j.root.clone()),
-        ..Default::default()
-    };
+    let options = shade::import::ImportOptions::default().root(Some(j.root.clone()));
     let err = shade::import::load_scene_with(&file, &options).unwrap_err();
     assert!(
         matches!(err, shade::import::ImportError::OutsideRoot { .. }),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use shade::golden::{BlessPolicy, Checker, GoldenError, Tolerance};
-use shade::scene::{Light, ShadingMode, SpecularForm};
+use shade::scene::{Light, LightKind, ShadingMode, SpecularForm};
 use shade::Scene;
 
 fn root() -> PathBuf {
@@ -75,22 +75,18 @@ fn lit_by(light: Light) -> Scene {
 
 #[test]
 fn each_light_type_and_attenuation() {
-    let spot = |inner: f64| Light::Spot {
-        shadows: false,
-        position: DVec3::new(0.5, 3.0, 1.0),
-        direction: DVec3::new(-0.2, -1.0, -0.3),
-        cone_deg: 25.0,
-        inner_cone_deg: inner,
-        color: DVec3::ONE,
-        intensity: 1.0,
-        attenuation: shade::scene::Attenuation::NONE,
+    let spot = |inner: f64| {
+        Light::spot(
+            DVec3::new(0.5, 3.0, 1.0),
+            DVec3::new(-0.2, -1.0, -0.3),
+            25.0,
+        )
+        .inner_cone(inner)
     };
-    let point = |attenuation| Light::Point {
-        shadows: false,
-        position: DVec3::new(1.5, 2.5, 1.5),
-        color: DVec3::ONE,
-        intensity: 1.5,
-        attenuation,
+    let point = |attenuation| {
+        Light::point(DVec3::new(1.5, 2.5, 1.5))
+            .intensity(1.5)
+            .attenuated_by(attenuation)
     };
     let cases = [
         ("point", point(shade::scene::Attenuation::NONE)),
@@ -106,12 +102,7 @@ fn each_light_type_and_attenuation() {
         ("spot-soft", spot(15.0)),
         (
             "directional",
-            Light::Directional {
-                shadows: false,
-                direction: DVec3::new(-1.0, -2.0, -1.0),
-                color: DVec3::new(1.0, 0.9, 0.7),
-                intensity: 1.0,
-            },
+            Light::directional(DVec3::new(-1.0, -2.0, -1.0)).color(DVec3::new(1.0, 0.9, 0.7)),
         ),
     ];
     for (name, light) in cases {
@@ -128,13 +119,8 @@ fn spot_cube(with_point: bool) -> Scene {
         intensity: 0.1,
     };
     if with_point {
-        s.lights.push(Light::Point {
-            shadows: false,
-            position: DVec3::new(4.0, 4.0, 5.0),
-            color: DVec3::ONE,
-            intensity: 0.8,
-            attenuation: shade::scene::Attenuation::NONE,
-        });
+        s.lights
+            .push(Light::point(DVec3::new(4.0, 4.0, 5.0)).intensity(0.8));
     }
     s
 }
@@ -227,7 +213,7 @@ fn rotate_about_y(v: DVec3, deg: f64) -> DVec3 {
 #[test]
 fn mutation_light_moved_5_degrees_fails() {
     let mut s = mutation_base();
-    if let Light::Point { position, .. } = &mut s.lights[0] {
+    if let LightKind::Point { position, .. } = &mut s.lights[0].kind {
         *position = rotate_about_y(*position, 5.0);
     }
     assert_mutation_fails("light-moved", s);
@@ -259,9 +245,7 @@ fn mutation_gouraud_swapped_for_phong_fails() {
 #[test]
 fn mutation_one_light_channel_changed_by_2_percent_fails() {
     let mut s = mutation_base();
-    if let Light::Point { color, .. } = &mut s.lights[0] {
-        color.x *= 0.98;
-    }
+    s.lights[0].color.x *= 0.98;
     assert_mutation_fails("red-2-percent", s);
 }
 
@@ -288,7 +272,7 @@ fn a_missing_reference_fails_and_says_how_to_bless() {
 }
 
 #[test]
-fn artefacts_default_to_the_target_directory_and_name_the_adapter() {
+fn artefacts_default_to_the_target_directory_and_name_the_callers_adapter() {
     // Integration tests get CARGO_TARGET_TMPDIR at build time; the checker finds the same folder
     // at run time from the test binary's own location.
     let want = Path::new(env!("CARGO_TARGET_TMPDIR")).join("shade-golden");
@@ -311,12 +295,18 @@ fn artefacts_default_to_the_target_directory_and_name_the_adapter() {
         panic!("{err}")
     };
     assert!(report_json.starts_with(&want), "{}", report_json.display());
-    // No adapter was given: the report names the one that rendered.
+    // No adapter was given: the checker knows no device, and says so (no process-wide guess).
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report_json).unwrap()).unwrap();
+    assert!(json["adapter_info"].is_null(), "{json}");
+    // Given one, the report names it.
+    let named = checker.clone().adapter_info(common::gpu().describe());
+    let Err(GoldenError::Mismatch { report_json, .. }) = named.check("default-output", &changed)
+    else {
+        panic!("the changed image passed")
+    };
     let json = std::fs::read_to_string(report_json).unwrap();
-    assert!(
-        json.contains("llvmpipe") || json.contains(&common::gpu().describe()[..8]),
-        "{json}"
-    );
+    assert!(json.contains(&common::gpu().describe()), "{json}");
     // The hint repeats this test's own command.
     let message = err.to_string();
     assert!(

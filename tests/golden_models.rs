@@ -24,11 +24,7 @@ fn checker() -> Checker {
 }
 
 fn model(rel: &str) -> Scene {
-    let options = ImportOptions {
-        width: Some(256),
-        height: Some(192),
-        ..ImportOptions::default()
-    };
+    let options = ImportOptions::default().width(Some(256)).height(Some(192));
     load_scene_with(&root().join("tests/data").join(rel), &options)
         .unwrap_or_else(|e| panic!("{e}"))
 }

@@ -22,11 +22,7 @@ fn data(rel: &str) -> PathBuf {
 }
 
 fn small(path: &Path) -> Scene {
-    let options = ImportOptions {
-        width: Some(96),
-        height: Some(72),
-        ..ImportOptions::default()
-    };
+    let options = ImportOptions::default().width(Some(96)).height(Some(72));
     load_scene_with(path, &options).unwrap_or_else(|e| panic!("{e}"))
 }
 

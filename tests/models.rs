@@ -78,11 +78,7 @@ fn validator_errors(file: &Path) -> Option<u64> {
 }
 
 fn small() -> ImportOptions {
-    ImportOptions {
-        width: Some(96),
-        height: Some(72),
-        ..ImportOptions::default()
-    }
+    ImportOptions::default().width(Some(96)).height(Some(72))
 }
 
 /// Whether some polygon of the scene has an area (a model of only degenerate triangles, as some

@@ -1,5 +1,5 @@
 //! The suite catches plausible shader bugs: every mutation in `shaders/mutations.txt` is planted
-//! into the WGSL (through shade's hidden source override, no rebuild), a set of fast probes is
+//! into the WGSL (a [`WgslFiles`] value each renderer is made with, no rebuild), a set of fast probes is
 //! rendered with the mutated shaders, and at least one must differ from the f64 oracle beyond
 //! 2/255. A mutation no probe catches survives, and this test fails naming it.
 //!
@@ -17,7 +17,7 @@ mod probes;
 use common::plane_hit;
 use glam::{DVec2, DVec3, Vec3Swizzles};
 use probes::{probes, HALF};
-use shade::gpu::low_level::override_wgsl;
+use shade::gpu::low_level::WgslFiles;
 use shade::gpu::Program;
 use shade::lighting::{shade as shade_f64, tone_map};
 use shade::mesh::Mesh;
@@ -45,10 +45,12 @@ fn model_at(probe: &Probe, at: DVec3, n: DVec3) -> DVec3 {
         ..m
     };
     let c = shade_f64(
-        &s.ambient,
-        &s.lights,
-        &m,
-        s.shading.specular,
+        &shade::lighting::Model {
+            ambient: &s.ambient,
+            lights: &s.lights,
+            material: &m,
+            form: s.shading.specular,
+        },
         at,
         n,
         s.camera.eye,
@@ -86,10 +88,12 @@ fn parts_at(probe: &Probe, at: DVec3, n: DVec3) -> [DVec3; 3] {
             ..m
         };
         shade_f64(
-            &dark,
-            &s.lights,
-            &m,
-            s.shading.specular,
+            &shade::lighting::Model {
+                ambient: &dark,
+                lights: &s.lights,
+                material: &m,
+                form: s.shading.specular,
+            },
             at,
             n,
             s.camera.eye,
@@ -114,7 +118,7 @@ fn probe_mesh(probe: &Probe) -> Mesh {
     match &probe.scene.objects[0].mesh {
         MeshSource::Builtin { shape, segments } => Mesh::builtin(*shape, *segments),
         MeshSource::Shared(m) => (*m.0).clone(),
-        MeshSource::File(_) => unreachable!("probes are built in code"),
+        _ => unreachable!("probes are built in code"),
     }
 }
 
@@ -196,6 +200,7 @@ fn oracle(probe: &Probe) -> Vec<Option<DVec3>> {
                     }
                     (ShadingMode::Flat, false) => model_at(probe, centre(), n),
                     (ShadingMode::Flat, true) => combined(s, parts_at(probe, centre(), n), hit),
+                    (mode, _) => unreachable!("a mode the probes do not know: {mode:?}"),
                 }
             });
             out.push(value);
@@ -223,20 +228,21 @@ fn misses(image: &image::RgbaImage, oracle: &[Option<DVec3>]) -> (usize, usize) 
 }
 
 /// Renders `probe`; `Err` names what went wrong (an invalid shader, a GPU error).
-fn render(probe: &Probe) -> Result<image::RgbaImage, String> {
+fn render(wgsl: &WgslFiles, probe: &Probe) -> Result<image::RgbaImage, String> {
     let gpu = common::gpu();
     let options = shade::RendererOptions::for_encoding(probe.scene.image.encoding);
-    let renderer = shade::Renderer::with_program(&gpu.device, options, probe.program.clone())
-        .map_err(|e| e.to_string())?;
+    let renderer =
+        shade::Renderer::with_wgsl(&gpu.device, options, probe.program.clone(), wgsl.clone())
+            .map_err(|e| e.to_string())?;
     shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
         .render(&gpu.device, &gpu.queue, &probe.scene)
         .map_err(|e| e.to_string())
 }
 
 /// The first probe the current shaders fail, with why.
-fn first_failure(probes: &[(Probe, Vec<Option<DVec3>>)]) -> Option<String> {
+fn first_failure(wgsl: &WgslFiles, probes: &[(Probe, Vec<Option<DVec3>>)]) -> Option<String> {
     for (probe, oracle) in probes {
-        match render(probe) {
+        match render(wgsl, probe) {
             Err(e) => {
                 return Some(format!(
                     "{}: {}",
@@ -267,7 +273,8 @@ fn every_planted_shader_bug_is_caught() {
         .collect();
     // The probes pass on the real shaders, and each compares enough pixels.
     for (probe, oracle) in &probes {
-        let image = render(probe).unwrap_or_else(|e| panic!("{}: {e}", probe.name));
+        let image =
+            render(&WgslFiles::default(), probe).unwrap_or_else(|e| panic!("{}: {e}", probe.name));
         let (over, compared) = misses(&image, oracle);
         assert!(
             compared > 800,
@@ -289,9 +296,10 @@ fn every_planted_shader_bug_is_caught() {
             m.from,
             m.file
         );
-        override_wgsl(&m.file, Some(original.replacen(&m.from, &m.to, 1)));
-        let caught = first_failure(&probes);
-        override_wgsl(&m.file, None);
+        let mutated = WgslFiles::default()
+            .replace(&m.file, original.replacen(&m.from, &m.to, 1))
+            .unwrap_or_else(|e| panic!("shaders/mutations.txt:{}: {e}", m.line));
+        let caught = first_failure(&mutated, &probes);
         match (&caught, &m.equivalent) {
             (None, None) => survivors.push(format!(
                 "shaders/mutations.txt:{}: {} ({}: `{}` → `{}`) survived every probe",

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use shade::scene::{Ambient, Attenuation, Light, Material, ShadingMode, SpecularForm};
+use shade::scene::{Ambient, Attenuation, Light, LightKind, Material, ShadingMode, SpecularForm};
 
 /// Interior pixels must be within 2/255 of the reference.
 const TOLERANCE: f64 = 2.0;
@@ -45,20 +45,14 @@ fn spot(
     color: DVec3,
     att: [f64; 3],
 ) -> Light {
-    Light::Spot {
-        shadows: false,
-        position,
-        direction,
-        cone_deg: cone,
-        inner_cone_deg: inner,
-        color,
-        intensity: 1.0,
-        attenuation: Attenuation {
+    Light::spot(position, direction, cone)
+        .inner_cone(inner)
+        .color(color)
+        .attenuated_by(Attenuation {
             constant: att[0],
             linear: att[1],
             quadratic: att[2],
-        },
-    }
+        })
 }
 
 fn phong(lights: Vec<Light>, m: Material, form: SpecularForm) -> shade::Scene {
@@ -170,11 +164,11 @@ fn spot_light_hard_and_smooth_edges() {
         assert_eq!(image.get_pixel(1, 1).0[..3], [0, 0, 0]);
         assert!(image.get_pixel(48 + 7, 36 + 5).0[0] > 100);
         let mut wider = s.clone();
-        if let shade::scene::Light::Spot {
+        if let shade::scene::LightKind::Spot {
             cone_deg,
             inner_cone_deg,
             ..
-        } = &mut wider.lights[0]
+        } = &mut wider.lights[0].kind
         {
             *cone_deg = 50.0;
             *inner_cone_deg = inner + 10.0;
@@ -186,12 +180,9 @@ fn spot_light_hard_and_smooth_edges() {
 #[test]
 fn directional_light_with_colour() {
     let s = phong(
-        vec![Light::Directional {
-            shadows: false,
-            direction: DVec3::new(1.0, -2.0, 0.5),
-            color: DVec3::new(1.0, 0.4, 0.1),
-            intensity: 0.8,
-        }],
+        vec![Light::directional(DVec3::new(1.0, -2.0, 0.5))
+            .color(DVec3::new(1.0, 0.4, 0.1))
+            .intensity(0.8)],
         material(0.0, 0.8, 0.0, 1.0),
         SpecularForm::Phong,
     );
@@ -220,12 +211,9 @@ fn coloured_lights_add_per_channel() {
                 DVec3::new(0.1, 1.0, 0.4),
                 [1.0, 0.0, 0.0],
             ),
-            Light::Directional {
-                shadows: false,
-                direction: DVec3::new(0.0, -1.0, 0.2),
-                color: DVec3::new(0.0, 0.0, 1.0),
-                intensity: 0.5,
-            },
+            Light::directional(DVec3::new(0.0, -1.0, 0.2))
+                .color(DVec3::new(0.0, 0.0, 1.0))
+                .intensity(0.5),
         ],
         Material {
             ka: DVec3::new(0.2, 0.4, 0.6),
@@ -243,13 +231,13 @@ fn coloured_lights_add_per_channel() {
     assert_matches("coloured lights", &s);
     let mut swapped = s.clone();
     swapped.lights.swap(0, 1);
-    if let (Light::Point { position: a, .. }, Light::Point { position: b, .. }) =
-        (swapped.lights[0], swapped.lights[1])
+    if let (LightKind::Point { position: a, .. }, LightKind::Point { position: b, .. }) =
+        (swapped.lights[0].kind, swapped.lights[1].kind)
     {
-        if let Light::Point { position, .. } = &mut swapped.lights[0] {
+        if let LightKind::Point { position, .. } = &mut swapped.lights[0].kind {
             *position = b;
         }
-        if let Light::Point { position, .. } = &mut swapped.lights[1] {
+        if let LightKind::Point { position, .. } = &mut swapped.lights[1].kind {
             *position = a;
         }
     }
@@ -289,12 +277,7 @@ fn lights_behind_the_surface_add_nothing() {
             DVec3::new(1.0, 0.5, 0.25),
             [1.0, 0.0, 0.0],
         ),
-        Light::Directional {
-            shadows: false,
-            direction: DVec3::new(0.3, 1.0, -0.2),
-            color: DVec3::ONE,
-            intensity: 1.0,
-        },
+        Light::directional(DVec3::new(0.3, 1.0, -0.2)),
     ];
     for form in SpecularForm::ALL {
         let mut s = phong(below.clone(), material(0.5, 0.7, 0.8, 2.0), form);
@@ -306,13 +289,14 @@ fn lights_behind_the_surface_add_nothing() {
         // Light passing through the surface, as the leak would look.
         let mut leak = s.clone();
         for l in &mut leak.lights {
-            match l {
-                Light::Point { position, .. } | Light::Spot { position, .. } => {
-                    position.y = -position.y;
-                }
-                Light::Directional { .. } => {}
+            if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } =
+                &mut l.kind
+            {
+                position.y = -position.y;
             }
-            if let Light::Spot { direction, .. } | Light::Directional { direction, .. } = l {
+            if let LightKind::Spot { direction, .. } | LightKind::Directional { direction } =
+                &mut l.kind
+            {
                 direction.y = -direction.y;
             }
         }

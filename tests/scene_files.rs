@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::DVec3;
 use shade::scene::{
-    parse_scene, BuiltinMesh, Encoding, Light, MeshSource, ShadingMode, SpecularForm,
+    parse_scene, BuiltinMesh, Encoding, LightKind, MeshSource, ShadingMode, SpecularForm,
 };
 use shade::{Scene, SceneError};
 
@@ -121,8 +121,8 @@ scale = 2
     assert_eq!(s.lights.len(), 3);
     assert_eq!(s.lights[0].radiance(), DVec3::new(2.0, 1.8, 1.6));
     assert_eq!(s.lights[0].attenuation().to_array(), [1.0, 0.5, 0.25]);
-    match s.lights[1] {
-        Light::Spot {
+    match s.lights[1].kind {
+        LightKind::Spot {
             direction,
             cone_deg,
             inner_cone_deg,
@@ -133,10 +133,8 @@ scale = 2
         }
         ref l => panic!("{l:?}"),
     }
-    assert!(matches!(
-        s.lights[2],
-        Light::Directional { intensity: 0.5, .. }
-    ));
+    assert!(matches!(s.lights[2].kind, LightKind::Directional { .. }));
+    assert_eq!(s.lights[2].intensity, 0.5);
     let red = s.material_of(&s.objects[0]);
     assert_eq!(red.kd, DVec3::new(0.9, 0.1, 0.1));
     assert_eq!((red.ks, red.n), (DVec3::ONE, 120.0));
@@ -175,8 +173,8 @@ fn defaults_of_an_almost_empty_file() {
     // A spot without inner cone has a hard edge; a point light has no attenuation.
     let s = parse("[[light]]\nkind = \"spot\"\nposition = [0,1,0]\ndirection = [0,-1,0]\ncone_deg = 12\n[[light]]\nkind = \"point\"\nposition = [0,1,0]\n").unwrap();
     assert!(matches!(
-        s.lights[0],
-        Light::Spot {
+        s.lights[0].kind,
+        LightKind::Spot {
             cone_deg: 12.0,
             inner_cone_deg: 12.0,
             ..

@@ -4,7 +4,7 @@
 mod common;
 
 use shade::glam::DVec3;
-use shade::scene::{Light, Material, MeshSource, Object, Scene};
+use shade::scene::{Light, LightKind, Material, MeshSource, Object, Scene};
 
 const README: &str = include_str!("../README.md");
 
@@ -102,7 +102,7 @@ fn the_scene_in_code_renders_as_its_toml() {
 #[test]
 fn a_bad_value_in_code_is_named_with_its_range() {
     let mut scene = from_code();
-    if let Light::Spot { inner_cone_deg, .. } = &mut scene.lights[1] {
+    if let LightKind::Spot { inner_cone_deg, .. } = &mut scene.lights[1].kind {
         *inner_cone_deg = 30.0;
     }
     let gpu = common::gpu();

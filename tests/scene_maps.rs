@@ -97,13 +97,12 @@ fn map_keys_reach_the_texture_and_equal_maps_share_one() {
     assert_eq!(a.transform, UvTransform::IDENTITY);
     assert_eq!(
         b.sampler,
-        Sampler {
-            wrap_u: Wrap::ClampToEdge,
-            wrap_v: Wrap::ClampToEdge,
-            mag: Filter::Nearest,
-            min: Filter::Nearest,
-            mip: None,
-        }
+        Sampler::default()
+            .wrap_u(Wrap::ClampToEdge)
+            .wrap_v(Wrap::ClampToEdge)
+            .mag(Filter::Nearest)
+            .min(Filter::Nearest)
+            .mip(None)
     );
     assert_eq!(b.transform.offset, DVec2::new(0.25, 0.5));
     assert_eq!(b.transform.scale, DVec2::new(2.0, 3.0));

@@ -38,10 +38,12 @@ fn small_plane(mode: ShadingMode, segments: u32) -> Scene {
 
 fn oracle(s: &Scene, p: DVec3, n: DVec3) -> DVec3 {
     shade_clamped(
-        &s.ambient,
-        &s.lights,
-        &s.materials[0].1,
-        s.shading.specular,
+        &shade::lighting::Model {
+            ambient: &s.ambient,
+            lights: &s.lights,
+            material: &s.materials[0].1,
+            form: s.shading.specular,
+        },
         p,
         n,
         s.camera.eye,
@@ -310,8 +312,8 @@ fn modes_differ_on_a_low_poly_sphere() {
 /// 4): a missing object, a wrong material, light or camera shows as pixels far off.
 #[test]
 fn every_shipped_scene_renders() {
-    use shade::report::analytic::reference_image;
-    use shade::report::metrics::LinearImage;
+    use shade::report::reference_image;
+    use shade::report::LinearImage;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
@@ -421,12 +423,7 @@ fn vertex_colours_tint_ka_and_kd_in_every_mode() {
         color: DVec3::ONE,
         intensity: 1.0,
     };
-    let light = Light::Directional {
-        shadows: false,
-        direction: -DVec3::Y,
-        color: DVec3::ONE,
-        intensity: 1.0,
-    };
+    let light = Light::directional(-DVec3::Y);
     for (what, ambient, lights, k) in [
         ("ambient: k_a", ambient, vec![], 0.5),
         ("a light: k_d", Ambient::default(), vec![light], 0.6),

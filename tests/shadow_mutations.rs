@@ -1,23 +1,35 @@
 //! The shadow code catches plausible bugs: every mutation in `shaders/shadow-mutations.txt` is
 //! planted into the WGSL (shade's hidden source override, as tests/mutations.rs does) and the
-//! shadow probes (tests/shadows/probe.rs) are rendered with it; at least one must fail. Its own
-//! test binary: the override is process-wide.
+//! shadow probes (tests/shadows/probe.rs) are rendered with it; at least one must fail. The
+//! mutated files are a value ([`WgslFiles`]) each renderer is made with.
 
 mod common;
 #[path = "shadows/probe.rs"]
 mod probe;
 
-use common::render;
 use probe::{compare, directional, grazing_lights, point, shadow_scene, spot};
+use shade::gpu::low_level::WgslFiles;
 use shade::scene::{ShadingMode, ShadowFilter};
 
 const TOLERANCE: f64 = 2.0;
 
 const SHADOW_MUTATIONS: &str = include_str!("../shaders/shadow-mutations.txt");
 
+/// Renders `scene` headless with shaders composed from `wgsl`.
+fn render(wgsl: &WgslFiles, scene: &shade::Scene) -> image::RgbaImage {
+    let gpu = common::gpu();
+    let options = shade::RendererOptions::for_encoding(scene.image.encoding);
+    let renderer =
+        shade::Renderer::with_wgsl(&gpu.device, options, shade::gpu::Program::Lit, wgsl.clone())
+            .unwrap_or_else(|e| panic!("{e}"));
+    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+        .render(&gpu.device, &gpu.queue, scene)
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// The probes a shadow mutation must fail: the light kinds under the sphere (hard and PCF 3),
 /// two shadowed lights, and the grazing planes (no self-shadowing).
-fn shadow_probes_fail() -> Option<String> {
+fn shadow_probes_fail(wgsl: &WgslFiles) -> Option<String> {
     let mut scenes: Vec<(String, shade::Scene)> = Vec::new();
     for (kind, light) in [
         ("spot", spot()),
@@ -52,7 +64,7 @@ fn shadow_probes_fail() -> Option<String> {
         scenes.push((name.into(), s));
     }
     for (name, s) in &scenes {
-        let v = compare(s, &render(s), TOLERANCE);
+        let v = compare(s, &render(wgsl, s), TOLERANCE);
         if v.interior_over > 0 || v.edge_wrong_share() > 0.35 {
             return Some(format!("{name}: {v}"));
         }
@@ -62,7 +74,7 @@ fn shadow_probes_fail() -> Option<String> {
         lit.objects.truncate(1);
         let mut shadowed = lit.clone();
         shadowed.lights = vec![light.shadowed(true)];
-        let (a, b) = (render(&lit), render(&shadowed));
+        let (a, b) = (render(wgsl, &lit), render(wgsl, &shadowed));
         if a.pixels()
             .zip(b.pixels())
             .any(|(p, q)| (0..3).any(|i| p[i].abs_diff(q[i]) > 1))
@@ -77,7 +89,7 @@ fn shadow_probes_fail() -> Option<String> {
 fn every_planted_shadow_bug_is_caught() {
     // The same list discipline as tests/mutations.rs: a survivor fails the test, naming it.
     assert_eq!(
-        shadow_probes_fail(),
+        shadow_probes_fail(&WgslFiles::default()),
         None,
         "the real shaders fail the probes"
     );
@@ -93,9 +105,10 @@ fn every_planted_shadow_bug_is_caught() {
             m.line,
             m.from
         );
-        shade::gpu::low_level::override_wgsl(&m.file, Some(original.replacen(&m.from, &m.to, 1)));
-        let caught = shadow_probes_fail();
-        shade::gpu::low_level::override_wgsl(&m.file, None);
+        let mutated = WgslFiles::default()
+            .replace(&m.file, original.replacen(&m.from, &m.to, 1))
+            .unwrap_or_else(|e| panic!("line {}: {e}", m.line));
+        let caught = shadow_probes_fail(&mutated);
         eprintln!(
             "{:>3}: {:<64} {}",
             m.line,

@@ -16,7 +16,7 @@ use glam::DVec3;
 use probe::{
     compare, directional, grazing_lights, point, shadow_scene, spot, visibility_reference, Verdict,
 };
-use shade::scene::{Light, MeshSource, Object, ShadingMode, ShadowFilter};
+use shade::scene::{Light, LightKind, MeshSource, Object, ShadingMode, ShadowFilter};
 
 /// Interior pixels must be within 2/255 of the reference.
 const TOLERANCE: f64 = 2.0;
@@ -248,13 +248,11 @@ fn maps_are_drawn_again_only_when_views_or_objects_change() {
     assert_eq!(update(&scene), 1, "a still frame");
     scene.materials[0].1.kd *= 0.5;
     assert_eq!(update(&scene), 1, "a material");
-    if let Light::Spot { color, .. } = &mut scene.lights[0] {
-        *color *= 0.5;
-    }
+    scene.lights[0].color *= 0.5;
     assert_eq!(update(&scene), 1, "a light's colour");
     scene.camera.eye.x += 0.01;
     assert_eq!(update(&scene), 2, "a moved camera");
-    if let Light::Spot { position, .. } = &mut scene.lights[0] {
+    if let LightKind::Spot { position, .. } = &mut scene.lights[0].kind {
         position.y += 0.1;
     }
     assert_eq!(update(&scene), 3, "a moved light");
@@ -290,10 +288,7 @@ fn a_users_shader_draws_no_maps_and_imports_leave_shadows_off_unless_asked() {
     let plain = shade::import::load_scene(&model).unwrap();
     assert!(!plain.lights.is_empty());
     assert!(plain.lights.iter().all(|l| !l.casts_shadows()));
-    let options = shade::import::ImportOptions {
-        shadows: true,
-        ..Default::default()
-    };
+    let options = shade::import::ImportOptions::default().shadows(true);
     let shadowed = shade::import::load_scene_with(&model, &options).unwrap();
     assert!(shadowed.lights.iter().all(Light::casts_shadows));
 }

@@ -143,40 +143,22 @@ fn frames_on_the_callers_device_hold_steady() {
         (ShadingMode::Phong, 4),
     ] {
         let scene = demo_in(mode);
-        let options = RendererOptions {
-            color_format: wgpu::TextureFormat::Bgra8UnormSrgb,
-            sample_count: samples,
-        };
+        let options = RendererOptions::new(wgpu::TextureFormat::Bgra8UnormSrgb, samples);
         let mut renderer = Renderer::new(&gpu.device, options);
         let mut prepared = renderer.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
         let size = (scene.image.width, scene.image.height);
         let attachments = FrameAttachments::new(&gpu.device, options, size).unwrap();
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("the app's target"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: options.color_format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-            texture_binding_view_dimension: None,
-        });
+        let texture = common::app_texture(&gpu.device, options.color_format, size);
         holds_steady(
             &format!("caller's device, {} with {samples}x MSAA", mode.name()),
             |_| {
                 renderer
                     .update(&gpu.device, &gpu.queue, &mut prepared, &scene, size)
                     .unwrap();
-                shade::gpu::render_to_image(
+                common::frame_to_image(
                     &gpu.device,
                     &gpu.queue,
-                    &renderer,
-                    &prepared,
+                    (&renderer, &prepared),
                     &attachments,
                     &texture,
                     shade::scene::Encoding::Srgb,
@@ -221,9 +203,10 @@ fn a_users_shader_holds_steady() {
     let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
     images.time_on_gpu(false);
     let mut prepared = images.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
+    let mut frame = image::RgbaImage::new(0, 0);
     holds_steady("custom shader", |_| {
         images
-            .render_prepared(&gpu.device, &gpu.queue, &mut prepared, &scene)
+            .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &scene, &mut frame)
             .unwrap();
     });
 }
@@ -247,12 +230,11 @@ fn updates_across_a_feature_change_hold_steady() {
     // or finds the other pipelines, as a viewer does when the user adds a light.
     let plain = demo_in(ShadingMode::Flat);
     let mut more = plain.clone();
-    more.lights.push(shade::scene::Light::Directional {
-        shadows: false,
-        direction: glam::DVec3::new(0.0, -1.0, -1.0),
-        color: glam::DVec3::ONE,
-        intensity: 0.3,
-    });
+    more.lights.push(
+        shade::scene::Light::directional(glam::DVec3::new(0.0, -1.0, -1.0))
+            .color(glam::DVec3::ONE)
+            .intensity(0.3),
+    );
     // And a third with another object: prepared again inside the update.
     let mut other = plain.clone();
     other.objects.pop();
@@ -260,10 +242,11 @@ fn updates_across_a_feature_change_hold_steady() {
     let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
     images.time_on_gpu(false);
     let mut prepared = images.prepare(&gpu.device, &gpu.queue, &plain).unwrap();
+    let mut frame = image::RgbaImage::new(0, 0);
     holds_steady("updates across feature changes", |i| {
         let scene = [&plain, &more, &other][i % 3];
         images
-            .render_prepared(&gpu.device, &gpu.queue, &mut prepared, scene)
+            .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, scene, &mut frame)
             .unwrap();
     });
 }
@@ -289,15 +272,12 @@ fn shadowed_frames_hold_steady() {
             let dx = glam::DVec3::X * (i as f64 * 0.05).sin();
             scene.lights = lights
                 .iter()
-                .map(|l| match *l {
-                    shade::scene::Light::Point { position, .. } => {
-                        let mut m = *l;
-                        if let shade::scene::Light::Point { position: p, .. } = &mut m {
-                            *p = position + dx;
-                        }
-                        m
+                .map(|l| {
+                    let mut m = *l;
+                    if let shade::scene::LightKind::Point { position, .. } = &mut m.kind {
+                        *position += dx;
                     }
-                    other => other,
+                    m
                 })
                 .collect();
             images

@@ -9,7 +9,7 @@ use glam::DVec3;
 use shade::golden::compare;
 use shade::gpu::low_level::{scene_variants, FeatureKey};
 use shade::gpu::Program;
-use shade::scene::{Attenuation, Light};
+use shade::scene::{Attenuation, Light, LightKind};
 use shade::{Renderer, RendererOptions, Scene};
 
 fn scenes() -> Vec<(PathBuf, Scene)> {
@@ -122,10 +122,7 @@ fn specialised_and_general_shaders_render_every_scene_alike() {
 }
 
 fn options() -> RendererOptions {
-    RendererOptions {
-        color_format: wgpu::TextureFormat::Rgba8UnormSrgb,
-        sample_count: 1,
-    }
+    RendererOptions::new(wgpu::TextureFormat::Rgba8UnormSrgb, 1)
 }
 
 #[test]
@@ -139,13 +136,10 @@ fn light_changes_reuse_pipelines_and_a_new_kind_builds_one() {
     assert!(built >= 3, "one pipeline per mode at least: {built}");
 
     // Moving and recolouring a light: the same keys, a buffer write.
-    if let Light::Point {
-        position, color, ..
-    } = &mut scene.lights[0]
-    {
+    if let LightKind::Point { position, .. } = &mut scene.lights[0].kind {
         *position += DVec3::new(1.0, 0.0, 0.0);
-        *color = DVec3::new(1.0, 0.2, 0.2);
     }
+    scene.lights[0].color = DVec3::new(1.0, 0.2, 0.2);
     renderer
         .update(device, queue, &mut prepared, &scene, (64, 48))
         .unwrap();
@@ -180,12 +174,9 @@ fn light_changes_reuse_pipelines_and_a_new_kind_builds_one() {
         looping,
         "more lights of a present kind rebuilt pipelines"
     );
-    scene.lights.push(Light::Directional {
-        shadows: false,
-        direction: -DVec3::Y,
-        color: DVec3::ONE,
-        intensity: 0.2,
-    });
+    scene
+        .lights
+        .push(Light::directional(-DVec3::Y).intensity(0.2));
     renderer
         .update(device, queue, &mut prepared, &scene, (64, 48))
         .unwrap();
@@ -203,7 +194,7 @@ fn feature_changes_are_taken_up_by_update() {
     let mut scene = Scene::demo();
     let mut prepared = renderer.prepare(device, queue, &scene).unwrap();
     let before = prepared.keys();
-    if let Light::Point { attenuation, .. } = &mut scene.lights[0] {
+    if let LightKind::Point { attenuation, .. } = &mut scene.lights[0].kind {
         *attenuation = Attenuation {
             constant: 1.0,
             linear: 0.2,

@@ -14,7 +14,7 @@ use glam::DVec3;
 use shade::gpu::FloatTarget;
 use shade::lighting::{shade as shade_f64, tone_map};
 use shade::scene::{
-    Ambient, Attenuation, BuiltinMesh, Light, Material, MeshSource, Object, Scene, ShadingMode,
+    Ambient, BuiltinMesh, Light, LightKind, Material, MeshSource, Object, Scene, ShadingMode,
     SharedMesh, SpecularForm, ToneMap, Transform,
 };
 
@@ -84,10 +84,12 @@ fn plane_reference(scene: &Scene) -> Vec<DVec3> {
         .map(|(x, y)| {
             let p = plane_hit(scene, x, y);
             let c = shade_f64(
-                &scene.ambient,
-                &scene.lights,
-                &m,
-                scene.shading.specular,
+                &shade::lighting::Model {
+                    ambient: &scene.ambient,
+                    lights: &scene.lights,
+                    material: &m,
+                    form: scene.shading.specular,
+                },
                 p,
                 DVec3::Y,
                 scene.camera.eye,
@@ -291,16 +293,9 @@ fn zero_and_tiny_attenuation_constants() {
 }
 
 fn spot(cone: f64, inner: f64) -> Light {
-    Light::Spot {
-        shadows: false,
-        position: DVec3::new(0.0, 2.0, 0.0),
-        direction: DVec3::new(0.1, -1.0, 0.0),
-        cone_deg: cone,
-        inner_cone_deg: inner,
-        color: DVec3::new(0.1, 1.0, 0.4),
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-    }
+    Light::spot(DVec3::new(0.0, 2.0, 0.0), DVec3::new(0.1, -1.0, 0.0), cone)
+        .inner_cone(inner)
+        .color(DVec3::new(0.1, 1.0, 0.4))
 }
 
 #[test]
@@ -359,9 +354,7 @@ fn hdr_intensities_with_each_tone_map() {
     for intensity in [1e3, 1e6] {
         for map in [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None] {
             let mut light = near_light();
-            if let Light::Point { intensity: i, .. } = &mut light {
-                *i = intensity;
-            }
+            light.intensity = intensity;
             let mut s = probe(vec![light], material(0.4, 0.6, 0.3, 10.0));
             s.image.tone_map = map;
             plane_row(
@@ -377,9 +370,7 @@ fn hdr_intensities_with_each_tone_map() {
 #[test]
 fn tiny_intensities() {
     let mut light = near_light();
-    if let Light::Point { intensity, .. } = &mut light {
-        *intensity = 1e-6;
-    }
+    light.intensity = 1e-6;
     let mut s = probe(vec![light], material(0.4, 0.6, 0.3, 10.0));
     s.ambient = Ambient::NONE;
     s.image.tone_map = ToneMap::None;
@@ -398,12 +389,7 @@ fn tiny_intensities() {
 fn grazing_light() {
     // A directional light with L·N = 1e-7.
     let a = 1e-7_f64.asin();
-    let light = Light::Directional {
-        shadows: false,
-        direction: -DVec3::new(a.cos(), a.sin(), 0.0),
-        color: DVec3::ONE,
-        intensity: 1.0,
-    };
+    let light = Light::directional(-DVec3::new(a.cos(), a.sin(), 0.0));
     let mut s = probe(vec![light], material(0.0, 1.0, 1.0, 10.0));
     s.ambient = Ambient::NONE;
     s.image.tone_map = ToneMap::None;
@@ -427,22 +413,8 @@ fn two_hundred_fifty_six_lights() {
             let c = DVec3::new(f64::from(i % 3) / 2.0, f64::from(i % 5) / 4.0, 1.0) / 64.0;
             match i % 3 {
                 0 => point(p, c, [1.0, 0.2, 0.1]),
-                1 => Light::Spot {
-                    shadows: false,
-                    position: p,
-                    direction: -p,
-                    cone_deg: 40.0,
-                    inner_cone_deg: 30.0,
-                    color: c,
-                    intensity: 1.0,
-                    attenuation: Attenuation::NONE,
-                },
-                _ => Light::Directional {
-                    shadows: false,
-                    direction: DVec3::new(a.sin(), -1.0, a.cos()),
-                    color: c,
-                    intensity: 1.0,
-                },
+                1 => Light::spot(p, -p, 40.0).inner_cone(30.0).color(c),
+                _ => Light::directional(DVec3::new(a.sin(), -1.0, a.cos())).color(c),
             }
         })
         .collect();
@@ -660,9 +632,8 @@ fn translated(mut s: Scene, by: DVec3) -> Scene {
         o.transform.translate += by;
     }
     for l in &mut s.lights {
-        match l {
-            Light::Point { position, .. } | Light::Spot { position, .. } => *position += by,
-            Light::Directional { .. } => {}
+        if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } = &mut l.kind {
+            *position += by;
         }
     }
     s
@@ -678,7 +649,7 @@ fn scaled(mut s: Scene, k: f64) -> Scene {
         o.transform.scale *= k;
     }
     for l in &mut s.lights {
-        if let Light::Point { position, .. } | Light::Spot { position, .. } = l {
+        if let LightKind::Point { position, .. } | LightKind::Spot { position, .. } = &mut l.kind {
             *position *= k;
         }
     }

@@ -7,7 +7,7 @@ use common::{plane_hit, plane_scene};
 use glam::DVec3;
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
-use shade::lighting::{shade as shade_f64, shade_clamped};
+use shade::lighting::{shade as shade_f64, shade_clamped, Model};
 use shade::scene::{
     Ambient, Attenuation, Light, Material, Scene, ShadingMode, SpecularForm, ToneMap,
 };
@@ -41,13 +41,10 @@ fn position() -> impl Strategy<Value = DVec3> {
 fn light() -> impl Strategy<Value = Light> {
     prop_oneof![
         (position(), magnitude(), attenuation()).prop_map(|(position, intensity, attenuation)| {
-            Light::Point {
-                shadows: false,
-                position,
-                color: DVec3::new(1.0, 0.5, 0.25),
-                intensity,
-                attenuation,
-            }
+            Light::point(position)
+                .color(DVec3::new(1.0, 0.5, 0.25))
+                .intensity(intensity)
+                .attenuated_by(attenuation)
         }),
         (
             position(),
@@ -58,23 +55,13 @@ fn light() -> impl Strategy<Value = Light> {
             attenuation()
         )
             .prop_map(|(position, direction, cone, f, intensity, attenuation)| {
-                Light::Spot {
-                    shadows: false,
-                    position,
-                    direction,
-                    cone_deg: cone,
-                    inner_cone_deg: cone * f,
-                    color: DVec3::ONE,
-                    intensity,
-                    attenuation,
-                }
+                Light::spot(position, direction, cone)
+                    .inner_cone(cone * f)
+                    .intensity(intensity)
+                    .attenuated_by(attenuation)
             }),
-        (unit(), magnitude()).prop_map(|(direction, intensity)| Light::Directional {
-            shadows: false,
-            direction,
-            color: DVec3::ONE,
-            intensity,
-        }),
+        (unit(), magnitude())
+            .prop_map(|(direction, intensity)| Light::directional(direction).intensity(intensity)),
     ]
 }
 
@@ -100,9 +87,10 @@ proptest! {
         form in prop_oneof![Just(SpecularForm::Phong), Just(SpecularForm::BlinnPhong)],
     ) {
         let ambient = Ambient { color: DVec3::ONE, intensity: 0.1 };
-        let raw = shade_f64(&ambient, &lights, &m, form, DVec3::ZERO, n, eye);
+        let model = Model { ambient: &ambient, lights: &lights, material: &m, form };
+        let raw = shade_f64(&model, DVec3::ZERO, n, eye);
         prop_assert!(raw.is_finite() && raw.min_element() >= 0.0, "{raw}");
-        let c = shade_clamped(&ambient, &lights, &m, form, DVec3::ZERO, n, eye);
+        let c = shade_clamped(&model, DVec3::ZERO, n, eye);
         prop_assert!(c.min_element() >= 0.0 && c.max_element() <= 1.0, "{c}");
     }
 }
@@ -132,7 +120,17 @@ const POSITION_ERROR: f64 = 8.0 * f32::EPSILON as f64;
 fn first_miss(image: &image::Rgba32FImage, s: &Scene, oracle: &Material) -> Option<String> {
     let form = s.shading.specular;
     let raw = |m: &Material, q: DVec3| {
-        shade_f64(&s.ambient, &s.lights, m, form, q, DVec3::Y, s.camera.eye)
+        shade_f64(
+            &Model {
+                ambient: &s.ambient,
+                lights: &s.lights,
+                material: m,
+                form,
+            },
+            q,
+            DVec3::Y,
+            s.camera.eye,
+        )
     };
     let matte = Material {
         ks: DVec3::ZERO,
@@ -142,10 +140,7 @@ fn first_miss(image: &image::Rgba32FImage, s: &Scene, oracle: &Material) -> Opti
     let reach = s
         .lights
         .iter()
-        .filter_map(|l| match l {
-            Light::Point { position, .. } | Light::Spot { position, .. } => Some(*position),
-            Light::Directional { .. } => None,
-        })
+        .filter_map(Light::position)
         .map(|p| p.distance(s.camera.eye))
         .fold(0.0, f64::max);
     let axes = [
@@ -331,42 +326,26 @@ fn the_tolerance_catches_wrong_references() {
         (
             40.0,
             SpecularForm::BlinnPhong,
-            Some(Light::Point {
-                shadows: false,
-                position: DVec3::new(0.5, 2.0, 0.3),
-                color: DVec3::new(1.0, 0.5, 0.25),
-                intensity: 2.0,
-                attenuation: Attenuation {
-                    constant: 1.0,
-                    linear: 0.2,
-                    quadratic: 0.1,
-                },
-            }),
+            Some(
+                Light::point(DVec3::new(0.5, 2.0, 0.3))
+                    .color(DVec3::new(1.0, 0.5, 0.25))
+                    .intensity(2.0)
+                    .attenuated_by(Attenuation {
+                        constant: 1.0,
+                        linear: 0.2,
+                        quadratic: 0.1,
+                    }),
+            ),
         ),
     ] {
         let right = m(n);
-        let mut s = probe(
-            Light::Directional {
-                shadows: false,
-                direction: -DVec3::Y,
-                color: DVec3::ONE,
-                intensity: 1.0,
-            },
-            right,
-            form,
-            ToneMap::Clamp,
-        );
+        let mut s = probe(Light::directional(-DVec3::Y), right, form, ToneMap::Clamp);
         // A sun whose mirror image lies exactly on a pixel centre: the highlight's peak is
         // sampled even when it is narrower than a pixel.
         let (_, d) = s.camera.pixel_ray(11, 9, s.image.width, s.image.height);
         let v = -d;
         let to_light = 2.0 * v.dot(DVec3::Y) * DVec3::Y - v;
-        s.lights = vec![light.unwrap_or(Light::Directional {
-            shadows: false,
-            direction: -to_light,
-            color: DVec3::ONE,
-            intensity: 1.0,
-        })];
+        s.lights = vec![light.unwrap_or(Light::directional(-to_light))];
         let image = render_f32(&s);
         assert_eq!(
             first_miss(&image, &s, &right),

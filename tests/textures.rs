@@ -61,13 +61,12 @@ fn map(image: TextureImage, sampler: Sampler, scale: f64) -> TextureMap {
 }
 
 fn sampler(wrap: Wrap, filter: Filter, mip: Option<Filter>) -> Sampler {
-    Sampler {
-        wrap_u: wrap,
-        wrap_v: wrap,
-        mag: filter,
-        min: filter,
-        mip,
-    }
+    Sampler::default()
+        .wrap_u(wrap)
+        .wrap_v(wrap)
+        .mag(filter)
+        .min(filter)
+        .mip(mip)
 }
 
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -91,12 +90,7 @@ fn textured(map: TextureMap, slot: Slot, mode: ShadingMode) -> Scene {
             material(0.0, 0.3, 0.9, 6.0),
         ),
         _ => (
-            vec![Light::Directional {
-                shadows: false,
-                direction: DVec3::NEG_Y,
-                color: DVec3::ONE,
-                intensity: 0.7,
-            }],
+            vec![Light::directional(DVec3::NEG_Y).intensity(0.7)],
             material(0.9, 0.9, 0.0, 1.0),
         ),
     };
@@ -157,10 +151,12 @@ fn reference(scene: &Scene) -> Vec<DVec3> {
             mapped.kd *= value(m.maps.kd);
             mapped.ks *= value(m.maps.ks);
             shade::lighting::shade_clamped(
-                &scene.ambient,
-                &scene.lights,
-                &mapped,
-                scene.shading.specular,
+                &shade::lighting::Model {
+                    ambient: &scene.ambient,
+                    lights: &scene.lights,
+                    material: &mapped,
+                    form: scene.shading.specular,
+                },
                 p,
                 DVec3::Y,
                 scene.camera.eye,

@@ -10,12 +10,7 @@ use shade::scene::ShadingMode;
 use shade::{Renderer, RendererOptions, Scene};
 
 /// Within 1/255 on every channel of every pixel.
-const WITHIN_ONE: Tolerance = Tolerance {
-    per_channel: 1,
-    max_bad_fraction: 0.0,
-    hard_max: 1,
-    flip: None,
-};
+const WITHIN_ONE: Tolerance = Tolerance::EXACT.per_channel(1).hard_max(1);
 
 fn scene(mode: ShadingMode) -> Scene {
     let mut s = Scene::demo().shading_mode(mode).size(301, 203);
@@ -67,11 +62,7 @@ fn one_pixel_tiles_differ_only_where_an_edge_grazes_a_pixel_centre() {
     let tiled = images(Some(1), options)
         .render(&gpu.device, &gpu.queue, &s)
         .unwrap();
-    let edges = Tolerance {
-        max_bad_fraction: 0.0005,
-        hard_max: 255,
-        ..WITHIN_ONE
-    };
+    let edges = WITHIN_ONE.max_bad_fraction(0.0005).hard_max(255);
     let report = compare(&whole, &tiled, &edges);
     assert!(report.passed, "{report}");
 }

@@ -1,6 +1,7 @@
 //! When a [`Checker`](super::Checker) may overwrite references: [`BlessPolicy`].
 
 /// Which names are to be blessed (their references written from the actual image).
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum BlessSelection {
     /// None: compare only.

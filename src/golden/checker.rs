@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::bless::{BlessPolicy, BLESS_ENV};
 use super::compare::compare;
-use super::defaults::{bless_hint, default_output_dir, last_adapter};
+use super::defaults::{bless_hint, default_output_dir};
 use super::error::GoldenError;
 use super::heatmap::diff_image;
 use super::report::Report;
@@ -74,8 +74,9 @@ impl Checker {
         self
     }
 
-    /// Records `info` (e.g. the GPU adapter's name and driver) in every JSON report. Without
-    /// it, reports name the adapter of the device shade last made a renderer on.
+    /// Records `info` (e.g. the GPU adapter's name and driver: `HeadlessGpu::describe`) in
+    /// every JSON report. Without it, reports hold `"adapter_info": null`: the checker knows
+    /// nothing of devices.
     pub fn adapter_info(mut self, info: impl Into<String>) -> Checker {
         self.adapter_info = Some(info.into());
         self
@@ -191,7 +192,7 @@ impl Checker {
         )?;
         let file = ReportFile {
             name,
-            adapter_info: self.adapter_info.clone().or_else(last_adapter),
+            adapter_info: self.adapter_info.clone(),
             reference: reference_path.display().to_string(),
             actual: actual.display().to_string(),
             diff: diff.display().to_string(),

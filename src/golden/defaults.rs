@@ -1,8 +1,7 @@
 //! What a [`Checker`](super::Checker) assumes when it is not told: where artefacts go, how to
-//! say "bless it", and which adapter rendered.
+//! say "bless it".
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use super::bless::BLESS_ENV;
 
@@ -82,30 +81,6 @@ fn cargo_test_command(exe: &Path) -> Option<String> {
         command.push_str(&format!(" --test {target}"));
     }
     Some(command)
-}
-
-/// The adapter of the device shade last made a renderer on, for reports that were not told one.
-static LAST_ADAPTER: Mutex<Option<String>> = Mutex::new(None);
-
-/// Records the adapter of `device` as the one that renders from now on.
-#[cfg(feature = "gpu")]
-pub(crate) fn note_adapter(device: &wgpu::Device) {
-    let info = device.adapter_info();
-    let text = format!(
-        "{} ({:?}, {:?}, driver: {} {})",
-        info.name, info.backend, info.device_type, info.driver, info.driver_info
-    );
-    *LAST_ADAPTER
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(text);
-}
-
-/// The adapter recorded by [`note_adapter`], if any.
-pub(crate) fn last_adapter() -> Option<String> {
-    LAST_ADAPTER
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
-        .clone()
 }
 
 #[cfg(test)]

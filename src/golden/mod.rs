@@ -67,8 +67,6 @@ pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
 pub use checker::Checker;
 pub use compare::compare;
 pub use defaults::default_output_dir;
-#[cfg(feature = "gpu")]
-pub(crate) use defaults::note_adapter;
 pub use error::GoldenError;
 #[cfg(feature = "flip")]
 pub use flip::flip_score;

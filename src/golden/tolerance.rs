@@ -14,11 +14,12 @@ use serde::{Deserialize, Serialize};
 /// use shade::golden::{FlipThresholds, Tolerance};
 ///
 /// assert_eq!(Tolerance::default(), Tolerance::DEFAULT);
-/// let strict = Tolerance { per_channel: 1, ..Tolerance::EXACT };
+/// let strict = Tolerance::EXACT.per_channel(1);
 /// assert_eq!(strict.hard_max, 0);
 /// let perceptual = Tolerance::LOOSE.with_flip(FlipThresholds::DEFAULT);
 /// assert!(perceptual.flip.is_some());
 /// ```
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Tolerance {
     /// A pixel whose delta is above this counts as a *bad* pixel.
@@ -33,7 +34,17 @@ pub struct Tolerance {
     pub flip: Option<FlipThresholds>,
 }
 
+crate::chain::chained!(const Tolerance {
+    /// Sets [`Tolerance::per_channel`].
+    per_channel: u8,
+    /// Sets [`Tolerance::max_bad_fraction`].
+    max_bad_fraction: f64,
+    /// Sets [`Tolerance::hard_max`].
+    hard_max: u8,
+});
+
 /// Limits on the FLIP error map (per-pixel perceptual error in 0.0..=1.0).
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlipThresholds {
     /// The largest mean FLIP error allowed.

@@ -18,6 +18,7 @@ pub fn format_for(encoding: Encoding) -> wgpu::TextureFormat {
 }
 
 /// What the renderer draws into.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct RendererOptions {
     /// Format of the colour target. An `*Srgb` format encodes on write; any other stores linear
@@ -27,7 +28,23 @@ pub struct RendererOptions {
     pub sample_count: u32,
 }
 
+crate::chain::chained!(const RendererOptions {
+    /// Sets [`RendererOptions::color_format`].
+    color_format: wgpu::TextureFormat,
+    /// Sets [`RendererOptions::sample_count`].
+    sample_count: u32,
+});
+
 impl RendererOptions {
+    /// Targets of `color_format` with `sample_count` samples per pixel (1 or 4).
+    #[must_use]
+    pub const fn new(color_format: wgpu::TextureFormat, sample_count: u32) -> Self {
+        Self {
+            color_format,
+            sample_count,
+        }
+    }
+
     /// What the headless path renders `encoding` into: [`format_for`]`(encoding)`,
     /// one sample per pixel.
     #[must_use]
@@ -63,7 +80,7 @@ impl Default for RendererOptions {
 ///
 /// let scene = Scene::demo();
 /// let size = (scene.image.width, scene.image.height);
-/// let options = RendererOptions { color_format: wgpu::TextureFormat::Bgra8UnormSrgb, sample_count: 4 };
+/// let options = RendererOptions::new(wgpu::TextureFormat::Bgra8UnormSrgb, 4);
 /// let mut renderer = Renderer::new(device, options);
 /// let prepared = renderer.prepare(device, queue, &scene)?; // written for the scene's size
 /// let attachments = FrameAttachments::new(device, options, size)?;

@@ -135,7 +135,8 @@ pub(crate) fn device_is_lost(device: &wgpu::Device, queue: &wgpu::Queue) -> bool
 
 /// `error` as [`RenderError::DeviceLost`] when `device` turns out to be lost, else unchanged.
 pub(crate) fn lost_or(
-    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
     during: &'static str,
     error: RenderError,
 ) -> RenderError {

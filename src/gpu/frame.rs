@@ -1,14 +1,11 @@
-//! Drawing into the caller's textures: the depth (and, with MSAA, multisampled colour)
-//! attachments a pass needs, a frame recorded into the caller's encoder, and readback helpers.
-//!
-//! Nothing here submits work unless its name says so ([`render_to_image`], [`read_texture`]).
+//! Drawing into the caller's textures: a frame recorded into the caller's encoder, with the
+//! depth (and, with MSAA, multisampled colour) attachments a pass needs. Nothing here submits
+//! work; to read the frame back in the same encoder, [`copy_texture_to_buffer`](super::copy_texture_to_buffer).
 
 use super::attachments::FrameAttachments;
 use super::error::RenderError;
 use super::prepared::PreparedScene;
-use super::readback::copy_texture_to_buffer;
 use super::renderer::Renderer;
-use crate::scene::Encoding;
 
 /// Records one frame of `prepared` into the caller's `encoder`: a pass that clears `view` to
 /// the scene's background, draws the scene and (with MSAA) resolves into `view`. Nothing is
@@ -37,58 +34,4 @@ pub fn encode_frame(
     let mut pass = attachments.begin_pass(encoder, view, prepared.background());
     renderer.render(&mut pass, prepared);
     Ok(())
-}
-
-/// The convenience path, which does submit: records [`encode_frame`] into `texture` (the
-/// caller's, with `RENDER_ATTACHMENT | COPY_SRC`) and a copy of it, submits both on `queue`,
-/// waits and returns the frame as RGBA8 ([`PendingReadback::wait_image`](super::PendingReadback::wait_image):
-/// BGRA swizzled, `Rgba16Float` encoded as `float_encoding` says, 8-bit formats as stored).
-///
-/// # Errors
-/// [`RenderError::Gpu`] for a validation error (e.g. a texture of another format or size than
-/// the attachments), [`RenderError::Readback`] for a texture that cannot be read back,
-/// [`RenderError::WrongSize`] as [`encode_frame`].
-pub fn render_to_image(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    renderer: &Renderer,
-    prepared: &PreparedScene,
-    attachments: &FrameAttachments,
-    texture: &wgpu::Texture,
-    float_encoding: Encoding,
-) -> Result<image::RgbaImage, RenderError> {
-    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("shade frame"),
-    });
-    encode_frame(renderer, prepared, attachments, &mut encoder, &view)?;
-    let pending = copy_texture_to_buffer(device, &mut encoder, texture)?;
-    queue.submit([encoder.finish()]);
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(RenderError::Gpu {
-            during: "rendering a frame",
-            message: e.to_string(),
-        });
-    }
-    pending.wait_image(device, float_encoding)
-}
-
-/// Copies the caller's `texture` (single-sample, `COPY_SRC`) into CPU memory: submits the copy
-/// on `queue`, waits, and converts as [`render_to_image`] does.
-///
-/// # Errors
-/// As [`render_to_image`].
-pub fn read_texture(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-    float_encoding: Encoding,
-) -> Result<image::RgbaImage, RenderError> {
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("shade readback"),
-    });
-    let pending = copy_texture_to_buffer(device, &mut encoder, texture)?;
-    queue.submit([encoder.finish()]);
-    pending.wait_image(device, float_encoding)
 }

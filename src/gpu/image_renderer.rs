@@ -25,7 +25,7 @@ pub const KEPT_TARGETS: usize = 4;
 ///
 /// Kept between renders: the renderer's pipelines (cached by feature key, so scenes with the same
 /// features share them), and an offscreen target with one mappable readback buffer for each of
-/// the last [`KEPT_TARGETS`] image sizes. A warm frame ([`ImageRenderer::render_prepared`])
+/// the last [`KEPT_TARGETS`] image sizes. A warm frame ([`ImageRenderer::render_prepared_into`])
 /// updates the scene ([`Renderer::update`]: buffer writes, or new pipelines when it needs them),
 /// records one pass and one copy, waits, and copies the mapped rows once into the returned image;
 /// nothing else is allocated by shade.
@@ -48,10 +48,10 @@ pub const KEPT_TARGETS: usize = 4;
 /// // Warm frames of one scene: uploaded once, then buffer writes and a draw per frame.
 /// let mut scene = shade::Scene::demo();
 /// let mut prepared = images.prepare(device, queue, &scene)?;
+/// let mut frame = image::RgbaImage::new(0, 0); // its allocation is reused
 /// for i in 0..3 {
 ///     scene.camera.eye.x = f64::from(i);
-///     let frame = images.render_prepared(device, queue, &mut prepared, &scene)?;
-///     # let _ = frame;
+///     images.render_prepared_into(device, queue, &mut prepared, &scene, &mut frame)?;
 /// }
 /// # Ok::<(), shade::RenderError>(())
 /// ```
@@ -85,6 +85,7 @@ pub struct RowBand<'a> {
 
 /// The pixels of a [`RowBand`]: RGBA8 (from an 8-bit target, encoded as it stores them, or a
 /// half-float one encoded as the scene says) or linear RGBA f32 (from a float target).
+#[non_exhaustive]
 #[derive(Debug)]
 pub enum BandPixels<'a> {
     /// Four bytes a pixel.
@@ -143,7 +144,7 @@ impl ImageRenderer {
         &self.renderer
     }
 
-    /// Uploads `scene` for [`ImageRenderer::render_prepared`] (see [`Renderer::prepare`]).
+    /// Uploads `scene` for [`ImageRenderer::render_prepared_into`] (see [`Renderer::prepare`]).
     ///
     /// # Errors
     /// As [`Renderer::prepare`].
@@ -157,7 +158,7 @@ impl ImageRenderer {
     }
 
     /// Prepares `scene` and renders it at its image size: [`ImageRenderer::prepare`] then
-    /// [`ImageRenderer::render_prepared`]. GPU validation and out-of-memory errors of the
+    /// [`ImageRenderer::render_prepared_into`]. GPU validation and out-of-memory errors of the
     /// whole render are returned, not left to the device's error handler.
     ///
     /// # Errors
@@ -201,28 +202,12 @@ impl ImageRenderer {
     }
 
     /// Renders `prepared` (prepared by this renderer from `scene`, which may have changed in
-    /// any way since: [`Renderer::update`]) at `scene`'s image size: a warm frame.
+    /// any way since: [`Renderer::update`]) at `scene`'s image size into the caller's `image`,
+    /// whose allocation is reused (resized to the scene's image size): a warm frame, which with
+    /// an 8-bit RGBA target allocates nothing. On error `image` is left empty.
     ///
     /// # Errors
     /// As [`ImageRenderer::render`].
-    pub fn render_prepared(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        prepared: &mut PreparedScene,
-        scene: &Scene,
-    ) -> Result<image::RgbaImage, RenderError> {
-        let mut image = image::RgbaImage::new(0, 0);
-        self.render_prepared_into(device, queue, prepared, scene, &mut image)?;
-        Ok(image)
-    }
-
-    /// [`ImageRenderer::render_prepared`] into the caller's `image`, whose allocation is reused
-    /// (resized to the scene's image size): with an 8-bit RGBA target a warm frame allocates
-    /// nothing. On error `image` is left empty.
-    ///
-    /// # Errors
-    /// As [`ImageRenderer::render_prepared`].
     pub fn render_prepared_into(
         &mut self,
         device: &wgpu::Device,
@@ -234,7 +219,7 @@ impl ImageRenderer {
         let mut texels = std::mem::replace(image, image::RgbaImage::new(0, 0)).into_raw();
         let format = self
             .draw_image(device, queue, prepared, scene, &mut texels)
-            .map_err(|e| lost_or((device, queue), "rendering a frame", e))?;
+            .map_err(|e| lost_or(device, queue, "rendering a frame", e))?;
         *image = to_image(scene, format, texels)?;
         Ok(())
     }
@@ -271,7 +256,7 @@ impl ImageRenderer {
         scene: &Scene,
     ) -> Result<(Vec<u8>, wgpu::TextureFormat), RenderError> {
         self.render_texels_scoped(device, queue, scene)
-            .map_err(|e| lost_or((device, queue), "rendering", e))
+            .map_err(|e| lost_or(device, queue, "rendering", e))
     }
 
     fn render_texels_scoped(
@@ -389,7 +374,7 @@ impl ImageRenderer {
             }),
             (None, None) => drawn,
         };
-        result.map_err(|e| lost_or((device, queue), "rendering", e))
+        result.map_err(|e| lost_or(device, queue, "rendering", e))
     }
 
     fn render_rows_unscoped(

@@ -47,6 +47,17 @@ pub(crate) fn load_mesh<'a>(
     }
 }
 
+/// Which forms of a mesh are built: the smooth one (shared vertices with averaged normals, for
+/// Gouraud, Phong and a user's shader) and the faceted one (each polygon's own vertices, for flat
+/// shading).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Forms {
+    /// The smooth form.
+    pub smooth: bool,
+    /// The faceted form.
+    pub faceted: bool,
+}
+
 /// One vertex and one index buffer.
 #[derive(Debug)]
 pub struct IndexedBuffers {
@@ -337,7 +348,8 @@ pub(crate) fn buffer_with(
 type Extras = (Option<Vec<[f32; 3]>>, Option<Vec<[f32; 2]>>);
 
 fn upload<V: bytemuck::Pod>(
-    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
     label: &str,
     v: &[V],
     i: &[u32],
@@ -402,12 +414,14 @@ impl GpuMesh {
     /// # Errors
     /// [`RenderError::TooLarge`] if a buffer would exceed the device's `max_buffer_size`.
     pub fn new(
-        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
         mesh: &Mesh,
         weighting: NormalWeighting,
-        (smooth, faceted): (bool, bool),
+        forms: Forms,
         textured: bool,
     ) -> Result<Self, RenderError> {
+        let Forms { smooth, faceted } = forms;
         check_limits(device, mesh, smooth, faceted)?;
         let textured = textured && mesh.uvs.is_some();
         let mut normals_face_out = false;
@@ -426,7 +440,8 @@ impl GpuMesh {
                     normals_face_out = normals_agree(&v, &i);
                     let colors = colors(Some(&origin));
                     return upload(
-                        (device, queue),
+                        device,
+                        queue,
                         "shade smooth mesh",
                         &v,
                         &i,
@@ -436,7 +451,7 @@ impl GpuMesh {
                 let (v, i) = smooth_vertices(mesh, weighting);
                 normals_face_out = normals_agree(&v, &i);
                 let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors(None));
-                upload((device, queue), "shade smooth mesh", &v, &i, (colors, None))
+                upload(device, queue, "shade smooth mesh", &v, &i, (colors, None))
             }),
             faceted: faceted.then(|| {
                 let (v, i) = facet_vertices(mesh);
@@ -448,7 +463,7 @@ impl GpuMesh {
                             .map(|u| u.iter().map(|c| c.to_array()).collect())
                     })
                     .flatten();
-                upload((device, queue), "shade faceted mesh", &v, &i, (colors, uvs))
+                upload(device, queue, "shade faceted mesh", &v, &i, (colors, uvs))
             }),
             info: MeshInfo::of(mesh),
         };

@@ -15,6 +15,7 @@ mod float_target;
 mod frame;
 mod headless;
 mod image_renderer;
+mod map_uploads;
 mod mesh_buffers;
 mod pipeline_cache;
 mod prepared;
@@ -23,7 +24,6 @@ mod renderer;
 mod shadow_maps;
 mod shadow_views;
 mod texels;
-mod textures;
 mod tiles;
 mod timer;
 pub(crate) mod uniforms;
@@ -34,7 +34,7 @@ pub use device::HeadlessGpu;
 pub use environment::{headless_environment, llvmpipe_cache_folder};
 pub use error::RenderError;
 pub use float_target::{FloatTarget, Precision};
-pub use frame::{encode_frame, read_texture, render_to_image};
+pub use frame::encode_frame;
 pub use headless::{render_custom_image, render_image, render_image_f32};
 pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use prepared::PreparedScene;
@@ -50,18 +50,18 @@ pub use variants::Program;
 pub mod low_level {
     pub use super::attachments::{format_for, OffscreenTarget};
     pub use super::image_renderer::{KEPT_TARGETS, MAX_IMAGE_BYTES};
-    pub use super::mesh_buffers::{facet_vertices, is_closed, smooth_vertices, GpuMesh, MeshInfo};
+    pub use super::mesh_buffers::{
+        facet_vertices, is_closed, smooth_vertices, Forms, GpuMesh, MeshInfo,
+    };
     pub use super::readback::padded_row_bytes;
     pub use super::tiles::{TilePlan, BAND_BUDGET};
     /// Pod twins of the WGSL structs and vertex layouts (`shaders/lighting.wgsl`, `mesh.wgsl`).
     pub mod uniforms {
         pub use crate::gpu::uniforms::*;
     }
-    #[doc(hidden)]
-    pub use super::variants::override_wgsl;
     pub use super::variants::{
         custom_shader_source, mesh_shader_source, preprocess, scene_variants, user_variant_source,
         validate_wgsl, variant_source, FeatureKey, LightBucket, PipelineKind, TargetWrite,
-        CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
+        WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
     };
 }

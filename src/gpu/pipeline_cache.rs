@@ -8,8 +8,7 @@ use super::attachments::{RendererOptions, DEPTH_FORMAT};
 use super::error::RenderError;
 use super::uniforms::{FacetVertex, SmoothVertex};
 use super::variants::{
-    custom_shader_source, user_variant_source, validate_wgsl, variant_source, Drawing, FeatureKey,
-    PipelineKind, Program, TargetWrite,
+    validate_wgsl, Drawing, FeatureKey, PipelineKind, Program, TargetWrite, WgslFiles,
 };
 use crate::scene::ShadingMode;
 
@@ -33,6 +32,8 @@ const UV_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
 pub(crate) struct PipelineCache {
     options: RendererOptions,
     program: Program,
+    /// The WGSL files its shaders are composed from.
+    wgsl: WgslFiles,
     frame_layout: wgpu::BindGroupLayout,
     object_layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
@@ -81,15 +82,13 @@ impl PipelineCache {
         device: &wgpu::Device,
         options: RendererOptions,
         program: Program,
+        wgsl: WgslFiles,
     ) -> Result<Self, RenderError> {
-        // Golden reports name the adapter that rendered unless told otherwise.
-        crate::golden::note_adapter(device);
         if let Program::Custom(user) = &program {
-            validate_wgsl("user shader", &custom_shader_source(user)).map_err(|message| {
-                RenderError::Shader {
-                    name: "user shader".into(),
-                    message,
-                }
+            let source = wgsl.user_variant_source(&FeatureKey::general(PipelineKind::Custom), user);
+            validate_wgsl("user shader", &source).map_err(|message| RenderError::Shader {
+                name: "user shader".into(),
+                message,
             })?;
         }
         let uniform = wgpu::BufferBindingType::Uniform;
@@ -115,6 +114,7 @@ impl PipelineCache {
         Ok(Self {
             options,
             program,
+            wgsl,
             frame_layout,
             object_layout,
             pipeline_layout,
@@ -156,7 +156,7 @@ impl PipelineCache {
         &self
             .textured
             .get_or_insert_with(|| {
-                let maps = super::textures::texture_layout(device);
+                let maps = super::map_uploads::texture_layout(device);
                 let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("shade textured"),
                     bind_group_layouts: &[Some(frame), Some(object), Some(&maps)],
@@ -169,7 +169,7 @@ impl PipelineCache {
 
     /// The shadow maps' group layout and the shadow pass, made on first use.
     pub(crate) fn shadowed(&mut self, device: &wgpu::Device) -> &Shadowed {
-        let (frame, object) = (&self.frame_layout, &self.object_layout);
+        let (frame, object, wgsl) = (&self.frame_layout, &self.object_layout, &self.wgsl);
         self.shadowed.get_or_insert_with(|| {
             let maps = super::shadow_maps::shadow_layout(device);
             let plain = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -178,7 +178,7 @@ impl PipelineCache {
                 immediate_size: 0,
             });
             Shadowed {
-                pass: super::shadow_maps::ShadowPass::new(device, object),
+                pass: super::shadow_maps::ShadowPass::new(device, object, wgsl),
                 maps,
                 plain,
                 textured: None,
@@ -205,11 +205,11 @@ impl PipelineCache {
             return;
         }
         let source_key = key.source_key();
-        let program = &self.program;
+        let (program, wgsl) = (&self.program, &self.wgsl);
         self.modules.entry(source_key).or_insert_with(|| {
             let source = match program {
-                Program::Custom(user) => user_variant_source(&source_key, user),
-                _ => variant_source(&source_key),
+                Program::Custom(user) => wgsl.user_variant_source(&source_key, user),
+                _ => wgsl.variant_source(&source_key),
             };
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("shade shader variant"),

@@ -4,15 +4,15 @@
 
 use super::budget;
 use super::error::RenderError;
-use super::mesh_buffers::{buffer_with, load_mesh, GpuMesh, MeshInfo};
+use super::map_uploads::GpuTextures;
+use super::mesh_buffers::{buffer_with, load_mesh, Forms, GpuMesh, MeshInfo};
 use super::pipeline_cache::PipelineCache;
 use super::shadow_maps::{device_max, Caster, DeviceMax, ShadowMaps};
 use super::shadow_views::Bounds;
-use super::textures::GpuTextures;
 use super::uniforms::{
     sorted_lights, FrameRaw, LightCountsRaw, LightRaw, ObjectRaw, Viewport, UNIFORM_LIGHTS,
 };
-use super::variants::{key_for, object_keys, FeatureKey, PipelineKind, SceneFeatures};
+use super::variants::{key_for, object_keys, Drawn, FeatureKey, PipelineKind, SceneFeatures};
 use crate::scene::{MeshSource, NormalWeighting, Scene, ShadingMode};
 
 /// A scene's buffers, bind groups and pipeline keys, ready to draw many times. Made by
@@ -30,8 +30,8 @@ pub struct PreparedScene {
     object_group: wgpu::BindGroup,
     object_stride: u64,
     meshes: Vec<GpuMesh>,
-    /// The source of each mesh, and whether its smooth and faceted forms were built.
-    sources: Vec<(MeshSource, bool, bool)>,
+    /// The source of each mesh, with the forms of it that were built.
+    sources: Vec<Built<MeshSource>>,
     /// Texture maps and the objects' groups of them.
     textures: GpuTextures,
     /// Shadow maps, if a light casts shadows and the program draws them.
@@ -42,7 +42,11 @@ pub struct PreparedScene {
     shadow_limits: Option<DeviceMax>,
     normals: NormalWeighting,
     draws: Vec<Draw>,
-    scratch: Vec<u8>,
+    /// The objects' uniform bytes as last written (the shadow pass reads them too), kept
+    /// between frames so that a frame allocates nothing.
+    object_bytes: Vec<u8>,
+    /// The lights' bytes, kept between frames likewise.
+    light_bytes: Vec<u8>,
     /// The target the frame uniform was last written for.
     viewport: Viewport,
     background: wgpu::Color,
@@ -55,32 +59,43 @@ struct Draw {
     object: usize,
 }
 
+/// A mesh source and which of its forms are built: the smooth one (shared vertices, for
+/// Gouraud, Phong and a user's shader) and the faceted one (for flat shading).
+#[derive(Debug, Clone, PartialEq)]
+struct Built<S> {
+    source: S,
+    forms: Forms,
+}
+
 /// One upload per distinct mesh source, in the forms its objects use.
 struct Sources<'a> {
-    list: Vec<(&'a MeshSource, bool, bool)>,
+    list: Vec<Built<&'a MeshSource>>,
     of_object: Vec<usize>,
     /// Whether some object draws the mesh with a texture map.
     textured: Vec<bool>,
 }
 
 impl<'a> Sources<'a> {
-    fn of(scene: &'a Scene, drawn_as: Option<PipelineKind>) -> Self {
-        let mut list: Vec<(&MeshSource, bool, bool)> = Vec::new();
+    fn of(scene: &'a Scene, drawn: Drawn) -> Self {
+        let mut list: Vec<Built<&MeshSource>> = Vec::new();
         let mut of_object = Vec::with_capacity(scene.objects.len());
         let mut textured = Vec::new();
         for o in &scene.objects {
-            let i = match list.iter().position(|(s, _, _)| *s == &o.mesh) {
+            let i = match list.iter().position(|b| b.source == &o.mesh) {
                 Some(i) => i,
                 None => {
-                    list.push((&o.mesh, false, false));
+                    list.push(Built {
+                        source: &o.mesh,
+                        forms: Forms::default(),
+                    });
                     textured.push(false);
                     list.len() - 1
                 }
             };
-            let flat = draws_faceted(scene, o, drawn_as);
-            list[i].1 |= !flat;
-            list[i].2 |= flat;
-            textured[i] |= maps_drawn(scene, o, drawn_as);
+            let flat = draws_faceted(scene, o, drawn);
+            list[i].forms.smooth |= !flat;
+            list[i].forms.faceted |= flat;
+            textured[i] |= maps_drawn(scene, o, drawn);
             of_object.push(i);
         }
         Self {
@@ -93,23 +108,15 @@ impl<'a> Sources<'a> {
 
 /// Whether `object` is drawn from the faceted buffers: shaded flat, by a program that follows
 /// the shading modes (the lit ones and the floor; a user's shader draws the smooth ones).
-fn draws_faceted(
-    scene: &Scene,
-    object: &crate::scene::Object,
-    drawn_as: Option<PipelineKind>,
-) -> bool {
-    matches!(drawn_as, None | Some(PipelineKind::Floor { .. }))
+fn draws_faceted(scene: &Scene, object: &crate::scene::Object, drawn: Drawn) -> bool {
+    matches!(drawn, Drawn::ByMode | Drawn::As(PipelineKind::Floor { .. }))
         && scene.mode_of(object) == ShadingMode::Flat
 }
 
 /// Whether `object`'s material maps are drawn: it has some, and the program is the
 /// illumination model (a user's shader and the floor sample none).
-fn maps_drawn(
-    scene: &Scene,
-    object: &crate::scene::Object,
-    drawn_as: Option<PipelineKind>,
-) -> bool {
-    drawn_as.is_none() && !scene.material_of(object).maps.is_empty()
+fn maps_drawn(scene: &Scene, object: &crate::scene::Object, drawn: Drawn) -> bool {
+    drawn.by_mode() && !scene.material_of(object).maps.is_empty()
 }
 
 impl PreparedScene {
@@ -122,34 +129,35 @@ impl PreparedScene {
         scene: &Scene,
     ) -> Result<Self, RenderError> {
         let drawing = cache.drawing();
-        let sources = Sources::of(scene, drawing.drawn_as);
+        let sources = Sources::of(scene, drawing.drawn);
         // Built-in and in-memory meshes are counted against the budget before anything is
         // built; model files as they are read, before each upload.
         let mut counts: Vec<budget::Counts> = sources
             .list
             .iter()
-            .map(|(s, _, _)| budget::known(s))
+            .map(|b| budget::known(b.source))
             .collect();
         budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
         // Shadow maps too. They are the illumination model's: a user's shader and the floor
         // draw none.
-        let shadow_limits = drawing.drawn_as.is_none().then(|| device_max(device));
+        let shadow_limits = drawing.drawn.by_mode().then(|| device_max(device));
         if let Some(max) = shadow_limits {
             let (layers, resolution) = ShadowMaps::size_for(scene, max);
             budget::check_shadow_maps(layers, resolution, &scene.limits)?;
         }
         let mut meshes = Vec::with_capacity(sources.list.len());
-        for (i, (source, smooth, faceted)) in sources.list.iter().enumerate() {
-            let mesh = load_mesh(source, scene)?;
+        for (i, built) in sources.list.iter().enumerate() {
+            let mesh = load_mesh(built.source, scene)?;
             if counts[i].is_none() {
                 counts[i] = Some((mesh.vertex_count() as u64, mesh.triangle_count() as u64));
                 budget::check(scene, &counts, &sources.of_object, &scene.limits)?;
             }
             meshes.push(GpuMesh::new(
-                (device, queue),
+                device,
+                queue,
                 &mesh,
                 scene.shading.normals,
-                (*smooth, *faceted),
+                built.forms,
                 sources.textured[i],
             )?);
         }
@@ -157,9 +165,9 @@ impl PreparedScene {
         let wants_maps: Vec<bool> = scene
             .objects
             .iter()
-            .map(|o| maps_drawn(scene, o, drawing.drawn_as))
+            .map(|o| maps_drawn(scene, o, drawing.drawn))
             .collect();
-        super::textures::warn_without_coordinates(scene, &wants_maps, &infos);
+        super::map_uploads::warn_without_coordinates(scene, &wants_maps, &infos);
         let textured: Vec<bool> = wants_maps
             .iter()
             .zip(&infos)
@@ -169,7 +177,7 @@ impl PreparedScene {
             .iter()
             .any(|&t| t)
             .then(|| cache.texture_layout(device).clone());
-        let textures = GpuTextures::new((device, queue), layout.as_ref(), scene, &textured);
+        let textures = GpuTextures::new(device, queue, layout.as_ref(), scene, &textured);
         let draws: Vec<Draw> = object_keys(scene, &infos, drawing)
             .into_iter()
             .enumerate()
@@ -182,7 +190,7 @@ impl PreparedScene {
         for d in &draws {
             cache.ensure(device, d.key);
         }
-        if drawing.drawn_as == Some(PipelineKind::Custom) {
+        if drawing.drawn == Drawn::As(PipelineKind::Custom) {
             cache.ensure(device, cache.fullscreen_key());
         }
 
@@ -272,7 +280,10 @@ impl PreparedScene {
             sources: sources
                 .list
                 .iter()
-                .map(|(s, smooth, faceted)| ((*s).clone(), *smooth, *faceted))
+                .map(|b| Built {
+                    source: b.source.clone(),
+                    forms: b.forms,
+                })
                 .collect(),
             normals: scene.shading.normals,
             textures,
@@ -280,19 +291,19 @@ impl PreparedScene {
             shadow_draws: 0,
             shadow_limits,
             draws,
-            scratch: Vec::new(),
+            object_bytes: Vec::new(),
+            light_bytes: Vec::new(),
             viewport: Viewport::whole((scene.image.width, scene.image.height)),
             background: wgpu::Color::BLACK,
         };
-        prepared.write(queue, scene, prepared.viewport);
-        prepared.draw_shadows(cache, (device, queue));
+        prepared.write(cache, device, queue, scene, prepared.viewport);
         Ok(prepared)
     }
 
     /// Whether `scene` can be drawn from these buffers: the same objects with the same meshes
     /// (built in the forms their shading modes need, with the same normal weighting) and no more
     /// lights than the buffers hold. Allocates nothing.
-    pub(crate) fn fits(&self, scene: &Scene, drawn_as: Option<PipelineKind>) -> bool {
+    pub(crate) fn fits(&self, scene: &Scene, drawn: Drawn) -> bool {
         scene.objects.len() == self.draws.len()
             && self.textures.fits(scene)
             && scene.lights.len() <= self.light_capacity
@@ -302,13 +313,13 @@ impl PreparedScene {
                 None => true,
             }
             && scene.objects.iter().zip(&self.draws).all(|(o, d)| {
-                let (source, smooth, faceted) = &self.sources[d.mesh];
-                let built = if draws_faceted(scene, o, drawn_as) {
-                    *faceted
+                let b = &self.sources[d.mesh];
+                let built = if draws_faceted(scene, o, drawn) {
+                    b.forms.faceted
                 } else {
-                    *smooth
+                    b.forms.smooth
                 };
-                *source == o.mesh && built
+                b.source == o.mesh && built
             })
     }
 
@@ -344,9 +355,23 @@ impl PreparedScene {
     }
 
     /// Writes the camera, lights and materials of `scene` into the buffers for the target
-    /// `viewport` describes (the whole image or a tile of it): buffer writes only, from one
-    /// scratch buffer kept between frames.
-    pub(crate) fn write(&mut self, queue: &wgpu::Queue, scene: &Scene, viewport: Viewport) {
+    /// `viewport` describes (the whole image or a tile of it), then draws the shadow maps if
+    /// their views or the objects changed: buffer writes (and the shadow pass) only, from byte
+    /// buffers kept between frames.
+    pub(crate) fn write(
+        &mut self,
+        cache: &PipelineCache,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        viewport: Viewport,
+    ) {
+        self.write_buffers(queue, scene, viewport);
+        self.draw_shadows(cache, device, queue);
+    }
+
+    /// The buffer writes of [`write`](Self::write).
+    fn write_buffers(&mut self, queue: &wgpu::Queue, scene: &Scene, viewport: Viewport) {
         let eye = scene.camera.eye;
         let frame = FrameRaw::new(scene, &scene.camera, viewport, scene.shading.specular);
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
@@ -362,7 +387,7 @@ impl PreparedScene {
             });
             maps.write(queue, scene, bounds);
         }
-        let scratch = &mut self.scratch;
+        let scratch = &mut self.light_bytes;
         scratch.clear();
         for (i, light) in sorted_lights(&scene.lights).enumerate() {
             let mut raw = LightRaw::new(light, eye);
@@ -382,6 +407,7 @@ impl PreparedScene {
             let at = std::mem::size_of::<LightCountsRaw>() as u64;
             queue.write_buffer(&self.light_table, at, rest);
         }
+        let scratch = &mut self.object_bytes;
         scratch.clear();
         let stride = self.object_stride as usize;
         for o in &scene.objects {
@@ -403,18 +429,14 @@ impl PreparedScene {
         self.viewport = viewport;
     }
 
-    /// Draws the shadow maps if the views or the objects changed since they were last drawn
-    /// (after [`write`](Self::write), whose object bytes are still in the scratch buffer).
-    pub(crate) fn draw_shadows(
-        &mut self,
-        cache: &PipelineCache,
-        (device, queue): (&wgpu::Device, &wgpu::Queue),
-    ) {
+    /// Draws the shadow maps if the views or the objects (as [`write_buffers`](Self::write_buffers)
+    /// left them in `object_bytes`) changed since they were last drawn.
+    fn draw_shadows(&mut self, cache: &PipelineCache, device: &wgpu::Device, queue: &wgpu::Queue) {
         let (Some(maps), Some(pass)) = (self.shadows.as_mut(), cache.shadow_pass()) else {
             return;
         };
         let stride = self.object_stride as usize;
-        if !maps.stale(&self.scratch, stride) {
+        if !maps.stale(&self.object_bytes, stride) {
             return;
         }
         let casters: Vec<Caster<'_>> = self
@@ -438,10 +460,11 @@ impl PreparedScene {
             })
             .collect();
         let drew = maps.draw(
-            (device, queue),
+            device,
+            queue,
             pass,
             &self.object_group,
-            (&self.scratch, stride),
+            (&self.object_bytes, stride),
             &casters,
         );
         self.shadow_draws += u64::from(drew);

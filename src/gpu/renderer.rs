@@ -6,7 +6,7 @@ use super::error::RenderError;
 use super::pipeline_cache::PipelineCache;
 use super::prepared::PreparedScene;
 use super::uniforms::Viewport;
-use super::variants::Program;
+use super::variants::{Program, WgslFiles};
 use crate::scene::Scene;
 
 /// Draws scenes with one [`Program`] into targets of one [`RendererOptions`], on the caller's
@@ -40,7 +40,7 @@ impl Renderer {
     #[must_use]
     pub fn new(device: &wgpu::Device, options: RendererOptions) -> Self {
         Self {
-            cache: PipelineCache::new(device, options, Program::Lit)
+            cache: PipelineCache::new(device, options, Program::Lit, WgslFiles::default())
                 .expect("the lit program has no user code to reject"),
         }
     }
@@ -55,8 +55,23 @@ impl Renderer {
         options: RendererOptions,
         program: Program,
     ) -> Result<Self, RenderError> {
+        Self::with_wgsl(device, options, program, WgslFiles::default())
+    }
+
+    /// A renderer of `program` whose shaders are composed from `wgsl` rather than the built-in
+    /// files: how the WGSL mutation test renders mutated shaders. A tool's hook, not an
+    /// embedder's interface.
+    ///
+    /// # Errors
+    /// As [`Renderer::with_program`].
+    pub fn with_wgsl(
+        device: &wgpu::Device,
+        options: RendererOptions,
+        program: Program,
+        wgsl: WgslFiles,
+    ) -> Result<Self, RenderError> {
         Ok(Self {
-            cache: PipelineCache::new(device, options, program)?,
+            cache: PipelineCache::new(device, options, program, wgsl)?,
         })
     }
 
@@ -137,13 +152,12 @@ impl Renderer {
             }
         }
         scene.validate()?;
-        if prepared.fits(scene, self.cache.drawing().drawn_as) {
+        if prepared.fits(scene, self.cache.drawing().drawn) {
             prepared.rekey(&mut self.cache, device, scene);
         } else {
             *prepared = PreparedScene::new(&mut self.cache, device, queue, scene)?;
         }
-        prepared.write(queue, scene, viewport);
-        prepared.draw_shadows(&self.cache, (device, queue));
+        prepared.write(&self.cache, device, queue, scene, viewport);
         Ok(())
     }
 
@@ -151,8 +165,7 @@ impl Renderer {
     /// so [`Renderer::update`] would only write buffers.
     #[cfg(feature = "report")]
     pub(crate) fn draws_as_prepared(&self, prepared: &PreparedScene, scene: &Scene) -> bool {
-        prepared.fits(scene, self.cache.drawing().drawn_as)
-            && prepared.has_keys_of(&self.cache, scene)
+        prepared.fits(scene, self.cache.drawing().drawn) && prepared.has_keys_of(&self.cache, scene)
     }
 
     /// Records the draws of `prepared` into `pass`. The pass must target this renderer's colour

@@ -13,7 +13,7 @@ use super::shadow_views::{light_views, shadow_code, Bounds, MAX_SINGLE_MAP_CONE_
 use super::uniforms::{
     sorted_lights, FacetVertex, ShadowViewRaw, SmoothVertex, MAX_SHADOW_VIEWS, SHADOW_CUBE_CODE,
 };
-use crate::scene::{Light, Scene};
+use crate::scene::{Light, LightKind, Scene};
 
 /// The normal offset's allowance for f32 rounding, in units in the last place of the scene's
 /// largest camera-relative coordinate: positions (and the depths rasterised from them) of
@@ -34,11 +34,11 @@ const _: () = assert!(std::mem::offset_of!(super::uniforms::ObjectRaw, model) ==
 /// cube: a point light or a wider spot), 0 without shadows.
 #[must_use]
 pub fn views_of(light: &Light) -> usize {
-    match *light {
+    match light.kind {
         _ if !light.casts_shadows() => 0,
-        Light::Spot { cone_deg, .. } if cone_deg <= MAX_SINGLE_MAP_CONE_DEG => 1,
-        Light::Directional { .. } => 1,
-        Light::Spot { .. } | Light::Point { .. } => 6,
+        LightKind::Spot { cone_deg, .. } if cone_deg <= MAX_SINGLE_MAP_CONE_DEG => 1,
+        LightKind::Directional { .. } => 1,
+        LightKind::Spot { .. } | LightKind::Point { .. } => 6,
     }
 }
 
@@ -98,7 +98,11 @@ pub(crate) struct ShadowPass {
 }
 
 impl ShadowPass {
-    pub(crate) fn new(device: &wgpu::Device, object_layout: &wgpu::BindGroupLayout) -> Self {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        object_layout: &wgpu::BindGroupLayout,
+        wgsl: &super::variants::WgslFiles,
+    ) -> Self {
         let view_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shade shadow view"),
             entries: &[wgpu::BindGroupLayoutEntry {
@@ -119,7 +123,7 @@ impl ShadowPass {
         });
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shade shadow pass"),
-            source: wgpu::ShaderSource::Wgsl(super::variants::shadow_pass_source().into()),
+            source: wgpu::ShaderSource::Wgsl(wgsl.shadow_pass_source().into()),
         });
         let position = wgpu::vertex_attr_array![0 => Float32x3];
         let pipeline = |stride: u64| {
@@ -514,7 +518,8 @@ impl ShadowMaps {
     /// returns whether it drew.
     pub(crate) fn draw(
         &mut self,
-        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
         pass: &ShadowPass,
         object_group: &wgpu::BindGroup,
         (objects, stride): (&[u8], usize),

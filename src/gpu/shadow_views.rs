@@ -16,7 +16,7 @@
 use glam::{DMat4, DVec3};
 
 use super::uniforms::ShadowViewRaw;
-use crate::scene::{Camera, Light, ShadowSettings};
+use crate::scene::{Camera, Light, LightKind, ShadowSettings};
 
 /// The widest spotlight cone given one perspective map; wider cones get a cube.
 pub const MAX_SINGLE_MAP_CONE_DEG: f64 = 60.0;
@@ -179,8 +179,8 @@ pub(crate) fn light_views(
             tan_half * 2.0
         }
     };
-    match *light {
-        Light::Spot {
+    match light.kind {
+        LightKind::Spot {
             position,
             direction,
             cone_deg,
@@ -196,7 +196,7 @@ pub(crate) fn light_views(
             );
             (vec![view], None)
         }
-        Light::Spot { position, .. } | Light::Point { position, .. } => {
+        LightKind::Spot { position, .. } | LightKind::Point { position, .. } => {
             let tan_half = widen(1.0);
             let cube = Cube {
                 inv_tan_half: 1.0 / tan_half,
@@ -208,7 +208,7 @@ pub(crate) fn light_views(
                 .collect();
             (faces, Some(cube))
         }
-        Light::Directional { direction, .. } => (
+        LightKind::Directional { direction, .. } => (
             vec![orthographic(
                 direction.normalize(),
                 settings,

@@ -5,7 +5,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{DMat4, DVec3, Mat4, Vec3, Vec4};
 
-use crate::scene::{Camera, Light, Material, Object, Scene, SpecularForm, ToneMap};
+use crate::scene::{Camera, Light, LightKind, Material, Object, Scene, SpecularForm, ToneMap};
 
 /// `Light.kind` of a point light (WGSL `LIGHT_POINT`).
 pub const LIGHT_POINT: u32 = 0;
@@ -130,9 +130,9 @@ impl LightCountsRaw {
         let count = |f: fn(&Light) -> bool| lights.iter().filter(|l| f(l)).count() as u32;
         Self {
             counts: [
-                count(|l| matches!(l, Light::Directional { .. })),
-                count(|l| matches!(l, Light::Point { .. })),
-                count(|l| matches!(l, Light::Spot { .. })),
+                count(|l| matches!(l.kind, LightKind::Directional { .. })),
+                count(|l| matches!(l.kind, LightKind::Point { .. })),
+                count(|l| matches!(l.kind, LightKind::Spot { .. })),
                 0,
             ],
         }
@@ -142,10 +142,10 @@ impl LightCountsRaw {
 /// The lights in the order the shaders read them: directional, then point, then spot (each kind
 /// in scene order).
 pub fn sorted_lights(lights: &[Light]) -> impl Iterator<Item = &Light> + Clone {
-    let rank = |l: &Light| match l {
-        Light::Directional { .. } => 0,
-        Light::Point { .. } => 1,
-        Light::Spot { .. } => 2,
+    let rank = |l: &Light| match l.kind {
+        LightKind::Directional { .. } => 0,
+        LightKind::Point { .. } => 1,
+        LightKind::Spot { .. } => 2,
     };
     (0..3).flat_map(move |r| lights.iter().filter(move |l| rank(l) == r))
 }
@@ -264,12 +264,12 @@ impl LightRaw {
             cos_inner: -1.0,
             ..Self::zeroed()
         };
-        match *light {
-            Light::Point { position, .. } => {
+        match light.kind {
+            LightKind::Point { position, .. } => {
                 raw.kind = LIGHT_POINT;
                 raw.position = v3(position - eye);
             }
-            Light::Spot {
+            LightKind::Spot {
                 position,
                 direction,
                 cone_deg,
@@ -282,7 +282,7 @@ impl LightRaw {
                 raw.cos_outer = cone_deg.to_radians().cos() as f32;
                 raw.cos_inner = inner_cone_deg.to_radians().cos() as f32;
             }
-            Light::Directional { direction, .. } => {
+            LightKind::Directional { direction, .. } => {
                 raw.kind = LIGHT_DIRECTIONAL;
                 raw.direction = v3(direction.normalize());
             }

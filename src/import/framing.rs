@@ -6,7 +6,7 @@ use glam::{DMat3, DVec3};
 
 use super::{ImportError, ImportOptions, Imported, Reader};
 use crate::mesh::Mesh;
-use crate::scene::{Ambient, Attenuation, Camera, Light, MeshSource, Scene};
+use crate::scene::{Ambient, Attenuation, Camera, Light, LightKind, MeshSource, Scene};
 
 /// Ambient intensity (white) with the default light rig.
 pub const DEFAULT_AMBIENT: f64 = 0.15;
@@ -201,11 +201,8 @@ pub fn default_light_rig(camera: &Camera) -> Vec<Light> {
     ];
     let scale = (RIG_WHITE_PEAK - DEFAULT_AMBIENT) / diffuse_peak(&rig);
     rig.iter()
-        .map(|&(towards, intensity)| Light::Directional {
-            shadows: false,
-            direction: -(basis * towards.normalize()),
-            color: DVec3::ONE,
-            intensity: intensity * scale,
+        .map(|&(towards, intensity)| {
+            Light::directional(-(basis * towards.normalize())).intensity(intensity * scale)
         })
         .collect()
 }
@@ -232,30 +229,26 @@ fn diffuse_peak(lights: &[(DVec3, f64)]) -> f64 {
 /// (inverse square for positional lights, the spot cone as shade draws it).
 fn illuminance(l: &FileLight, p: DVec3, n: DVec3) -> f64 {
     let luminance = |c: DVec3| 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
-    match l.light {
-        Light::Directional {
-            direction, color, ..
-        } => l.intensity * luminance(color) * n.dot(-direction).abs(),
-        Light::Point {
-            position, color, ..
-        } => {
+    let color = luminance(l.light.color);
+    match l.light.kind {
+        LightKind::Directional { direction } => l.intensity * color * n.dot(-direction).abs(),
+        LightKind::Point { position, .. } => {
             let to = position - p;
             let d2 = to.length_squared().max(1e-12);
-            l.intensity * luminance(color) * n.dot(to / d2.sqrt()).abs() / d2
+            l.intensity * color * n.dot(to / d2.sqrt()).abs() / d2
         }
-        Light::Spot {
+        LightKind::Spot {
             position,
             direction,
             cone_deg,
             inner_cone_deg,
-            color,
             ..
         } => {
             let to = position - p;
             let d2 = to.length_squared().max(1e-12);
             let l_dir = to / d2.sqrt();
             let s = crate::lighting::spot_factor(cone_deg, inner_cone_deg, (-l_dir).dot(direction));
-            l.intensity * luminance(color) * s * n.dot(l_dir).abs() / d2
+            l.intensity * color * s * n.dot(l_dir).abs() / d2
         }
     }
 }
@@ -312,41 +305,10 @@ fn expose(l: &FileLight, k: f64, d0: f64) -> Light {
         quadratic: 1.0 / (d0 * d0),
     };
     let positional = l.intensity * k / (d0 * d0);
-    match l.light {
-        Light::Directional {
-            direction, color, ..
-        } => Light::Directional {
-            shadows: false,
-            direction,
-            color,
-            intensity: l.intensity * k,
-        },
-        Light::Point {
-            position, color, ..
-        } => Light::Point {
-            shadows: false,
-            position,
-            color,
-            intensity: positional,
-            attenuation: inverse_square,
-        },
-        Light::Spot {
-            position,
-            direction,
-            cone_deg,
-            inner_cone_deg,
-            color,
-            ..
-        } => Light::Spot {
-            shadows: false,
-            position,
-            direction,
-            cone_deg,
-            inner_cone_deg,
-            color,
-            intensity: positional,
-            attenuation: inverse_square,
-        },
+    let light = l.light.shadowed(false);
+    match light.kind {
+        LightKind::Directional { .. } => light.intensity(l.intensity * k),
+        _ => light.intensity(positional).attenuated_by(inverse_square),
     }
 }
 
@@ -357,13 +319,7 @@ mod tests {
     #[test]
     fn exposed_point_light_follows_the_inverse_square_law() {
         let file = FileLight {
-            light: Light::Point {
-                shadows: false,
-                position: DVec3::ZERO,
-                color: DVec3::ONE,
-                intensity: 0.0,
-                attenuation: Attenuation::NONE,
-            },
+            light: Light::point(DVec3::ZERO).intensity(0.0),
             intensity: 40.0,
         };
         let (k, d0) = (0.25, 0.02);
@@ -416,15 +372,10 @@ mod tests {
             let e: f64 = rig
                 .iter()
                 .map(|l| {
-                    let Light::Directional {
-                        direction,
-                        intensity,
-                        ..
-                    } = *l
-                    else {
+                    let LightKind::Directional { direction } = l.kind else {
                         panic!()
                     };
-                    intensity * n.dot(-direction).max(0.0)
+                    l.intensity * n.dot(-direction).max(0.0)
                 })
                 .sum();
             peak = peak.max(DEFAULT_AMBIENT + e);
@@ -438,7 +389,7 @@ mod tests {
         let cam = Camera::default();
         let rig = default_light_rig(&cam);
         // The key light comes from the viewer's side, upper left.
-        let Light::Directional { direction, .. } = rig[0] else {
+        let LightKind::Directional { direction } = rig[0].kind else {
             panic!()
         };
         assert!(

@@ -8,9 +8,9 @@ use glam::{DMat4, DVec3, DVec4, EulerRot};
 
 use super::buffers::Buffer;
 use super::framing::FileLight;
-use super::textures::{self, Images};
+use super::model_maps::{self, Images};
 use super::{gltf_primitive, merge, phong_from_metallic_roughness, ImportError, Imported, Reader};
-use crate::scene::{Attenuation, Camera, Light, MeshSource, Object, Scene, SharedMesh, Transform};
+use crate::scene::{Camera, Light, MeshSource, Object, Scene, SharedMesh, Transform};
 
 pub(super) fn build(
     reader: &mut Reader,
@@ -199,7 +199,7 @@ impl Builder {
                         .material()
                         .pbr_metallic_roughness()
                         .base_color_texture()
-                        .map(|info| textures::gltf_set(&info));
+                        .map(|info| model_maps::gltf_set(&info));
                     let built = gltf_primitive::build(
                         reader,
                         doc,
@@ -290,7 +290,7 @@ impl Builder {
             if let Some((texels, source)) = image {
                 let map = self
                     .scene
-                    .add_texture(textures::gltf_map(&info, texels, source));
+                    .add_texture(model_maps::gltf_map(&info, texels, source));
                 material.maps.ka = Some(map);
                 material.maps.kd = Some(map);
             }
@@ -410,19 +410,8 @@ fn light_of(
         return Ok(None);
     }
     let placed = match light.kind() {
-        Kind::Directional => Light::Directional {
-            shadows: false,
-            direction,
-            color,
-            intensity: 0.0,
-        },
-        Kind::Point => Light::Point {
-            shadows: false,
-            position,
-            color,
-            intensity: 0.0,
-            attenuation: Attenuation::NONE,
-        },
+        Kind::Directional => Light::directional(direction).color(color).intensity(0.0),
+        Kind::Point => Light::point(position).color(color).intensity(0.0),
         Kind::Spot {
             inner_cone_angle,
             outer_cone_angle,
@@ -433,16 +422,10 @@ fn light_of(
                     "{at}.spot: need 0 <= innerConeAngle ({inner}) < outerConeAngle ({outer}) <= π/2"
                 )));
             }
-            Light::Spot {
-                shadows: false,
-                position,
-                direction,
-                cone_deg: outer.to_degrees(),
-                inner_cone_deg: inner.to_degrees(),
-                color,
-                intensity: 0.0,
-                attenuation: Attenuation::NONE,
-            }
+            Light::spot(position, direction, outer.to_degrees())
+                .inner_cone(inner.to_degrees())
+                .color(color)
+                .intensity(0.0)
         }
     };
     Ok(Some(FileLight {

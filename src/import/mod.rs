@@ -30,10 +30,10 @@ mod gltf_nodes;
 mod gltf_primitive;
 mod materials;
 mod merge;
+#[cfg(any(feature = "gltf", feature = "obj"))]
+mod model_maps;
 #[cfg(feature = "obj")]
 mod obj;
-#[cfg(any(feature = "gltf", feature = "obj"))]
-mod textures;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -141,6 +141,7 @@ impl ImportError {
 }
 
 /// Options of [`load_scene_with`].
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ImportOptions {
     /// Size bounds.
@@ -161,6 +162,19 @@ pub struct ImportOptions {
     pub shadows: bool,
 }
 
+crate::chain::chained!(ImportOptions {
+    /// Sets [`ImportOptions::limits`].
+    limits: Limits,
+    /// Sets [`ImportOptions::root`].
+    root: Option<PathBuf>,
+    /// Sets [`ImportOptions::width`].
+    width: Option<u32>,
+    /// Sets [`ImportOptions::height`].
+    height: Option<u32>,
+    /// Sets [`ImportOptions::shadows`].
+    shadows: bool,
+});
+
 /// Reads a model file into a whole scene: one object per glTF primitive instance or OBJ
 /// group/material, its materials, its lights (or a default rig), its camera (or one framing the
 /// model) and image size defaults. See `docs/models.md` for the mappings.
@@ -175,10 +189,7 @@ pub fn load_scene(path: &Path) -> Result<Scene, ImportError> {
 ///
 /// ```
 /// use shade::import::{load_scene_with, ImportOptions, Limits};
-/// let options = ImportOptions {
-///     limits: Limits { max_bytes: 10, ..Limits::default() },
-///     ..ImportOptions::default()
-/// };
+/// let options = ImportOptions::default().limits(Limits::default().max_bytes(10));
 /// let path = std::path::Path::new("tests/data/khronos-sample-assets/Box/glTF-Binary/Box.glb");
 /// let err = load_scene_with(path, &options).unwrap_err();
 /// assert!(matches!(err, shade::import::ImportError::TooLarge { .. }), "{err}");
@@ -207,6 +218,34 @@ pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, Im
         }
         Ok(scene)
     })
+}
+
+/// The triangles of every object of `scene` (built-in, in-memory and model-file meshes), for
+/// the reference's shadow rays ([`Occluders`](crate::lighting::Occluders)); model files are read
+/// within the scene's limits and root.
+///
+/// # Errors
+/// [`ImportError`] for a model file that cannot be read.
+pub fn occluders(scene: &Scene) -> Result<crate::lighting::Occluders, ImportError> {
+    use crate::scene::MeshSource;
+    use std::borrow::Cow;
+    let options = ImportOptions {
+        limits: scene.limits,
+        root: scene.root.clone(),
+        ..Default::default()
+    };
+    let mut meshes = Vec::with_capacity(scene.objects.len());
+    for o in &scene.objects {
+        let mesh = match &o.mesh {
+            MeshSource::Builtin { shape, segments } => Cow::Owned(Mesh::builtin(*shape, *segments)),
+            MeshSource::Shared(m) => Cow::Borrowed(&*m.0),
+            MeshSource::File(path) => Cow::Owned(load_file_with(path, &options)?),
+        };
+        meshes.push((mesh, o.transform.matrix()));
+    }
+    Ok(crate::lighting::Occluders::new(
+        meshes.iter().map(|(m, t)| (&**m, *t)),
+    ))
 }
 
 /// Reads every polygon of a model file into one mesh in the file's world space (node transforms

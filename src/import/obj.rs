@@ -9,7 +9,7 @@ use std::path::Path;
 
 use glam::{DVec2, Vec2, Vec3};
 
-use super::textures::{mtl_sampler, parse_mtl_map, Images};
+use super::model_maps::{mtl_sampler, parse_mtl_map, Images};
 use super::{phong_from_mtl, ImportError, Imported, Reader};
 use crate::mesh::Mesh;
 use crate::scene::{Material, MeshSource, Object, Scene, SharedMesh, Transform};

@@ -17,13 +17,9 @@ fn mat(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
 }
 
 fn point(position: DVec3, color: DVec3, attenuation: Attenuation) -> Light {
-    Light::Point {
-        shadows: false,
-        position,
-        color,
-        intensity: 1.0,
-        attenuation,
-    }
+    Light::point(position)
+        .color(color)
+        .attenuated_by(attenuation)
 }
 
 const EYE: DVec3 = DVec3::new(0.0, 10.0, 0.0);
@@ -39,10 +35,12 @@ fn ambient_only() {
         ..mat(0.0, 0.7, 0.7, 10.0)
     };
     let c = shade(
-        &amb,
-        &[],
-        &m,
-        SpecularForm::Phong,
+        &Model {
+            ambient: &amb,
+            lights: &[],
+            material: &m,
+            form: SpecularForm::Phong,
+        },
         DVec3::ZERO,
         DVec3::Y,
         EYE,
@@ -54,12 +52,9 @@ fn ambient_only() {
 fn lambert_at_sixty_degrees() {
     // Light at 60° from the normal, far away as a directional light: L·N = 0.5.
     let dir = -DVec3::new(60f64.to_radians().sin(), 60f64.to_radians().cos(), 0.0);
-    let light = Light::Directional {
-        shadows: false,
-        direction: dir,
-        color: DVec3::new(1.0, 0.0, 0.5),
-        intensity: 2.0,
-    };
+    let light = Light::directional(dir)
+        .color(DVec3::new(1.0, 0.0, 0.5))
+        .intensity(2.0);
     let c = light_contribution(
         &light,
         &mat(0.0, 0.6, 0.0, 1.0),
@@ -91,12 +86,7 @@ fn phong_specular_mirror_direction() {
 #[test]
 fn phong_and_blinn_differ_off_mirror() {
     // L straight above, V at 60° from N: R = N, R·V = cos 60° = 0.5; H at 30°, N·H = cos 30°.
-    let light = Light::Directional {
-        shadows: false,
-        direction: -DVec3::Y,
-        color: DVec3::ONE,
-        intensity: 1.0,
-    };
+    let light = Light::directional(-DVec3::Y);
     let v = DVec3::new(60f64.to_radians().sin(), 60f64.to_radians().cos(), 0.0);
     let m = mat(0.0, 0.0, 1.0, 2.0);
     let phong = light_contribution(
@@ -168,15 +158,10 @@ fn spot_cone_hard_and_smooth() {
 
 #[test]
 fn spot_light_lights_inside_only() {
-    let spot = |x: f64| Light::Spot {
-        shadows: false,
-        position: DVec3::new(x, 1.0, 0.0),
-        direction: -DVec3::Y,
-        cone_deg: 30.0,
-        inner_cone_deg: 30.0,
-        color: DVec3::new(0.1, 1.0, 0.4),
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
+    let spot = |x: f64| {
+        Light::spot(DVec3::new(x, 1.0, 0.0), -DVec3::Y, 30.0)
+            .inner_cone(30.0)
+            .color(DVec3::new(0.1, 1.0, 0.4))
     };
     let m = mat(0.0, 1.0, 0.0, 1.0);
     // Directly below: lit with L·N = 1, per channel.
@@ -263,18 +248,15 @@ fn huge_exponent_and_light_on_surface_stay_finite() {
 
 #[test]
 fn clamped_sum_of_lights() {
-    let a = Light::Directional {
-        shadows: false,
-        direction: -DVec3::Y,
-        color: DVec3::new(0.7, 0.2, 0.0),
-        intensity: 1.0,
-    };
+    let a = Light::directional(-DVec3::Y).color(DVec3::new(0.7, 0.2, 0.0));
     let m = mat(0.0, 1.0, 0.0, 1.0);
     let c = shade_clamped(
-        &Ambient::NONE,
-        &[a, a],
-        &m,
-        SpecularForm::Phong,
+        &Model {
+            ambient: &Ambient::NONE,
+            lights: &[a, a],
+            material: &m,
+            form: SpecularForm::Phong,
+        },
         DVec3::ZERO,
         DVec3::Y,
         EYE,
@@ -305,20 +287,13 @@ fn spot_edge_and_attenuation_multiply() {
     // A spot at (0, 1, 0) pointing down, cones 0° and 60°: at cos 0.75 the smoothstep is at its
     // midpoint, 0.5. c1 = 2 halves the light. L·N = 0.75.
     let x = (1.0 - 0.75f64 * 0.75).sqrt() / 0.75;
-    let light = Light::Spot {
-        shadows: false,
-        position: DVec3::Y,
-        direction: -DVec3::Y,
-        cone_deg: 60.0,
-        inner_cone_deg: 0.0,
-        color: DVec3::ONE,
-        intensity: 1.0,
-        attenuation: Attenuation {
+    let light = Light::spot(DVec3::Y, -DVec3::Y, 60.0)
+        .inner_cone(0.0)
+        .attenuated_by(Attenuation {
             constant: 2.0,
             linear: 0.0,
             quadratic: 0.0,
-        },
-    };
+        });
     let c = light_contribution(
         &light,
         &mat(0.0, 1.0, 0.0, 1.0),

@@ -2,14 +2,15 @@
 //! against every triangle of the scene (a [`Bvh`]). `V = 0` when a triangle lies strictly
 //! between the point and the light, else 1; it enters the equation as
 //! `I = I_a k_a + Σ_i I_pi f_at,i S_i V_i [k_d (L_i·N) + k_s (R_i·V)^n]` ([`shade_visible`]).
-//! Lights that cast no shadows ([`Light::casts_shadows`]) always have `V = 1`.
+//! Lights that cast no shadows ([`Light::casts_shadows`]) always have `V = 1`. The occluders of a
+//! scene with model files: `shade::import::occluders` (the reference reads no files itself).
 
 use glam::DVec3;
 
 use super::bvh::Bvh;
-use super::shade;
+use super::{shade, Model};
 use crate::mesh::Mesh;
-use crate::scene::{Ambient, Light, Material, MeshSource, Scene, SpecularForm};
+use crate::scene::{Light, LightKind};
 
 /// Segments shorter than this fraction of their length at either end are not tested: the
 /// surface the point lies on (and the light's own, for a light on a surface) is not an occluder.
@@ -55,32 +56,6 @@ impl Occluders {
         }
     }
 
-    /// The triangles of every object of `scene` (built-in, in-memory and file meshes).
-    ///
-    /// # Errors
-    /// The import's error for a model file that cannot be read.
-    pub fn of_scene(scene: &Scene) -> Result<Self, crate::import::ImportError> {
-        let mut meshes = Vec::with_capacity(scene.objects.len());
-        for o in &scene.objects {
-            let mesh = match &o.mesh {
-                MeshSource::Builtin { shape, segments } => {
-                    std::borrow::Cow::Owned(Mesh::builtin(*shape, *segments))
-                }
-                MeshSource::Shared(m) => std::borrow::Cow::Borrowed(&*m.0),
-                MeshSource::File(path) => {
-                    let options = crate::import::ImportOptions {
-                        limits: scene.limits,
-                        root: scene.root.clone(),
-                        ..Default::default()
-                    };
-                    std::borrow::Cow::Owned(crate::import::load_file_with(path, &options)?)
-                }
-            };
-            meshes.push((mesh, o.transform.matrix()));
-        }
-        Ok(Self::new(meshes.iter().map(|(m, t)| (&**m, *t))))
-    }
-
     /// How many triangles can block light.
     #[must_use]
     pub fn triangle_count(&self) -> usize {
@@ -101,9 +76,9 @@ impl Occluders {
         if !light.casts_shadows() {
             return 1.0;
         }
-        let to_light = match *light {
-            Light::Directional { direction, .. } => -direction.normalize() * self.reach,
-            Light::Point { position, .. } | Light::Spot { position, .. } => position - p,
+        let to_light = match light.kind {
+            LightKind::Directional { direction, .. } => -direction.normalize() * self.reach,
+            LightKind::Point { position, .. } | LightKind::Spot { position, .. } => position - p,
         };
         if self
             .bvh
@@ -119,21 +94,18 @@ impl Occluders {
 /// The whole equation with each light's visibility from `p` (`occluders`), unclamped: [`shade`]
 /// over the lights the point sees (visibility is 0 or 1).
 #[must_use]
-#[allow(clippy::too_many_arguments)]
 pub fn shade_visible(
     occluders: &Occluders,
-    ambient: &Ambient,
-    lights: &[Light],
-    material: &Material,
-    form: SpecularForm,
+    model: &Model<'_>,
     p: DVec3,
     normal: DVec3,
     eye: DVec3,
 ) -> DVec3 {
-    let seen: Vec<Light> = lights
+    let seen: Vec<Light> = model
+        .lights
         .iter()
         .filter(|l| occluders.visibility(l, p) > 0.0)
         .copied()
         .collect();
-    shade(ambient, &seen, material, form, p, normal, eye)
+    shade(&model.with_lights(&seen), p, normal, eye)
 }

@@ -1,6 +1,7 @@
 //! The built-in meshes of scene files: which shapes there are and what each costs.
 
 /// The built-in meshes, all centred at the origin.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BuiltinMesh {
     /// Cube from -1 to 1; each face split into `segments`² quads.

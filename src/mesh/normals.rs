@@ -8,6 +8,7 @@
 //! normal direction is unreliable) has a normal but is left out of vertex-normal averaging.
 
 /// How vertex normals are averaged from the adjacent face normals.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum NormalWeighting {
     /// Plain mean of the unit face normals, as the classic model defines.

@@ -1,13 +1,5 @@
 //! What the rows say: convergence slopes, Pareto fronts, the cheapest setting that meets a PSNR
 //! budget, the tessellations at which Gouraud loses a highlight, and the precision probe.
-//!
-//! ```
-//! use shade::report::analysis::fit_slope;
-//!
-//! // Error halving with each doubling of the triangle count: slope -1.
-//! let points = [(100.0, 0.08), (200.0, 0.04), (400.0, 0.02)];
-//! assert!((fit_slope(&points).unwrap() + 1.0).abs() < 1e-12);
-//! ```
 
 use std::collections::BTreeMap;
 
@@ -350,6 +342,12 @@ pub fn pareto_front<'a>(rows: &[&'a Row]) -> Vec<&'a Row> {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
+
+    #[test]
+    fn error_halving_with_each_doubling_is_slope_minus_one() {
+        let points = [(100.0, 0.08), (200.0, 0.04), (400.0, 0.02)];
+        assert!((fit_slope(&points).unwrap() + 1.0).abs() < 1e-12);
+    }
 
     pub(crate) fn row(
         mode: &str,

@@ -11,17 +11,12 @@
 //! image ([`LinearImage`]) with a coverage mask.
 //!
 //! ```
-//! use shade::report::analytic::reference_image;
+//! use shade::report::reference_image;
 //! use shade::scene::{BuiltinMesh, Light, MeshSource, Object, Scene};
 //!
 //! let mut scene = Scene::default();
 //! (scene.image.width, scene.image.height) = (33, 33);
-//! scene.lights.push(Light::Directional {
-//!     direction: glam::DVec3::new(0.0, 0.0, -1.0),
-//!     color: glam::DVec3::ONE,
-//!     intensity: 1.0,
-//!     shadows: false,
-//! });
+//! scene.lights.push(Light::directional(glam::DVec3::new(0.0, 0.0, -1.0)));
 //! scene.objects.push(Object {
 //!     mesh: MeshSource::Builtin { shape: BuiltinMesh::Sphere, segments: 8 },
 //!     material: 0,
@@ -39,9 +34,9 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use super::metrics::LinearImage;
 use super::ReportError;
-use crate::lighting::shade_clamped;
+use crate::lighting::{shade_clamped, Model};
 use crate::mesh::{TORUS_MAJOR_RADIUS, TORUS_MINOR_RADIUS};
-use crate::scene::{BuiltinMesh, Light, MeshSource, Object, Scene};
+use crate::scene::{BuiltinMesh, Light, LightKind, MeshSource, Object, Scene};
 
 /// An analytic surface in its model space.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -318,10 +313,14 @@ pub fn reference_image_threads(scene: &Scene, threads: usize) -> Result<LinearIm
     Ok(image)
 }
 
-/// [`reference_image_threads`] on as many threads as the machine has cores.
+/// The exact image of `scene` with its built-in meshes replaced by the analytic surfaces they
+/// approximate (unit sphere, torus, square, cube), ray cast in f64 with the same camera, lights
+/// and equation ([`crate::lighting`]), on as many threads as the machine has cores. The result
+/// is linear, with a coverage mask and each pixel's exact `N·V`.
 ///
 /// # Errors
-/// As [`reference_image_threads`].
+/// [`ReportError::Unsupported`] if an object is not a built-in mesh (a model file), or its
+/// transform is singular; [`ReportError::InvalidScene`] if it names a missing material.
 pub fn reference_image(scene: &Scene) -> Result<LinearImage, ReportError> {
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     reference_image_threads(scene, threads)
@@ -348,10 +347,7 @@ fn shade_ray(scene: &Scene, placed: &[Placed], dir: DVec3) -> Option<(DVec3, f64
         .copied()
         .collect();
     let color = shade_clamped(
-        &scene.ambient,
-        &seen,
-        &scene.materials[material].1,
-        scene.shading.specular,
+        &Model::of(scene, &scene.materials[material].1).with_lights(&seen),
         p,
         n,
         eye,
@@ -367,9 +363,9 @@ fn blocked(placed: &[Placed], light: &Light, p: DVec3) -> bool {
     if !light.casts_shadows() {
         return false;
     }
-    let (dir, reach) = match *light {
-        Light::Directional { direction, .. } => (-direction.normalize(), f64::INFINITY),
-        Light::Point { position, .. } | Light::Spot { position, .. } => {
+    let (dir, reach) = match light.kind {
+        LightKind::Directional { direction, .. } => (-direction.normalize(), f64::INFINITY),
+        LightKind::Point { position, .. } | LightKind::Spot { position, .. } => {
             let to = position - p;
             let d = to.length();
             if d < crate::lighting::MIN_LIGHT_DISTANCE {

@@ -6,7 +6,7 @@
 //!
 //! ```
 //! use glam::DVec3;
-//! use shade::report::metrics::{error_figures, LinearImage};
+//! use shade::report::{error_figures, LinearImage};
 //!
 //! let mut reference = LinearImage::new(4, 1, DVec3::ZERO);
 //! let mut actual = reference.clone();
@@ -145,9 +145,9 @@ pub struct ErrorFigures {
     /// `20 log10(1 / rmse)` in dB (infinite for identical images).
     pub psnr: f64,
     /// RMSE over the interior: the pixels covered in both where the reference's `N·V` is at
-    /// least [`INTERIOR_FACING`] (NaN without [`LinearImage::facing`]).
+    /// least `INTERIOR_FACING` (0.5; NaN without [`LinearImage::facing`]).
     pub rmse_interior: f64,
-    /// Pixels covered in both images with a channel error over [`GROSS_ERROR`].
+    /// Pixels covered in both images with a channel error over `GROSS_ERROR` (0.1).
     pub gross_pixels: u64,
     /// Pixels covered in both images.
     pub covered: u64,

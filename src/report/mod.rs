@@ -1,51 +1,51 @@
 //! Error against cost: how far flat, Gouraud and Phong shading are from the exact image, and
-//! what each costs, measured on this machine (`shade report`).
+//! what each costs, measured on this machine (`shade report`; docs/report.md).
 //!
-//! - [`analytic`]: the exact reference, a CPU f64 renderer of the analytic sphere, torus and
-//!   square that the built-in meshes approximate, with the same camera, lights and equation
-//!   ([`crate::lighting`]).
-//! - [`sweep`]: the scenes and the sets of them swept ([`SweepSpec::full`],
-//!   [`SweepSpec::quick`]); [`run_sweep`] runs one into [`Row`]s.
-//! - [`metrics`]: RMSE, max, 99th percentile and PSNR in linear space over the pixels covered in
-//!   both images, silhouette mismatch apart, and how much of a highlight is kept.
-//! - [`timing`]: first-draw time, warm wall time per frame, GPU time from timestamp queries.
-//! - [`analysis`]: Pareto fronts, convergence slopes, the cheapest setting meeting a PSNR
-//!   budget, where Gouraud loses the highlight.
-//! - [`output`] and [`plots`]: the table, `report.csv`, `report.json`, `findings.md` and the
-//!   PNG plots.
-//! - [`texture`]: texture filtering (nearest, bilinear, mipmapped) on a receding checker against
-//!   a 16× supersampled f64 reference: `texture.csv`, `texture.json`.
-//! - [`shadows`]: shadow maps (light kind × resolution × filter) against the exact visibility of
-//!   the analytic reference: `shadows.csv`, `shadows.json`, and [`shadow_plots`]'
-//!   `shadows-error-vs-time.png`.
+//! - [`Measurement`]: the whole report — the modes' sweep ([`SweepSpec`]), texture filtering and
+//!   shadow maps ([`ShadowSpec`]) — measured on a [`Bench`], read back, printed and written.
+//! - [`reference_image`]: the exact reference, a CPU f64 renderer of the analytic sphere,
+//!   torus, square and cube that the built-in meshes approximate, with the same camera, lights
+//!   and equation ([`crate::lighting`]); [`error_figures`] compares an image with it.
+//! - [`run_sweep`]: one sweep alone, into [`Row`]s.
+//!
+//! Inside (private): `sweep` (the scenes swept), `metrics` (RMSE, percentiles, PSNR over the
+//! pixels covered in both images), `timing`, `analysis` (Pareto fronts, convergence slopes, the
+//! cheapest setting meeting a PSNR budget), `tables` and `plots` (the files), `filtering`
+//! (texture filters against a 16× supersampled reference) and `shadows` with `shadow_plots`.
 //!
 //! ```no_run
-//! use shade::report::{analysis, output, plots, run_sweep, sweep::SweepSpec, timing::Bench};
+//! use shade::report::{Bench, Measurement, ShadowSpec, SweepSpec, PSNR_BUDGET};
 //!
 //! let gpu = shade::HeadlessGpu::with_timestamps()?;
 //! let bench = Bench::new(&gpu)?;
-//! let rows = run_sweep(&SweepSpec::quick(), &bench, &mut |_| {})?;
-//! let findings = analysis::Findings::new(&rows, analysis::PSNR_BUDGET);
-//! let dir = std::path::Path::new("report");
-//! output::write_files(dir, &rows, &findings, bench.adapter())?;
-//! plots::draw_all(dir, &rows, &findings)?;
+//! let report = Measurement::measure(&SweepSpec::quick(), &ShadowSpec::quick(), &bench, &mut |_| {})?;
+//! print!("{}", report.text(PSNR_BUDGET, false));
+//! report.write(std::path::Path::new("report"), PSNR_BUDGET)?;
 //! # Ok::<(), shade::report::ReportError>(())
 //! ```
 
-pub mod analysis;
-pub mod analytic;
-pub mod metrics;
-pub mod output;
-pub mod plots;
+mod analysis;
+mod analytic;
+mod filtering;
+mod measurement;
+mod metrics;
+mod plots;
 mod runner;
-pub mod shadow_plots;
-pub mod shadows;
-pub mod sweep;
-pub mod texture;
-pub mod timing;
+mod shadow_plots;
+mod shadows;
+mod sweep;
+mod tables;
+mod timing;
 
+pub use analysis::{least_squares, PSNR_BUDGET};
+pub use analytic::reference_image;
+pub use filtering::TextureRow;
+pub use measurement::{Measurement, Step, TEXTURE_SIZE};
+pub use metrics::{error_figures, ErrorFigures, LinearImage};
 pub use runner::{run_sweep, Progress, Row};
+pub use shadows::{ShadowRow, ShadowSpec};
 pub use sweep::SweepSpec;
+pub use timing::{shadow_pass_pair, Bench};
 
 use crate::RenderError;
 
@@ -85,3 +85,8 @@ pub enum ReportError {
         message: String,
     },
 }
+
+#[cfg(test)]
+mod shadows_tests;
+#[cfg(test)]
+mod tests;

@@ -5,7 +5,6 @@
 //! its licence), through plotters' `ab_glyph` feature: no system fonts or fontconfig needed.
 
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -24,18 +23,15 @@ const MODES: [(&str, RGBColor); 3] = [
     ("phong", RGBColor(44, 160, 44)),
 ];
 
+/// Registers the built-in font with plotters (its registry is plotters' own; registering again
+/// replaces the entry with the same font, so no once-flag of ours is needed).
 pub(super) fn register_font() -> Result<(), ReportError> {
-    static REGISTER: Once = Once::new();
-    let mut result = Ok(());
-    REGISTER.call_once(|| {
-        result = plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT).map_err(|_| {
-            ReportError::Plot {
-                name: "font".into(),
-                message: "the built-in font does not parse".into(),
-            }
-        });
-    });
-    result
+    plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT).map_err(|_| {
+        ReportError::Plot {
+            name: "font".into(),
+            message: "the built-in font does not parse".into(),
+        }
+    })
 }
 
 pub(super) fn plot_error(name: &str, e: impl std::fmt::Display) -> ReportError {

@@ -22,8 +22,8 @@ use super::sweep::{BACKGROUND, BACKGROUND_BYTES};
 use super::timing::Bench;
 use super::ReportError;
 use crate::scene::{
-    Ambient, Attenuation, BuiltinMesh, Encoding, Light, Material, MeshSource, Object, Scene,
-    ShadingMode, ShadowFilter, ShadowSettings, Transform,
+    Ambient, BuiltinMesh, Encoding, Light, Material, MeshSource, Object, Scene, ShadingMode,
+    ShadowFilter, ShadowSettings, Transform,
 };
 
 /// A pixel is wrong when a channel is further than this from the exact value: 2/255, the
@@ -154,29 +154,23 @@ pub fn filter_name(filter: ShadowFilter) -> String {
 pub fn light(kind: &str, shadows: bool) -> Light {
     let (color, intensity) = (DVec3::ONE, 0.8);
     match kind {
-        "spot" => Light::Spot {
-            position: DVec3::new(2.0, 5.0, 2.0),
-            direction: DVec3::new(-2.3, -5.0, -2.3).normalize(),
-            cone_deg: 35.0,
-            inner_cone_deg: 30.0,
-            color,
-            intensity,
-            attenuation: Attenuation::NONE,
-            shadows,
-        },
-        "point" => Light::Point {
-            position: DVec3::new(1.5, 3.5, 1.5),
-            color,
-            intensity,
-            attenuation: Attenuation::NONE,
-            shadows,
-        },
-        "directional" => Light::Directional {
-            direction: DVec3::new(-0.4, -1.0, -0.3).normalize(),
-            color,
-            intensity,
-            shadows,
-        },
+        "spot" => Light::spot(
+            DVec3::new(2.0, 5.0, 2.0),
+            DVec3::new(-2.3, -5.0, -2.3).normalize(),
+            35.0,
+        )
+        .inner_cone(30.0)
+        .color(color)
+        .intensity(intensity)
+        .shadowed(shadows),
+        "point" => Light::point(DVec3::new(1.5, 3.5, 1.5))
+            .color(color)
+            .intensity(intensity)
+            .shadowed(shadows),
+        "directional" => Light::directional(DVec3::new(-0.4, -1.0, -0.3).normalize())
+            .color(color)
+            .intensity(intensity)
+            .shadowed(shadows),
         other => panic!("no light kind {other}"),
     }
 }
@@ -471,7 +465,7 @@ pub fn csv(rows: &[ShadowRow]) -> String {
 /// # Errors
 /// [`ReportError::Io`] naming the file.
 pub fn write_files(dir: &std::path::Path, rows: &[ShadowRow]) -> Result<(), ReportError> {
-    super::output::write_rows(dir, "shadows", &csv(rows), rows)
+    super::tables::write_rows(dir, "shadows", &csv(rows), rows)
 }
 
 /// The wrongly shadowed budget of [`finding`]: one pixel in a thousand.

@@ -1,22 +1,11 @@
 //! What the report measures: the scenes (surface, tessellation, shading mode, light setup,
 //! material) and the sets of them that `shade report` and `shade report --quick` sweep.
-//!
-//! ```
-//! use shade::report::sweep::{Case, LightSetup, SweepSpec};
-//! use shade::scene::{BuiltinMesh, ShadingMode, SpecularForm};
-//!
-//! let quick = SweepSpec::quick();
-//! assert!(quick.row_count() < SweepSpec::full().row_count());
-//! let case = Case { lights: LightSetup::Grazing, specular: Some((SpecularForm::Phong, 32.0)) };
-//! let scene = shade::report::sweep::scene(BuiltinMesh::Torus, 48, ShadingMode::Gouraud, &case, 64, 64);
-//! assert_eq!(scene.lights.len(), 1);
-//! ```
 
 use glam::DVec3;
 
 use crate::scene::{
-    Ambient, Attenuation, BuiltinMesh, Encoding, Light, Material, MeshSource, Object, Scene,
-    ShadingMode, SpecularForm, Transform,
+    Ambient, Attenuation, BuiltinMesh, Encoding, Light, LightKind, Material, MeshSource, Object,
+    Scene, ShadingMode, SpecularForm, Transform,
 };
 
 /// The background of every report render: magenta, which no surface of these scenes can show
@@ -72,53 +61,35 @@ impl LightSetup {
     #[must_use]
     pub fn lights(self) -> Vec<Light> {
         match self {
-            LightSetup::Directional => vec![Light::Directional {
-                shadows: false,
-                direction: DVec3::new(1.0, -1.0, -1.0).normalize(),
-                color: DVec3::ONE,
-                intensity: 1.0,
-            }],
+            LightSetup::Directional => {
+                vec![Light::directional(DVec3::new(1.0, -1.0, -1.0).normalize())]
+            }
             LightSetup::PointSpot => vec![
-                Light::Point {
-                    shadows: false,
-                    position: DVec3::new(2.5, 2.0, 3.0),
-                    color: DVec3::ONE,
-                    intensity: 1.4,
-                    attenuation: Attenuation {
+                Light::point(DVec3::new(2.5, 2.0, 3.0))
+                    .intensity(1.4)
+                    .attenuated_by(Attenuation {
                         constant: 1.0,
                         linear: 0.02,
                         quadratic: 0.01,
-                    },
-                },
-                Light::Spot {
-                    shadows: false,
-                    position: DVec3::new(-2.0, 1.0, 3.0),
-                    direction: DVec3::new(2.0, -1.0, -3.0).normalize(),
-                    cone_deg: 14.0,
-                    inner_cone_deg: 9.0,
-                    color: DVec3::ONE,
-                    intensity: 1.0,
-                    attenuation: Attenuation {
-                        constant: 1.0,
-                        linear: 0.0,
-                        quadratic: 0.02,
-                    },
-                },
+                    }),
+                Light::spot(
+                    DVec3::new(-2.0, 1.0, 3.0),
+                    DVec3::new(2.0, -1.0, -3.0).normalize(),
+                    14.0,
+                )
+                .inner_cone(9.0)
+                .attenuated_by(Attenuation {
+                    constant: 1.0,
+                    linear: 0.0,
+                    quadratic: 0.02,
+                }),
             ],
-            LightSetup::Headlight => vec![Light::Directional {
-                shadows: false,
-                direction: DVec3::NEG_Z,
-                color: DVec3::ONE,
-                intensity: 1.0,
-            }],
+            LightSetup::Headlight => vec![Light::directional(DVec3::NEG_Z)],
             LightSetup::Grazing => {
                 let a = 80f64.to_radians();
-                vec![Light::Directional {
-                    shadows: false,
-                    direction: -DVec3::new(a.sin(), 0.15, a.cos()).normalize(),
-                    color: DVec3::ONE,
-                    intensity: 1.0,
-                }]
+                vec![Light::directional(
+                    -DVec3::new(a.sin(), 0.15, a.cos()).normalize(),
+                )]
             }
         }
     }
@@ -207,7 +178,7 @@ impl Pass {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepSpec {
     /// The blocks, run in order.
-    pub passes: Vec<Pass>,
+    pub(crate) passes: Vec<Pass>,
     /// Timed frames per row (after one untimed frame).
     pub warm_frames: u32,
 }
@@ -363,8 +334,8 @@ pub fn scene(
 /// directional setup's light and the view direction at the centre, so that the highlight of the
 /// precision probe sits in the middle of the square.
 fn plane_rotation() -> DVec3 {
-    let light = match LightSetup::Directional.lights()[0] {
-        Light::Directional { direction, .. } => -direction,
+    let light = match LightSetup::Directional.lights()[0].kind {
+        LightKind::Directional { direction, .. } => -direction,
         _ => DVec3::Y,
     };
     let h = (light + DVec3::Z).normalize();
@@ -385,5 +356,22 @@ fn placement(surface: BuiltinMesh) -> Transform {
         rotate_deg,
         scale: DVec3::splat(scale),
         ..Transform::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_quick_sweep_is_a_subset_and_a_case_makes_its_scene() {
+        let quick = SweepSpec::quick();
+        assert!(quick.row_count() < SweepSpec::full().row_count());
+        let case = Case {
+            lights: LightSetup::Grazing,
+            specular: Some((SpecularForm::Phong, 32.0)),
+        };
+        let scene = scene(BuiltinMesh::Torus, 48, ShadingMode::Gouraud, &case, 64, 64);
+        assert_eq!(scene.lights.len(), 1);
     }
 }

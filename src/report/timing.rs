@@ -97,7 +97,7 @@ impl Bench {
     ///
     /// # Errors
     /// Any [`RenderError`], as [`ReportError::Render`].
-    pub fn prepare(&self, scene: &Scene) -> Result<Prepared, ReportError> {
+    pub(crate) fn prepare(&self, scene: &Scene) -> Result<Prepared, ReportError> {
         let (device, queue) = (&self.device, &self.queue);
         let start = Instant::now();
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -124,14 +124,14 @@ impl Bench {
 
     /// Writes `scene`'s camera, lights and materials into `prepared` (the scene it was prepared
     /// from, those changed), draws one untimed frame, then `frames` timed ones (at most 2 when
-    /// the untimed frame took over [`LONG_FRAME_MS`]). Times are the best of the timed frames:
+    /// the untimed frame took over `LONG_FRAME_MS`). Times are the best of the timed frames:
     /// the machine may be busy with other work, which only ever adds time. `None` when `scene`
     /// needs other pipelines or meshes than `prepared` has: their cost belongs to a first frame,
     /// so prepare it afresh ([`Bench::prepare`]).
     ///
     /// # Errors
     /// Any [`RenderError`], as [`ReportError::Render`].
-    pub fn measure(
+    pub(crate) fn measure(
         &self,
         prepared: &mut Prepared,
         scene: &Scene,
@@ -166,7 +166,7 @@ impl Bench {
     /// # Errors
     /// Any [`RenderError`], as [`ReportError::Render`]; [`ReportError::InvalidScene`] if the
     /// maps were not drawn again on a moved frame, or were on a repeated one.
-    pub fn measure_redrawn(
+    pub(crate) fn measure_redrawn(
         &self,
         prepared: &mut Prepared,
         scene: &Scene,

@@ -9,6 +9,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::error::{invalid_at, line_column, with_suggestion};
+use super::file_reader::FileReader;
 use super::values::{
     Color, ConeAngle, Direction, FieldOfView, ImageSize, NonNegative, Positive, Scale, Segments,
     Vec3,
@@ -204,24 +205,10 @@ pub(crate) fn parse_scene_within(
             with_suggestion(e.message().trim()),
         )
     })?;
-    Builder { text, path, root }.scene(file)
+    FileReader { text, path, root }.scene(file)
 }
 
-pub(super) struct Builder<'a> {
-    pub(super) text: &'a str,
-    pub(super) path: &'a Path,
-    pub(super) root: Option<&'a Path>,
-}
-
-impl Builder<'_> {
-    pub(super) fn err<T>(
-        &self,
-        span: std::ops::Range<usize>,
-        msg: impl Into<String>,
-    ) -> Result<T, SceneError> {
-        Err(invalid_at(self.path, self.text, span, msg))
-    }
-
+impl FileReader<'_> {
     fn scene(&self, f: SceneFile) -> Result<Scene, SceneError> {
         let image = image(&f.image);
         let camera = match &f.camera {
@@ -343,13 +330,11 @@ impl Builder<'_> {
                     f.inner_cone_deg.as_ref().map(Spanned::span),
                     "point",
                 )?;
-                Ok(Light::Point {
-                    shadows: f.shadows.unwrap_or(false),
-                    position: require_pos()?,
-                    color,
-                    intensity,
-                    attenuation,
-                })
+                Ok(Light::point(require_pos()?)
+                    .color(color)
+                    .intensity(intensity)
+                    .attenuated_by(attenuation)
+                    .shadowed(f.shadows.unwrap_or(false)))
             }
             LightKind::Spot => {
                 let cone_deg = f.cone_deg.as_ref().map_or(30.0, |c| c.get_ref().0);
@@ -363,16 +348,12 @@ impl Builder<'_> {
                     Some(i) => i.get_ref().0,
                     None => cone_deg,
                 };
-                Ok(Light::Spot {
-                    shadows: f.shadows.unwrap_or(false),
-                    position: require_pos()?,
-                    direction: require_dir()?,
-                    cone_deg,
-                    inner_cone_deg,
-                    color,
-                    intensity,
-                    attenuation,
-                })
+                Ok(Light::spot(require_pos()?, require_dir()?, cone_deg)
+                    .inner_cone(inner_cone_deg)
+                    .color(color)
+                    .intensity(intensity)
+                    .attenuated_by(attenuation)
+                    .shadowed(f.shadows.unwrap_or(false)))
             }
             LightKind::Directional => {
                 forbid(
@@ -395,12 +376,10 @@ impl Builder<'_> {
                     f.inner_cone_deg.as_ref().map(Spanned::span),
                     "directional",
                 )?;
-                Ok(Light::Directional {
-                    shadows: f.shadows.unwrap_or(false),
-                    direction: require_dir()?,
-                    color,
-                    intensity,
-                })
+                Ok(Light::directional(require_dir()?)
+                    .color(color)
+                    .intensity(intensity)
+                    .shadowed(f.shadows.unwrap_or(false)))
             }
         }
     }

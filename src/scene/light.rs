@@ -69,23 +69,36 @@ impl Default for Ambient {
     }
 }
 
-/// A light source with a position or a direction. Its intensity per channel is
-/// `I_p = color * intensity`.
+/// A light source with a position or a direction: what every light has (its colour,
+/// intensity and whether it casts shadows) beside what its [`LightKind`] adds. Its intensity per
+/// channel is `I_p = color * intensity`.
+///
+/// Made with [`Light::point`], [`Light::spot`] or [`Light::directional`] and the chained setters
+/// ([`Light::color`], [`Light::intensity`], …); the fields are public to read and change.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Light {
+pub struct Light {
+    /// RGB colour.
+    pub color: DVec3,
+    /// Scalar intensity.
+    pub intensity: f64,
+    /// Whether surfaces between the light and a point block its direct term (a shadow map;
+    /// `[[light]] shadows` in scene files). Default false.
+    pub shadows: bool,
+    /// Where the light is and how it spreads.
+    pub kind: LightKind,
+}
+
+/// What kind of light a [`Light`] is, with the fields of that kind.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LightKind {
     /// Emits equally in all directions from a point.
     Point {
         /// Position in world space.
         position: DVec3,
-        /// RGB colour.
-        color: DVec3,
-        /// Scalar intensity.
-        intensity: f64,
         /// Distance attenuation.
         attenuation: Attenuation,
-        /// Whether surfaces between the light and a point block its direct term (a shadow map;
-        /// `[[light]] shadows` in scene files). Default false.
-        shadows: bool,
     },
     /// A cone of light with its apex at `position`.
     Spot {
@@ -98,73 +111,78 @@ pub enum Light {
         /// Half-aperture of the fully lit core, `<= cone_deg`. Between the two the light falls off
         /// smoothly (a smoothstep in the cosine); equal to `cone_deg` gives a hard edge.
         inner_cone_deg: f64,
-        /// RGB colour.
-        color: DVec3,
-        /// Scalar intensity.
-        intensity: f64,
         /// Distance attenuation.
         attenuation: Attenuation,
-        /// Whether surfaces between the light and a point block its direct term (a shadow map;
-        /// `[[light]] shadows` in scene files). Default false.
-        shadows: bool,
     },
     /// A light at infinity: parallel rays, never attenuated.
     Directional {
         /// Unit direction the light travels in.
         direction: DVec3,
-        /// RGB colour.
-        color: DVec3,
-        /// Scalar intensity.
-        intensity: f64,
-        /// Whether surfaces between the light and a point block its direct term (a shadow map).
-        /// Default false.
-        shadows: bool,
     },
 }
 
 impl Light {
+    /// A white light of intensity 1 of `kind`, casting no shadows.
+    #[must_use]
+    pub fn new(kind: LightKind) -> Self {
+        Self {
+            color: DVec3::ONE,
+            intensity: 1.0,
+            shadows: false,
+            kind,
+        }
+    }
+
     /// `I_p = color * intensity` per channel.
     #[must_use]
     pub fn radiance(&self) -> DVec3 {
-        match *self {
-            Light::Point {
-                color, intensity, ..
-            }
-            | Light::Spot {
-                color, intensity, ..
-            }
-            | Light::Directional {
-                color, intensity, ..
-            } => color * intensity,
-        }
+        self.color * self.intensity
     }
 
     /// The light's attenuation; directional lights have none.
     #[must_use]
     pub fn attenuation(&self) -> Attenuation {
-        match *self {
-            Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } => attenuation,
-            Light::Directional { .. } => Attenuation::NONE,
+        match self.kind {
+            LightKind::Point { attenuation, .. } | LightKind::Spot { attenuation, .. } => {
+                attenuation
+            }
+            LightKind::Directional { .. } => Attenuation::NONE,
+        }
+    }
+
+    /// The light's position; `None` for a directional light.
+    #[must_use]
+    pub fn position(&self) -> Option<DVec3> {
+        match self.kind {
+            LightKind::Point { position, .. } | LightKind::Spot { position, .. } => Some(position),
+            LightKind::Directional { .. } => None,
+        }
+    }
+
+    /// The way the light travels; `None` for a point light.
+    #[must_use]
+    pub fn direction(&self) -> Option<DVec3> {
+        match self.kind {
+            LightKind::Spot { direction, .. } | LightKind::Directional { direction } => {
+                Some(direction)
+            }
+            LightKind::Point { .. } => None,
         }
     }
 
     /// Whether the light casts shadows.
     #[must_use]
     pub fn casts_shadows(&self) -> bool {
-        match *self {
-            Light::Point { shadows, .. }
-            | Light::Spot { shadows, .. }
-            | Light::Directional { shadows, .. } => shadows,
-        }
+        self.shadows
     }
 
     /// A short name of the kind: "point", "spot" or "directional".
     #[must_use]
     pub fn kind_name(&self) -> &'static str {
-        match self {
-            Light::Point { .. } => "point",
-            Light::Spot { .. } => "spot",
-            Light::Directional { .. } => "directional",
+        match self.kind {
+            LightKind::Point { .. } => "point",
+            LightKind::Spot { .. } => "spot",
+            LightKind::Directional { .. } => "directional",
         }
     }
 }

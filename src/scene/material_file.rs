@@ -9,7 +9,7 @@ use std::sync::Arc;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::file::Builder;
+use super::file_reader::FileReader;
 use super::values::{Coefficient, NonNegative};
 use super::{dvec3, Maps, Material, SceneError};
 use crate::texture::{ColorSpace, Filter, Sampler, TextureMap, UvTransform, Wrap};
@@ -55,7 +55,7 @@ enum FilterName {
     Nearest,
 }
 
-impl Builder<'_> {
+impl FileReader<'_> {
     /// The material `name` of `f`; its maps are read and appended to `textures` (a file named
     /// twice is read once). A map that cannot be read is a warning naming the file and the
     /// material, and its factor is used alone; one outside the root is an error.

@@ -3,18 +3,21 @@
 //! Everything here is in world space and f64; the GPU side converts to f32 camera-relative
 //! values in one place (`gpu::uniforms`).
 
-mod build;
 mod camera;
+mod setters;
 // The scene-file readers' helpers (spans, suggestions, checked values) go unused without them.
 #[cfg_attr(not(feature = "scene-files"), allow(dead_code))]
 mod error;
 #[cfg(feature = "scene-files")]
 mod file;
+#[cfg(feature = "scene-files")]
+mod file_reader;
 mod light;
 mod material;
 #[cfg(feature = "scene-files")]
 mod material_file;
 mod object;
+mod ranges;
 #[cfg(feature = "scene-files")]
 mod shadow_file;
 mod shadows;
@@ -35,16 +38,15 @@ pub use file::{parse_scene, DEMO_SCENE};
 
 /// The name of a scene's material 0, the one objects without a material of their own use.
 pub const DEFAULT_MATERIAL: &str = "default";
-pub use light::{Ambient, Attenuation, Light};
+pub use light::{Ambient, Attenuation, Light, LightKind};
 pub use material::{Maps, Material};
 pub use object::{cofactor_normal_matrix, BuiltinMesh, MeshSource, Object, SharedMesh, Transform};
-pub use shadows::{
-    ShadowFilter, ShadowSettings, MAX_PCF_KERNEL, MAX_SHADOW_BIAS, MAX_SHADOW_RESOLUTION,
-    MIN_SHADOW_RESOLUTION,
-};
-pub use values::MAX_IMAGE_SIDE;
+pub use ranges::MAX_IMAGE_SIDE;
+pub use ranges::{MAX_PCF_KERNEL, MAX_SHADOW_BIAS, MAX_SHADOW_RESOLUTION, MIN_SHADOW_RESOLUTION};
+pub use shadows::{ShadowFilter, ShadowSettings};
 
 /// How a mesh is shaded.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ShadingMode {
     /// The model is evaluated once per polygon (at its centroid, with its plane's normal).
@@ -78,6 +80,7 @@ impl ShadingMode {
 }
 
 /// The form of the specular term.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum SpecularForm {
     /// Phong: `(R·V)^n` with R the reflection of L about N.
@@ -108,6 +111,7 @@ impl SpecularForm {
 }
 
 /// How colour values are stored in the output image.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Encoding {
     /// The sRGB transfer curve (what image viewers expect).
@@ -118,6 +122,7 @@ pub enum Encoding {
 }
 
 /// How lit values above 1 are brought into the output range, before encoding.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum ToneMap {
     /// Clamp each channel to [0, 1] (the model's rule).
@@ -142,6 +147,7 @@ impl ToneMap {
 }
 
 /// The output image.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImageSettings {
     /// Width in pixels.
@@ -169,6 +175,7 @@ impl Default for ImageSettings {
 }
 
 /// Scene-wide shading choices.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Shading {
     /// Mode of objects that do not choose their own.
@@ -183,6 +190,7 @@ pub struct Shading {
 }
 
 /// How a triangle's vertex values are interpolated across its pixels.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Interpolation {
     /// Perspective-correct, as GPUs do by default: linear over the surface in 3-D.

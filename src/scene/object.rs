@@ -8,6 +8,7 @@ use super::ShadingMode;
 pub use crate::mesh::BuiltinMesh;
 
 /// Where an object's mesh comes from.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum MeshSource {
     /// A built-in shape with its tessellation.

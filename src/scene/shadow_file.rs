@@ -1,12 +1,11 @@
 //! The `[shadows]` table of scene files (see [`super::ShadowSettings`]).
 
-use serde::de::Deserializer;
+use serde::de::{self, Deserializer};
 use serde::Deserialize;
 
-use super::shadows::{
-    ShadowFilter, ShadowSettings, MAX_PCF_KERNEL, MAX_SHADOW_BIAS, MAX_SHADOW_RESOLUTION,
-};
-use super::values::{checked_f64, checked_u32, Positive};
+use super::ranges;
+use super::shadows::{ShadowFilter, ShadowSettings};
+use super::values::{bounded, Positive};
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -25,32 +24,15 @@ enum FilterName {
     Pcf,
 }
 
-struct Resolution(u32);
-struct Kernel(u32);
-struct Bias(f64);
-
-impl<'de> Deserialize<'de> for Resolution {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let rule = format!("must be an integer in 1..={MAX_SHADOW_RESOLUTION}");
-        let ok = |v| (1..=i64::from(MAX_SHADOW_RESOLUTION)).contains(&v);
-        checked_u32(d, ok, &rule).map(Resolution)
-    }
-}
-
-impl<'de> Deserialize<'de> for Kernel {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let rule = format!("must be an odd integer in 1..={MAX_PCF_KERNEL}");
-        let ok = |v| (1..=i64::from(MAX_PCF_KERNEL)).contains(&v) && v % 2 == 1;
-        checked_u32(d, ok, &rule).map(Kernel)
-    }
-}
-
-impl<'de> Deserialize<'de> for Bias {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let rule = format!("must be a number in 0..={MAX_SHADOW_BIAS} (texels)");
-        checked_f64(d, |v| (0.0..=MAX_SHADOW_BIAS).contains(&v), &rule).map(Bias)
-    }
-}
+bounded!(
+    /// Texels per side of a shadow map.
+    Resolution(u32), ranges::SHADOW_RESOLUTION);
+bounded!(
+    /// The side of a PCF kernel: odd.
+    Kernel(u32), ranges::PCF_KERNEL);
+bounded!(
+    /// The depth bias in texels.
+    Bias(f64), ranges::SHADOW_BIAS);
 
 impl ShadowsFile {
     /// The settings, defaults filled in. `filter = "hard"` with a `kernel` other than 1 is an

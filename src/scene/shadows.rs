@@ -7,23 +7,14 @@
 
 use super::SceneError;
 
-/// The smallest accepted map resolution.
-pub const MIN_SHADOW_RESOLUTION: u32 = 1;
-/// The largest accepted map resolution; the device's largest 2-D texture may bound it further
-/// (the renderer then uses that, [`crate::RenderError`] is never raised for it).
-pub const MAX_SHADOW_RESOLUTION: u32 = 16384;
-/// The widest percentage-closer filter kernel (texels per side).
-pub const MAX_PCF_KERNEL: u32 = 9;
-/// The largest accepted bias, in texels.
-pub const MAX_SHADOW_BIAS: f64 = 16.0;
-
 /// How a shadow map is sampled.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ShadowFilter {
     /// One depth comparison: visibility is 0 or 1, with texel-sized stair steps at the edge.
     Hard,
     /// Percentage-closer filtering over the `kernel × kernel` texels around the point, weighted
-    /// by a tent (`(kernel − 1)²` bilinear comparisons; `kernel` odd, 3..=[`MAX_PCF_KERNEL`]):
+    /// by a tent (`(kernel − 1)²` bilinear comparisons; `kernel` odd, 3..=[`MAX_PCF_KERNEL`](super::MAX_PCF_KERNEL)):
     /// soft edges about `kernel` texels wide.
     Pcf {
         /// Texels per side.
@@ -78,6 +69,7 @@ impl ShadowFilter {
 /// the point `(r + 0.5) t / cos θ` nearer the light (docs/shadows.md). `bias` (default 1)
 /// covers depth quantisation and curved surfaces; the price is that shadows start up to
 /// `(r + 0.5 + bias)` texels from a contact (peter-panning, measured in tests/shadows.rs).
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShadowSettings {
     /// Texels per side of each map, `1..=16384` (default 1024).
@@ -111,42 +103,22 @@ impl ShadowSettings {
     /// # Errors
     /// [`SceneError::Value`] naming the key and the allowed range.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let bad = |key: &str, message: String| {
-            Err(SceneError::Value {
+        use super::ranges::{PCF_KERNEL, POSITIVE, SHADOW_BIAS, SHADOW_RESOLUTION};
+        let at = |key: &'static str| {
+            move |message| SceneError::Value {
                 key: key.into(),
                 message,
-            })
+            }
         };
-        if !(MIN_SHADOW_RESOLUTION..=MAX_SHADOW_RESOLUTION).contains(&self.resolution) {
-            return bad(
-                "shadows.resolution",
-                format!(
-                    "{} is out of range: must be an integer in 1..={MAX_SHADOW_RESOLUTION}",
-                    self.resolution
-                ),
-            );
-        }
-        let k = self.filter.kernel();
-        if k == 0 || k > MAX_PCF_KERNEL || k.is_multiple_of(2) {
-            return bad(
-                "shadows.kernel",
-                format!("{k} is out of range: must be an odd integer in 1..={MAX_PCF_KERNEL}"),
-            );
-        }
-        if !(self.bias.is_finite() && (0.0..=MAX_SHADOW_BIAS).contains(&self.bias)) {
-            return bad(
-                "shadows.bias",
-                format!(
-                    "{} is out of range: must be a number in 0..={MAX_SHADOW_BIAS} (texels)",
-                    self.bias
-                ),
-            );
-        }
-        if let Some(d) = self.distance.filter(|d| !(d.is_finite() && *d > 0.0)) {
-            return bad(
-                "shadows.distance",
-                format!("{d} is out of range: must be a finite number > 0"),
-            );
+        SHADOW_RESOLUTION
+            .check(i64::from(self.resolution))
+            .map_err(at("shadows.resolution"))?;
+        PCF_KERNEL
+            .check(i64::from(self.filter.kernel()))
+            .map_err(at("shadows.kernel"))?;
+        SHADOW_BIAS.check(self.bias).map_err(at("shadows.bias"))?;
+        if let Some(d) = self.distance {
+            POSITIVE.check(d).map_err(at("shadows.distance"))?;
         }
         Ok(())
     }

@@ -120,15 +120,18 @@ fn builders_set_what_they_name() {
     assert!(Light::point(DVec3::ZERO).shadowed(true).casts_shadows());
     assert!(Light::directional(-DVec3::Y).shadowed(true).casts_shadows());
     assert!(!Light::directional(-DVec3::Y).casts_shadows());
-    let Light::Spot {
-        position,
-        direction,
-        cone_deg,
-        inner_cone_deg,
+    let Light {
         color,
         intensity,
-        attenuation,
         shadows: true,
+        kind:
+            LightKind::Spot {
+                position,
+                direction,
+                cone_deg,
+                inner_cone_deg,
+                attenuation,
+            },
     } = spot
     else {
         panic!("a spot")

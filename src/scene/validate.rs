@@ -4,8 +4,11 @@
 
 use glam::DVec3;
 
-use super::values::{MAX_IMAGE_SIDE, MAX_SEGMENTS};
-use super::{Light, MeshSource, Scene, SceneError};
+use super::ranges::{
+    Range, ATTENUATION, COEFFICIENT, COLOR, CONE_ANGLE, DIRECTION_RULE, FIELD_OF_VIEW, FINITE,
+    IMAGE_SIDE, NON_NEGATIVE, POSITIVE, SEGMENTS,
+};
+use super::{Light, LightKind, MeshSource, Scene, SceneError};
 
 /// The first rule a value breaks.
 type Checked = Result<(), SceneError>;
@@ -17,43 +20,23 @@ fn bad(key: impl Into<String>, message: impl Into<String>) -> SceneError {
     }
 }
 
-fn number(key: &str, v: f64, ok: fn(f64) -> bool, rule: &str) -> Checked {
-    if v.is_finite() && ok(v) {
-        Ok(())
-    } else {
-        Err(bad(key, format!("{v} is out of range: {rule}")))
-    }
+fn number(key: &str, v: f64, range: Range) -> Checked {
+    range.check(v).map(|_| ()).map_err(|m| bad(key, m))
 }
 
-fn vector(key: &str, v: DVec3, ok: fn(f64) -> bool, rule: &str) -> Checked {
+fn vector(key: &str, v: DVec3, range: Range) -> Checked {
     for c in v.to_array() {
-        if !(c.is_finite() && ok(c)) {
-            return Err(bad(key, format!("{c} is out of range: {rule}")));
-        }
+        number(key, c, range)?;
     }
     Ok(())
 }
 
-const FINITE: &str = "each component must be a finite number";
-const COLOR: &str = "each channel must be >= 0";
-const COEFFICIENT: &str = "each channel must be in 0..1";
-const NON_NEGATIVE: &str = "must be a finite number >= 0";
-const CONE: &str = "must be in [0, 180] degrees";
-
-fn any(_: f64) -> bool {
-    true
-}
-
-fn non_negative(v: f64) -> bool {
-    v >= 0.0
-}
-
 fn direction(key: &str, v: DVec3) -> Checked {
-    vector(key, v, any, FINITE)?;
+    vector(key, v, FINITE)?;
     if v.length_squared() > 0.0 && v.length_squared().is_finite() {
         Ok(())
     } else {
-        Err(bad(key, "a direction must have a non-zero, finite length"))
+        Err(bad(key, DIRECTION_RULE))
     }
 }
 
@@ -79,24 +62,18 @@ impl Scene {
     pub fn validate(&self) -> Result<(), SceneError> {
         self.validate_image()?;
         self.validate_camera()?;
-        vector("ambient.color", self.ambient.color, non_negative, COLOR)?;
-        number(
-            "ambient.intensity",
-            self.ambient.intensity,
-            non_negative,
-            NON_NEGATIVE,
-        )?;
+        vector("ambient.color", self.ambient.color, COLOR)?;
+        number("ambient.intensity", self.ambient.intensity, NON_NEGATIVE)?;
         for (i, light) in self.lights.iter().enumerate() {
             validate_light(i, light)?;
         }
         self.shadows.validate()?;
         for (name, m) in &self.materials {
             let key = |field: &str| format!("material.{name}.{field}");
-            let unit = |v: f64| (0.0..=1.0).contains(&v);
-            vector(&key("ka"), m.ka, unit, COEFFICIENT)?;
-            vector(&key("kd"), m.kd, unit, COEFFICIENT)?;
-            vector(&key("ks"), m.ks, unit, COEFFICIENT)?;
-            number(&key("n"), m.n, non_negative, NON_NEGATIVE)?;
+            vector(&key("ka"), m.ka, COEFFICIENT)?;
+            vector(&key("kd"), m.kd, COEFFICIENT)?;
+            vector(&key("ks"), m.ks, COEFFICIENT)?;
+            number(&key("n"), m.n, NON_NEGATIVE)?;
             for (slot, map) in ["ka_map", "kd_map", "ks_map"].iter().zip(m.maps.slots()) {
                 if let Some(t) = map.filter(|&t| t >= self.textures.len()) {
                     return Err(bad(
@@ -118,12 +95,7 @@ impl Scene {
                     "offset and scale must be finite, within ±1e6",
                 ));
             }
-            number(
-                &key("transform.rotation"),
-                t.transform.rotation,
-                any,
-                FINITE,
-            )?;
+            number(&key("transform.rotation"), t.transform.rotation, FINITE)?;
         }
         for (i, o) in self.objects.iter().enumerate() {
             let key = |field: &str| format!("object[{i}].{field}");
@@ -138,18 +110,13 @@ impl Scene {
                 ));
             }
             if let MeshSource::Builtin { segments, .. } = o.mesh {
-                if !(1..=MAX_SEGMENTS).contains(&segments) {
-                    return Err(bad(
-                        key("segments"),
-                        format!(
-                            "{segments} is out of range: must be an integer in 1..={MAX_SEGMENTS}"
-                        ),
-                    ));
-                }
+                SEGMENTS
+                    .check(i64::from(segments))
+                    .map_err(|m| bad(key("segments"), m))?;
             }
-            vector(&key("translate"), o.transform.translate, any, FINITE)?;
-            vector(&key("rotate_deg"), o.transform.rotate_deg, any, FINITE)?;
-            vector(&key("scale"), o.transform.scale, any, FINITE)?;
+            vector(&key("translate"), o.transform.translate, FINITE)?;
+            vector(&key("rotate_deg"), o.transform.rotate_deg, FINITE)?;
+            vector(&key("scale"), o.transform.scale, FINITE)?;
         }
         Ok(())
     }
@@ -159,44 +126,19 @@ impl Scene {
             ("image.width", self.image.width),
             ("image.height", self.image.height),
         ] {
-            if !(1..=MAX_IMAGE_SIDE).contains(&v) {
-                return Err(bad(
-                    key,
-                    format!("{v} is out of range: must be an integer in 1..={MAX_IMAGE_SIDE}"),
-                ));
-            }
+            IMAGE_SIDE.check(i64::from(v)).map_err(|m| bad(key, m))?;
         }
-        vector(
-            "image.background",
-            self.image.background,
-            non_negative,
-            COLOR,
-        )
+        vector("image.background", self.image.background, COLOR)
     }
 
     fn validate_camera(&self) -> Checked {
         let c = &self.camera;
-        vector("camera.eye", c.eye, any, FINITE)?;
-        vector("camera.target", c.target, any, FINITE)?;
-        vector("camera.up", c.up, any, FINITE)?;
-        number(
-            "camera.fov_y_deg",
-            c.fov_y_deg,
-            |v| v > 0.0 && v < 180.0,
-            "must be in (0, 180) degrees",
-        )?;
-        number(
-            "camera.near",
-            c.near,
-            |v| v > 0.0,
-            "must be a finite number > 0",
-        )?;
-        number(
-            "camera.far",
-            c.far,
-            |v| v > 0.0,
-            "must be a finite number > 0",
-        )?;
+        vector("camera.eye", c.eye, FINITE)?;
+        vector("camera.target", c.target, FINITE)?;
+        vector("camera.up", c.up, FINITE)?;
+        number("camera.fov_y_deg", c.fov_y_deg, FIELD_OF_VIEW)?;
+        number("camera.near", c.near, POSITIVE)?;
+        number("camera.far", c.far, POSITIVE)?;
         if c.near >= c.far {
             return Err(bad(
                 "camera.far",
@@ -221,33 +163,21 @@ impl Scene {
 
 fn validate_light(i: usize, light: &Light) -> Checked {
     let key = |field: &str| format!("light[{i}].{field}");
-    let (color, intensity) = match *light {
-        Light::Point {
-            color, intensity, ..
-        }
-        | Light::Spot {
-            color, intensity, ..
-        }
-        | Light::Directional {
-            color, intensity, ..
-        } => (color, intensity),
-    };
-    vector(&key("color"), color, non_negative, COLOR)?;
-    number(&key("intensity"), intensity, non_negative, NON_NEGATIVE)?;
-    match *light {
-        Light::Point { position, .. } => vector(&key("position"), position, any, FINITE)?,
-        Light::Spot {
+    vector(&key("color"), light.color, COLOR)?;
+    number(&key("intensity"), light.intensity, NON_NEGATIVE)?;
+    match light.kind {
+        LightKind::Point { position, .. } => vector(&key("position"), position, FINITE)?,
+        LightKind::Spot {
             position,
             direction: d,
             cone_deg,
             inner_cone_deg,
             ..
         } => {
-            vector(&key("position"), position, any, FINITE)?;
+            vector(&key("position"), position, FINITE)?;
             direction(&key("direction"), d)?;
-            let cone = |v: f64| (0.0..=180.0).contains(&v);
-            number(&key("cone_deg"), cone_deg, cone, CONE)?;
-            number(&key("inner_cone_deg"), inner_cone_deg, cone, CONE)?;
+            number(&key("cone_deg"), cone_deg, CONE_ANGLE)?;
+            number(&key("inner_cone_deg"), inner_cone_deg, CONE_ANGLE)?;
             if inner_cone_deg > cone_deg {
                 return Err(bad(
                     key("inner_cone_deg"),
@@ -255,22 +185,17 @@ fn validate_light(i: usize, light: &Light) -> Checked {
                 ));
             }
         }
-        Light::Directional { direction: d, .. } => direction(&key("direction"), d)?,
+        LightKind::Directional { direction: d, .. } => direction(&key("direction"), d)?,
     }
     let a = light.attenuation();
     let factors = DVec3::new(a.constant, a.linear, a.quadratic);
-    vector(
-        &key("attenuation"),
-        factors,
-        non_negative,
-        "each factor must be a finite number >= 0",
-    )
+    vector(&key("attenuation"), factors, ATTENUATION)
 }
 
 #[cfg(all(test, feature = "scene-files"))]
 mod tests {
     use super::*;
-    use crate::scene::{Attenuation, BuiltinMesh, Object, Transform};
+    use crate::scene::{BuiltinMesh, Object, Transform};
 
     fn broken(change: impl FnOnce(&mut Scene)) -> String {
         let mut s = Scene::demo();
@@ -299,25 +224,15 @@ mod tests {
         assert!(broken(|s| s.camera.near = s.camera.far).contains("`camera.far`"));
         assert!(broken(|s| s.image.width = 0).contains("1..=65536"));
         let inner = broken(|s| {
-            s.lights.push(Light::Spot {
-                shadows: false,
-                position: DVec3::Y,
-                direction: -DVec3::Y,
-                cone_deg: 20.0,
-                inner_cone_deg: 30.0,
-                color: DVec3::ONE,
-                intensity: 1.0,
-                attenuation: Attenuation::NONE,
-            })
+            s.lights
+                .push(Light::spot(DVec3::Y, -DVec3::Y, 20.0).inner_cone(30.0))
         });
         assert!(
             inner.contains("inner_cone_deg") && inner.contains("<= cone_deg (20)"),
             "{inner}"
         );
         let nan = broken(|s| {
-            if let Light::Point { intensity, .. } = &mut s.lights[0] {
-                *intensity = f64::NAN;
-            }
+            s.lights[0].intensity = f64::NAN;
         });
         assert!(
             nan.contains("`light[0].intensity`") && nan.contains("NaN"),
@@ -356,24 +271,10 @@ mod tests {
         // n >= 0; a spot's inner cone may equal its cone.
         assert!(ok(&|s| s.materials[0].1.n = 0.0).is_ok());
         assert!(broken(|s| s.materials[0].1.n = -1e-9).contains(".n`"));
-        let spot = |inner: f64| Light::Spot {
-            shadows: false,
-            position: DVec3::Y,
-            direction: -DVec3::Y,
-            cone_deg: 20.0,
-            inner_cone_deg: inner,
-            color: DVec3::ONE,
-            intensity: 1.0,
-            attenuation: Attenuation::NONE,
-        };
+        let spot = |inner: f64| Light::spot(DVec3::Y, -DVec3::Y, 20.0).inner_cone(inner);
         assert!(ok(&|s| s.lights.push(spot(20.0))).is_ok());
         // A direction needs a non-zero, finite length (components finite but their squares not).
-        let directional = |d: DVec3| Light::Directional {
-            shadows: false,
-            direction: d,
-            color: DVec3::ONE,
-            intensity: 1.0,
-        };
+        let directional = |d: DVec3| Light::directional(d);
         assert!(ok(&|s| s.lights.push(directional(DVec3::new(0.0, -1e-150, 0.0)))).is_ok());
         for d in [DVec3::ZERO, DVec3::new(0.0, -1e200, 0.0)] {
             let e = broken(|s| s.lights.push(directional(d)));

@@ -1,112 +1,64 @@
 //! Scalar and vector values of scene files that check their own range when read, so a bad value
-//! is reported by the TOML reader with its line, column and the rule it breaks.
+//! is reported by the TOML reader with its line, column and the rule it breaks. The ranges are
+//! those of `ranges.rs`, which `Scene::validate` applies too.
 
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use std::fmt;
 
-/// A finite number that `ok` accepts, or the error "`v` is out of range: `rule`".
-pub(super) fn checked_f64<'de, D: Deserializer<'de>>(
-    d: D,
-    ok: fn(f64) -> bool,
-    rule: &str,
-) -> Result<f64, D::Error> {
-    let v = f64::deserialize(d)?;
-    if v.is_finite() && ok(v) {
-        Ok(v)
-    } else {
-        Err(de::Error::custom(format!("{v} is out of range: {rule}")))
-    }
-}
+use super::ranges::{self, Range};
 
-/// An integer that `ok` accepts, or the error "`v` is out of range: `rule`".
-pub(super) fn checked_u32<'de, D: Deserializer<'de>>(
-    d: D,
-    ok: fn(i64) -> bool,
-    rule: &str,
-) -> Result<u32, D::Error> {
-    let v = i64::deserialize(d)?;
-    match u32::try_from(v) {
-        Ok(n) if ok(v) => Ok(n),
-        _ => Err(de::Error::custom(format!("{v} is out of range: {rule}"))),
-    }
-}
-
-macro_rules! bounded_number {
-    ($(#[$doc:meta])* $name:ident, $rule:literal, $ok:expr) => {
+/// `bounded!(Name(T), RULE)`: a value of type `T` read from a scene file that keeps `RULE` (a
+/// [`Range`] for numbers, a [`Count`] for whole numbers), or the error of the rule's words.
+macro_rules! bounded {
+    ($(#[$doc:meta])* $name:ident($out:ty), $rule:expr) => {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq)]
-        pub(crate) struct $name(pub f64);
+        pub(crate) struct $name(pub $out);
         impl<'de> Deserialize<'de> for $name {
             fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-                checked_f64(d, $ok, $rule).map($name)
+                let raw = Deserialize::deserialize(d)?;
+                $rule.check(raw).map($name).map_err(de::Error::custom)
             }
         }
     };
 }
+#[cfg(feature = "scene-files")]
+pub(super) use bounded;
 
-bounded_number!(
+bounded!(
     /// A finite number >= 0.
-    NonNegative, "must be a finite number >= 0", |v| v >= 0.0);
-bounded_number!(
+    NonNegative(f64), ranges::NON_NEGATIVE);
+bounded!(
     /// A finite number > 0.
-    Positive, "must be a finite number > 0", |v| v > 0.0);
-bounded_number!(
+    Positive(f64), ranges::POSITIVE);
+bounded!(
     /// An angle in the open interval (0°, 180°).
-    FieldOfView, "must be in (0, 180) degrees", |v| v > 0.0 && v < 180.0);
-bounded_number!(
+    FieldOfView(f64), ranges::FIELD_OF_VIEW);
+bounded!(
     /// A cone half-aperture in [0°, 180°].
-    ConeAngle, "must be in [0, 180] degrees", |v| (0.0..=180.0).contains(&v));
-
-/// Image width or height in pixels.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ImageSize(pub u32);
-
-/// The largest accepted image side. Images larger than the device's largest texture are drawn
-/// in tiles.
-pub const MAX_IMAGE_SIDE: u32 = 65536;
-
-impl<'de> Deserialize<'de> for ImageSize {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let rule = format!("must be an integer in 1..={MAX_IMAGE_SIDE}");
-        checked_u32(d, |v| (1..=i64::from(MAX_IMAGE_SIDE)).contains(&v), &rule).map(ImageSize)
-    }
-}
-
-/// Tessellation of a built-in mesh.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Segments(pub u32);
-
-/// The largest accepted tessellation.
-pub(crate) const MAX_SEGMENTS: u32 = 4096;
-
-impl<'de> Deserialize<'de> for Segments {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let rule = format!("must be an integer in 1..={MAX_SEGMENTS}");
-        checked_u32(d, |v| (1..=i64::from(MAX_SEGMENTS)).contains(&v), &rule).map(Segments)
-    }
-}
+    ConeAngle(f64), ranges::CONE_ANGLE);
+bounded!(
+    /// Image width or height in pixels.
+    ImageSize(u32), ranges::IMAGE_SIDE);
+bounded!(
+    /// Tessellation of a built-in mesh.
+    Segments(u32), ranges::SEGMENTS);
 
 /// Three numbers, or (where `splat` is allowed) one number meaning the same for all three, each
 /// checked by a rule.
 fn vec3_or_number<'de, D: Deserializer<'de>>(
     d: D,
     splat: bool,
-    ok: fn(f64) -> bool,
-    rule: &'static str,
+    range: Range,
 ) -> Result<[f64; 3], D::Error> {
     struct V {
         splat: bool,
-        ok: fn(f64) -> bool,
-        rule: &'static str,
+        range: Range,
     }
     impl V {
         fn check<E: de::Error>(&self, v: f64) -> Result<f64, E> {
-            if v.is_finite() && (self.ok)(v) {
-                Ok(v)
-            } else {
-                Err(E::custom(format!("{v} is out of range: {}", self.rule)))
-            }
+            self.range.check(v).map_err(E::custom)
         }
     }
     impl<'de> Visitor<'de> for V {
@@ -148,17 +100,17 @@ fn vec3_or_number<'de, D: Deserializer<'de>>(
             Ok(out)
         }
     }
-    d.deserialize_any(V { splat, ok, rule })
+    d.deserialize_any(V { splat, range })
 }
 
 macro_rules! vector {
-    ($(#[$doc:meta])* $name:ident, $splat:expr, $rule:literal, $ok:expr) => {
+    ($(#[$doc:meta])* $name:ident, $splat:expr, $range:expr) => {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub(crate) struct $name(pub [f64; 3]);
         impl<'de> Deserialize<'de> for $name {
             fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-                vec3_or_number(d, $splat, $ok, $rule).map($name)
+                vec3_or_number(d, $splat, $range).map($name)
             }
         }
     };
@@ -166,16 +118,16 @@ macro_rules! vector {
 
 vector!(
     /// A point or offset: three finite numbers.
-    Vec3, false, "each component must be a finite number", |_| true);
+    Vec3, false, ranges::FINITE);
 vector!(
     /// A reflection coefficient: a number or [r, g, b], each in 0..1.
-    Coefficient, true, "each channel must be in 0..1", |v| (0.0..=1.0).contains(&v));
+    Coefficient, true, ranges::COEFFICIENT);
 vector!(
     /// A colour: [r, g, b], each >= 0.
-    Color, false, "each channel must be >= 0", |v| v >= 0.0);
+    Color, false, ranges::COLOR);
 vector!(
     /// A scale: a number or [x, y, z].
-    Scale, true, "each component must be a finite number", |_| true);
+    Scale, true, ranges::FINITE);
 
 /// A direction: three finite numbers, not all zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,9 +140,7 @@ impl<'de> Deserialize<'de> for Direction {
         if len2 > 0.0 && len2.is_finite() {
             Ok(Direction(v))
         } else {
-            Err(de::Error::custom(
-                "a direction must have a non-zero, finite length",
-            ))
+            Err(de::Error::custom(ranges::DIRECTION_RULE))
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Decoded texels and their mip chain: [`TextureImage`].
 
 /// How a texture's 8-bit values map to linear values.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ColorSpace {
     /// sRGB-encoded colour (glTF `baseColorTexture`, MTL colour maps): decoded to linear before

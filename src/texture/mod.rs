@@ -25,6 +25,7 @@ pub use decode::{decode, read_file, TextureError};
 pub use sample::{lod, sample, sample_level};
 
 /// What happens to texture coordinates outside 0..1, per axis.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Wrap {
     /// The texture tiles the plane (glTF's default).
@@ -71,6 +72,7 @@ impl Wrap {
 }
 
 /// A texture filter.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Filter {
     /// The nearest texel (or level).
@@ -82,6 +84,7 @@ pub enum Filter {
 
 /// How a map is sampled: wrap modes, and the filters for magnification, minification and between
 /// mip levels (`None`: level 0 only, no mipmaps).
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Sampler {
     /// Along u.
@@ -95,6 +98,19 @@ pub struct Sampler {
     /// Between mip levels; `None` samples level 0 only.
     pub mip: Option<Filter>,
 }
+
+crate::chain::chained!(const Sampler {
+    /// Sets [`Sampler::wrap_u`].
+    wrap_u: Wrap,
+    /// Sets [`Sampler::wrap_v`].
+    wrap_v: Wrap,
+    /// Sets [`Sampler::mag`].
+    mag: Filter,
+    /// Sets [`Sampler::min`].
+    min: Filter,
+    /// Sets [`Sampler::mip`].
+    mip: Option<Filter>,
+});
 
 impl Default for Sampler {
     /// Repeat, bilinear, trilinear across mip levels.

@@ -102,10 +102,12 @@ pub fn plane_reference(scene: &Scene) -> Vec<DVec3> {
         .map(|(x, y)| {
             let p = plane_hit(scene, x, y);
             shade::lighting::shade_clamped(
-                &scene.ambient,
-                &scene.lights,
-                m,
-                scene.shading.specular,
+                &shade::lighting::Model {
+                    ambient: &scene.ambient,
+                    lights: &scene.lights,
+                    material: m,
+                    form: scene.shading.specular,
+                },
                 p,
                 DVec3::Y,
                 scene.camera.eye,
@@ -172,17 +174,13 @@ pub fn compare_linear(image: &image::RgbaImage, reference: &[DVec3], tolerance: 
 
 /// A white point light.
 pub fn point(position: DVec3, color: DVec3, attenuation: [f64; 3]) -> Light {
-    Light::Point {
-        shadows: false,
-        position,
-        color,
-        intensity: 1.0,
-        attenuation: shade::scene::Attenuation {
+    Light::point(position)
+        .color(color)
+        .attenuated_by(shade::scene::Attenuation {
             constant: attenuation[0],
             linear: attenuation[1],
             quadratic: attenuation[2],
-        },
-    }
+        })
 }
 
 /// A grey material.
@@ -204,12 +202,8 @@ pub fn shade() -> std::process::Command {
 /// Two renders of the same scene by different shader variants (specialised and general): every
 /// channel of every pixel within 1/255, the rounding of f32 sums taken in another order. No pixel
 /// may differ more, not even at a silhouette: the variants draw the same triangles.
-pub const SAME_PICTURE: shade::golden::Tolerance = shade::golden::Tolerance {
-    per_channel: 1,
-    max_bad_fraction: 0.0,
-    hard_max: 1,
-    flip: None,
-};
+pub const SAME_PICTURE: shade::golden::Tolerance =
+    shade::golden::Tolerance::EXACT.per_channel(1).hard_max(1);
 
 /// A fresh, empty scratch folder, removed when dropped (a `tempfile::TempDir` that reads as
 /// its path).
@@ -310,4 +304,56 @@ pub fn wgsl_file(name: &str) -> &'static str {
         .find(|(n, _)| *n == name)
         .unwrap_or_else(|| panic!("no WGSL file {name}"))
         .1
+}
+
+/// A single-sample texture an application would render into and read back:
+/// `RENDER_ATTACHMENT | COPY_SRC`, `format`, `size`.
+pub fn app_texture(
+    device: &wgpu::Device,
+    format: wgpu::TextureFormat,
+    (width, height): (u32, u32),
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("application target"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+        texture_binding_view_dimension: None,
+    })
+}
+
+/// One frame of `prepared` into the caller's `texture`, as an embedder records it (the caller's
+/// pass: `encode_frame`, then `copy_texture_to_buffer` in the same encoder), submitted and read
+/// back; a validation error of the frame is an `Err`.
+pub fn frame_to_image(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    frame: (&shade::Renderer, &shade::PreparedScene),
+    attachments: &shade::gpu::FrameAttachments,
+    texture: &wgpu::Texture,
+    encoding: Encoding,
+) -> Result<image::RgbaImage, String> {
+    let (renderer, prepared) = frame;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    shade::gpu::encode_frame(renderer, prepared, attachments, &mut encoder, &view)
+        .map_err(|e| e.to_string())?;
+    let pending = shade::gpu::copy_texture_to_buffer(device, &mut encoder, texture)
+        .map_err(|e| e.to_string())?;
+    queue.submit([encoder.finish()]);
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(e.to_string());
+    }
+    pending
+        .wait_image(device, encoding)
+        .map_err(|e| e.to_string())
 }

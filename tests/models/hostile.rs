@@ -273,13 +273,7 @@ fn broken_obj_files_are_clean_errors() {
     }
     // An OBJ over the byte limit is refused before parsing.
     let path = write(&dir, "big.obj", "v 0 0 0\n".repeat(1000));
-    let options = ImportOptions {
-        limits: Limits {
-            max_bytes: 100,
-            ..Limits::default()
-        },
-        ..ImportOptions::default()
-    };
+    let options = ImportOptions::default().limits(Limits::default().max_bytes(100));
     let err = load_scene_with(&path, &options).unwrap_err();
     assert!(matches!(err, ImportError::TooLarge { .. }), "{err}");
 }
@@ -287,15 +281,7 @@ fn broken_obj_files_are_clean_errors() {
 #[test]
 fn limits_bound_vertices_triangles_and_objects() {
     let path = asset("khronos-sample-assets/MetalRoughSpheresNoTextures/glTF-Binary/MetalRoughSpheresNoTextures.glb");
-    let with = |limits: Limits| {
-        load_scene_with(
-            &path,
-            &ImportOptions {
-                limits,
-                ..ImportOptions::default()
-            },
-        )
-    };
+    let with = |limits: Limits| load_scene_with(&path, &ImportOptions::default().limits(limits));
     let scene = with(Limits::default()).unwrap();
     let drawn: usize = scene
         .objects
@@ -307,27 +293,9 @@ fn limits_bound_vertices_triangles_and_objects() {
         .sum();
     assert!(drawn > 1_000_000, "{drawn}");
     for (limits, what) in [
-        (
-            Limits {
-                max_triangles: 100_000,
-                ..Limits::default()
-            },
-            "max_triangles",
-        ),
-        (
-            Limits {
-                max_objects: 10,
-                ..Limits::default()
-            },
-            "max_objects",
-        ),
-        (
-            Limits {
-                max_vertices: 1000,
-                ..Limits::default()
-            },
-            "max_vertices",
-        ),
+        (Limits::default().max_triangles(100_000), "max_triangles"),
+        (Limits::default().max_objects(10), "max_objects"),
+        (Limits::default().max_vertices(1000), "max_vertices"),
     ] {
         let err = with(limits).unwrap_err();
         assert!(

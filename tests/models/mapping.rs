@@ -1,6 +1,7 @@
 //! What imports produce: transforms, normals, primitives, materials, lights, cameras, framing.
 
 use super::*;
+use shade::scene::LightKind;
 
 fn world_triangles(scene: &Scene) -> Vec<([DVec3; 3], [DVec3; 3])> {
     let mut out = Vec::new();
@@ -203,12 +204,9 @@ fn punctual_lights_keep_their_ratios_and_the_inverse_square_law() {
     assert_eq!(scene.ambient.intensity, shade::import::FILE_LIGHTS_AMBIENT);
     // Nodes 3.. carry lights 0, 1, 2, 3, 4 in that order.
     let intensity = |l: &serde_json::Value| l["intensity"].as_f64().unwrap_or(1.0);
-    let ratio = |l: &Light| match l {
-        Light::Point { intensity, .. } => *intensity,
-        _ => panic!("{l:?}"),
-    };
+    let ratio = |l: &Light| l.intensity;
     for (k, light) in scene.lights.iter().enumerate() {
-        let Light::Point { attenuation, .. } = light else {
+        let LightKind::Point { attenuation, .. } = light.kind else {
             panic!("{light:?}")
         };
         assert_eq!((attenuation.constant, attenuation.linear), (0.0, 0.0));
@@ -256,14 +254,14 @@ fn spot_directional_camera_and_material_mappings() {
     let path = write(&dir, "lit.gltf", serde_json::to_vec(&doc).unwrap());
     let scene = load_scene(&path).unwrap();
     assert_eq!(scene.lights.len(), 2);
-    let Light::Spot {
+    let color = scene.lights[0].color;
+    let LightKind::Spot {
         position,
         direction,
         cone_deg,
         inner_cone_deg,
-        color,
         ..
-    } = scene.lights[0]
+    } = scene.lights[0].kind
     else {
         panic!("{:?}", scene.lights[0])
     };
@@ -274,12 +272,8 @@ fn spot_directional_camera_and_material_mappings() {
             && (inner_cone_deg - 0.2f64.to_degrees()).abs() < 1e-4
     );
     assert_eq!(color, DVec3::new(1.0, 0.5, 0.25));
-    let Light::Directional {
-        direction,
-        intensity,
-        ..
-    } = scene.lights[1]
-    else {
+    let intensity = scene.lights[1].intensity;
+    let LightKind::Directional { direction, .. } = scene.lights[1].kind else {
         panic!()
     };
     assert!((direction - DVec3::NEG_Y).length() < 1e-6);
@@ -377,11 +371,7 @@ fn files_without_camera_or_lights_are_framed_and_lit_by_the_rig() {
         "tinyobjloader/models/cornell_box.obj",
     ] {
         for (w, h) in [(640, 480), (100, 400), (400, 100)] {
-            let options = ImportOptions {
-                width: Some(w),
-                height: Some(h),
-                ..ImportOptions::default()
-            };
+            let options = ImportOptions::default().width(Some(w)).height(Some(h));
             let scene = load_scene_with(&asset(rel), &options).unwrap();
             assert_eq!((scene.image.width, scene.image.height), (w, h));
             assert_eq!(

@@ -7,8 +7,8 @@ use glam::{DVec2, DVec3};
 use shade::gpu::Program;
 use shade::mesh::Mesh;
 use shade::scene::{
-    Ambient, BuiltinMesh, Interpolation, Light, Material, MeshSource, Scene, ShadingMode,
-    SharedMesh, SpecularForm, ToneMap,
+    Ambient, BuiltinMesh, Interpolation, Light, LightKind, Material, MeshSource, Scene,
+    ShadingMode, SharedMesh, SpecularForm, ToneMap,
 };
 use shade::texture::{ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap};
 
@@ -58,9 +58,9 @@ fn directional(direction: DVec3, color: DVec3) -> Light {
 fn from_below(mut s: Scene) -> Scene {
     s.camera.eye.y = -s.camera.eye.y;
     for l in &mut s.lights {
-        match l {
-            Light::Point { position, .. } => position.y = -position.y,
-            Light::Spot {
+        match &mut l.kind {
+            LightKind::Point { position, .. } => position.y = -position.y,
+            LightKind::Spot {
                 position,
                 direction,
                 ..
@@ -68,7 +68,8 @@ fn from_below(mut s: Scene) -> Scene {
                 position.y = -position.y;
                 direction.y = -direction.y;
             }
-            Light::Directional { direction, .. } => direction.y = -direction.y,
+            LightKind::Directional { direction } => direction.y = -direction.y,
+            _ => unreachable!("a light kind the probes do not mirror"),
         }
     }
     s
@@ -119,13 +120,12 @@ fn textured(mut s: Scene) -> Scene {
             .collect();
         Arc::new(TextureImage::new(4, 4, texels, ColorSpace::Linear))
     };
-    let sampler = Sampler {
-        wrap_u: Wrap::Repeat,
-        wrap_v: Wrap::MirroredRepeat,
-        mag: Filter::Linear,
-        min: Filter::Linear,
-        mip: None,
-    };
+    let sampler = Sampler::default()
+        .wrap_u(Wrap::Repeat)
+        .wrap_v(Wrap::MirroredRepeat)
+        .mag(Filter::Linear)
+        .min(Filter::Linear)
+        .mip(None);
     for (seed, rotation, scale, offset) in [
         (1, 0.0, DVec2::new(1.0, 1.0), DVec2::ZERO),
         (2, 0.4, DVec2::new(1.3, 0.8), DVec2::new(0.1, -0.2)),

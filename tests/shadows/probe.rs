@@ -8,7 +8,7 @@
 use std::fmt;
 
 use glam::DVec3;
-use shade::lighting::{shade_visible, Occluders};
+use shade::lighting::shade_visible;
 use shade::scene::{Ambient, Encoding, Light, MeshSource, Object, Scene, ShadingMode};
 
 /// The plane's half side.
@@ -57,7 +57,7 @@ fn plane_point(scene: &Scene, x: u32, y: u32) -> DVec3 {
 
 /// Each pixel's visibility of each light, `None` where something hides the plane from the eye.
 pub fn visibility_reference(scene: &Scene) -> Vec<Option<Vec<f64>>> {
-    let occluders = Occluders::of_scene(scene).expect("built-in meshes");
+    let occluders = shade::import::occluders(scene).expect("built-in meshes");
     let (w, h) = (scene.image.width, scene.image.height);
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
@@ -137,7 +137,7 @@ pub fn compare_within(
     radius: i32,
 ) -> Verdict {
     let vis = visibility_reference(scene);
-    let occluders = Occluders::of_scene(scene).expect("built-in meshes");
+    let occluders = shade::import::occluders(scene).expect("built-in meshes");
     let (w, h) = (scene.image.width as i32, scene.image.height as i32);
     let m = &scene.materials[scene.objects[0].material].1;
     let at = |x: i32, y: i32| -> Option<&Vec<f64>> {
@@ -150,10 +150,12 @@ pub fn compare_within(
         let p = plane_point(scene, x as u32, y as u32);
         let r = shade_visible(
             &occluders,
-            &scene.ambient,
-            &scene.lights,
-            m,
-            scene.shading.specular,
+            &shade::lighting::Model {
+                ambient: &scene.ambient,
+                lights: &scene.lights,
+                material: m,
+                form: scene.shading.specular,
+            },
             p,
             DVec3::Y,
             scene.camera.eye,

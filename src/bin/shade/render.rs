@@ -109,12 +109,10 @@ pub fn load(
 ) -> Result<Scene> {
     Ok(match path {
         Some(p) if is_model(p) => {
-            let options = shade::import::ImportOptions {
-                width: size.0,
-                height: size.1,
-                root: root.map(Path::to_path_buf),
-                ..Default::default()
-            };
+            let options = shade::import::ImportOptions::default()
+                .width(size.0)
+                .height(size.1)
+                .root(root.map(Path::to_path_buf));
             let mut scene = shade::import::load_scene_with(p, &options)?;
             scene.root = options.root;
             scene
@@ -227,14 +225,14 @@ fn render_streamed(
         shade::output::write_exr_rows(output, size, &mut |sink| {
             images.render_rows(device, queue, scene, &mut |band| match band.pixels {
                 BandPixels::Rgba32F(p) => sink(p),
-                BandPixels::Rgba8(_) => Err(wrong()),
+                _ => Err(wrong()),
             })
         })?;
     } else {
         shade::output::write_png_rows(output, size, &mut |sink| {
             images.render_rows(device, queue, scene, &mut |band| match band.pixels {
                 BandPixels::Rgba8(p) => sink(p),
-                BandPixels::Rgba32F(_) => Err(wrong()),
+                _ => Err(wrong()),
             })
         })?;
     }

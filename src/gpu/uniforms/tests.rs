@@ -140,13 +140,9 @@ fn vertex_layouts_match_vertex_inputs() {
 
 #[test]
 fn lights_are_camera_relative() {
-    let l = Light::Point {
-        shadows: false,
-        position: DVec3::new(1e7 + 1.0, 2.0, 3.0),
-        color: DVec3::ONE,
-        intensity: 0.5,
-        attenuation: crate::scene::Attenuation::NONE,
-    };
+    let l = Light::point(DVec3::new(1e7 + 1.0, 2.0, 3.0))
+        .intensity(0.5)
+        .attenuated_by(crate::scene::Attenuation::NONE);
     let raw = LightRaw::new(&l, DVec3::new(1e7, 0.0, 0.0));
     assert_eq!(raw.position, [1.0, 2.0, 3.0]);
     assert_eq!(raw.radiance, [0.5; 3]);
@@ -186,30 +182,9 @@ fn a_tile_sees_its_pixels_of_the_whole_image() {
 
 #[test]
 fn lights_are_sorted_by_kind_keeping_scene_order() {
-    use crate::scene::Attenuation;
-    let point = |x: f64| Light::Point {
-        shadows: false,
-        position: DVec3::new(x, 0.0, 0.0),
-        color: DVec3::ONE,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-    };
-    let directional = |y: f64| Light::Directional {
-        shadows: false,
-        direction: DVec3::new(0.0, -1.0, y),
-        color: DVec3::ONE,
-        intensity: 1.0,
-    };
-    let spot = |z: f64| Light::Spot {
-        shadows: false,
-        position: DVec3::new(0.0, 0.0, z),
-        direction: DVec3::NEG_Y,
-        cone_deg: 30.0,
-        inner_cone_deg: 20.0,
-        color: DVec3::ONE,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-    };
+    let point = |x: f64| Light::point(DVec3::new(x, 0.0, 0.0));
+    let directional = |y: f64| Light::directional(DVec3::new(0.0, -1.0, y));
+    let spot = |z: f64| Light::spot(DVec3::new(0.0, 0.0, z), DVec3::NEG_Y, 30.0).inner_cone(20.0);
     let lights = [
         point(1.0),
         spot(1.0),

@@ -5,12 +5,29 @@ use super::key::{FeatureKey, PipelineKind, Program, SceneFeatures, TargetWrite};
 use crate::gpu::mesh_buffers::MeshInfo;
 use crate::scene::{Object, Scene, ShadingMode};
 
+/// What every object is drawn as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) enum Drawn {
+    /// The illumination model, each object in its own shading mode.
+    #[default]
+    ByMode,
+    /// Every object as this kind instead (a user's shader, the floor).
+    As(PipelineKind),
+}
+
+impl Drawn {
+    /// Whether objects are drawn with the illumination model (their own shading modes).
+    pub(crate) fn by_mode(self) -> bool {
+        self == Drawn::ByMode
+    }
+}
+
 /// How a renderer draws every object: as its shading mode or as another kind (a user's shader,
 /// the floor), specialised or with the general shader, into a target written how.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub(crate) struct Drawing {
-    /// Every object is drawn as this kind instead of its shading mode.
-    pub drawn_as: Option<PipelineKind>,
+    /// What every object is drawn as.
+    pub drawn: Drawn,
     /// The general shader everywhere.
     pub general: bool,
     /// How fragments are written.
@@ -21,10 +38,10 @@ impl Drawing {
     /// How `program` draws into a target of `format`.
     pub(crate) fn of(program: &Program, format: wgpu::TextureFormat) -> Self {
         Self {
-            drawn_as: match program {
-                Program::Lit | Program::General => None,
-                Program::Custom(_) => Some(PipelineKind::Custom),
-                Program::Floor => Some(PipelineKind::Floor { faceted: false }),
+            drawn: match program {
+                Program::Custom(_) => Drawn::As(PipelineKind::Custom),
+                Program::Floor => Drawn::As(PipelineKind::Floor { faceted: false }),
+                _ => Drawn::ByMode,
             },
             general: *program == Program::General,
             target: TargetWrite::of(format),
@@ -62,12 +79,12 @@ pub(crate) fn key_for(
     drawing: Drawing,
 ) -> FeatureKey {
     let mode = scene.mode_of(object);
-    let kind = match drawing.drawn_as {
-        Some(PipelineKind::Floor { .. }) => PipelineKind::Floor {
+    let kind = match drawing.drawn {
+        Drawn::As(PipelineKind::Floor { .. }) => PipelineKind::Floor {
             faceted: mode == ShadingMode::Flat,
         },
-        Some(kind) => kind,
-        None => PipelineKind::Mode(mode),
+        Drawn::As(kind) => kind,
+        Drawn::ByMode => PipelineKind::Mode(mode),
     };
     FeatureKey::new(
         scene,

@@ -19,7 +19,7 @@ use std::collections::BTreeSet;
 use std::fmt;
 
 use crate::gpu::mesh_buffers::MeshInfo;
-use crate::scene::{Light, Object, Scene, ShadingMode, SpecularForm, ToneMap};
+use crate::scene::{Light, LightKind, Object, Scene, ShadingMode, SpecularForm, ToneMap};
 
 /// What a renderer draws every object with.
 #[non_exhaustive]
@@ -42,6 +42,7 @@ pub enum Program {
 }
 
 /// What a pipeline draws.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PipelineKind {
     /// One of the three shading modes of the illumination model.
@@ -95,6 +96,7 @@ impl fmt::Display for LightBucket {
 }
 
 /// How fragments are written into the renderer's colour target (decided by its format).
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TargetWrite {
     /// The colour as computed (8-bit and `Rgba32Float` targets).
@@ -200,13 +202,15 @@ impl SceneFeatures {
     pub(crate) fn of(scene: &Scene) -> Self {
         let count = |f: fn(&Light) -> bool| scene.lights.iter().filter(|l| f(l)).count();
         Self {
-            directional: LightBucket::of(count(|l| matches!(l, Light::Directional { .. }))),
-            point: LightBucket::of(count(|l| matches!(l, Light::Point { .. }))),
-            spot: LightBucket::of(count(|l| matches!(l, Light::Spot { .. }))),
+            directional: LightBucket::of(count(|l| {
+                matches!(l.kind, LightKind::Directional { .. })
+            })),
+            point: LightBucket::of(count(|l| matches!(l.kind, LightKind::Point { .. }))),
+            spot: LightBucket::of(count(|l| matches!(l.kind, LightKind::Spot { .. }))),
             lights_overflow: scene.lights.len() > crate::gpu::uniforms::UNIFORM_LIGHTS as usize,
             attenuation: scene.lights.iter().any(|l| !l.attenuation().is_none()),
             spot_smooth: scene.lights.iter().any(|l| {
-                matches!(*l, Light::Spot { cone_deg, inner_cone_deg, .. }
+                matches!(l.kind, LightKind::Spot { cone_deg, inner_cone_deg, .. }
                     if (inner_cone_deg.to_radians().cos() - cone_deg.to_radians().cos()) > 1e-6)
             }),
             ambient: scene.ambient.radiance().max_element() > 0.0,

@@ -8,13 +8,12 @@ mod key;
 pub mod preprocess;
 mod sources;
 
-pub(crate) use drawing::{key_for, object_keys, Drawing};
+pub(crate) use drawing::{key_for, object_keys, Drawing, Drawn};
 pub(crate) use key::SceneFeatures;
 pub use key::{FeatureKey, LightBucket, PipelineKind, Program, TargetWrite};
 pub use sources::{
-    custom_shader_source, mesh_shader_source, override_wgsl, shadow_pass_source,
-    user_variant_source, validate_wgsl, variant_source, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL,
-    MESH_WGSL, WGSL_FILES,
+    custom_shader_source, mesh_shader_source, user_variant_source, validate_wgsl, variant_source,
+    WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
 };
 
 use super::mesh_buffers::{load_mesh, MeshInfo};

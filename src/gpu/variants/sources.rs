@@ -36,117 +36,135 @@ pub const WGSL_FILES: [(&str, &str); 7] = [
     ("shadow.wgsl", SHADOW_WGSL),
 ];
 
-/// Replacement texts of WGSL files, by name: set only by the WGSL mutation test
-/// (`tests/mutations.rs`, through [`crate::gpu::low_level::override_wgsl`]).
-static OVERRIDES: std::sync::RwLock<Vec<(&'static str, String)>> =
-    std::sync::RwLock::new(Vec::new());
-
-/// Replaces the text of the WGSL file `name` (one of [`WGSL_FILES`]) in every shader composed
-/// from now on, or with `None` restores it. Not an interface: it lets the mutation test swap in
-/// mutated shaders without a rebuild. Renderers made before keep the modules they built.
-///
-/// # Panics
-/// If `name` is not one of [`WGSL_FILES`].
-pub fn override_wgsl(name: &str, text: Option<String>) {
-    let name = WGSL_FILES
-        .iter()
-        .map(|(n, _)| *n)
-        .find(|n| *n == name)
-        .unwrap_or_else(|| panic!("{name} is not a WGSL file of shade"));
-    let mut overrides = OVERRIDES
-        .write()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    overrides.retain(|(n, _)| *n != name);
-    if let Some(text) = text {
-        overrides.push((name, text));
-    }
+/// The texts of shade's WGSL files that shaders are composed from: the built-in ones
+/// ([`WgslFiles::default`]), or with some replaced ([`WgslFiles::replace`]) — how the WGSL
+/// mutation test (`tests/mutations.rs`) swaps in mutated shaders without a rebuild, through
+/// [`Renderer::with_wgsl`](crate::gpu::Renderer::with_wgsl). A value, not process state: a
+/// renderer holds the files it was made with.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct WgslFiles {
+    /// Replacement texts, by file name (each one of [`WGSL_FILES`]).
+    replaced: Vec<(&'static str, String)>,
 }
 
-/// The text of the WGSL file `name` as shaders are composed now.
-fn file(name: &str, built_in: &'static str) -> std::borrow::Cow<'static, str> {
-    let overrides = OVERRIDES
-        .read()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    match overrides.iter().find(|(n, _)| *n == name) {
-        Some((_, text)) => std::borrow::Cow::Owned(text.clone()),
-        None => std::borrow::Cow::Borrowed(built_in),
+impl WgslFiles {
+    /// These files with the text of `name` (one of [`WGSL_FILES`]) replaced by `text`.
+    ///
+    /// # Errors
+    /// The unknown name, with the known ones, if `name` is not one of [`WGSL_FILES`].
+    pub fn replace(mut self, name: &str, text: String) -> Result<Self, String> {
+        let Some(name) = WGSL_FILES.iter().map(|(n, _)| *n).find(|n| *n == name) else {
+            let known: Vec<&str> = WGSL_FILES.iter().map(|(n, _)| *n).collect();
+            return Err(format!(
+                "{name} is not a WGSL file of shade (known: {})",
+                known.join(", ")
+            ));
+        };
+        self.replaced.retain(|(n, _)| *n != name);
+        self.replaced.push((name, text));
+        Ok(self)
     }
-}
 
-/// The source of the shader variant for `key`: the composed files with the blocks of the features
-/// the key lacks removed.
-///
-/// # Panics
-/// If a shader file has a malformed directive (a unit test checks they have none).
-#[must_use]
-pub fn variant_source(key: &FeatureKey) -> String {
-    let mut source = mesh_shader_source();
-    if matches!(key.kind, PipelineKind::Custom | PipelineKind::Fullscreen) {
-        source.push('\n');
-        source.push_str(&file("custom.wgsl", CUSTOM_WGSL));
+    /// The text of the WGSL file `name` in this set.
+    fn file<'a>(&'a self, name: &str, built_in: &'static str) -> &'a str {
+        self.replaced
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map_or(built_in, |(_, text)| text.as_str())
     }
-    if let PipelineKind::Floor { .. } = key.kind {
-        source.push('\n');
-        source.push_str(&file("floor.wgsl", FLOOR_WGSL));
+
+    /// The source of the shader variant for `key`: the composed files with the blocks of the
+    /// features the key lacks removed.
+    ///
+    /// # Panics
+    /// If a shader file has a malformed directive (a unit test checks the built-in ones have
+    /// none).
+    #[must_use]
+    pub fn variant_source(&self, key: &FeatureKey) -> String {
+        let mut source = self.mesh_shader_source();
+        if matches!(key.kind, PipelineKind::Custom | PipelineKind::Fullscreen) {
+            source.push('\n');
+            source.push_str(self.file("custom.wgsl", CUSTOM_WGSL));
+        }
+        if let PipelineKind::Floor { .. } = key.kind {
+            source.push('\n');
+            source.push_str(self.file("floor.wgsl", FLOOR_WGSL));
+        }
+        let mut source = super::preprocess::specialise(&source, &key.features())
+            .expect("the shader directives are well formed (checked by a test)");
+        if key.shadows {
+            // The PCF kernel: a constant, so the tap loops have fixed bounds.
+            let reach = (key.shadow_kernel.saturating_sub(1) / 2).to_string();
+            source = source.replace(
+                "const SHADOW_REACH: i32 = 1;",
+                &format!("const SHADOW_REACH: i32 = {reach};"),
+            );
+        }
+        source
     }
-    let mut source = super::preprocess::specialise(&source, &key.features())
+
+    /// The source of the shadow pass's module: lighting.wgsl (its structs) and shadow.wgsl.
+    ///
+    /// # Panics
+    /// As [`WgslFiles::variant_source`].
+    #[must_use]
+    pub fn shadow_pass_source(&self) -> String {
+        let lighting = super::preprocess::specialise(
+            self.file("lighting.wgsl", LIGHTING_WGSL),
+            &std::collections::BTreeSet::new(),
+        )
         .expect("the shader directives are well formed (checked by a test)");
-    if key.shadows {
-        // The PCF kernel: a constant, so the tap loops have fixed bounds.
-        let reach = (key.shadow_kernel.saturating_sub(1) / 2).to_string();
-        source = source.replace(
-            "const SHADOW_REACH: i32 = 1;",
-            &format!("const SHADOW_REACH: i32 = {reach};"),
-        );
+        format!("{lighting}\n{}", self.file("shadow.wgsl", SHADOW_WGSL))
     }
-    source
-}
 
-/// The source of the shadow pass's module: lighting.wgsl (its structs) and shadow.wgsl.
-#[must_use]
-pub fn shadow_pass_source() -> String {
-    let lighting = super::preprocess::specialise(
-        &file("lighting.wgsl", LIGHTING_WGSL),
-        &std::collections::BTreeSet::new(),
-    )
-    .expect("the shader directives are well formed (checked by a test)");
-    format!("{lighting}\n{}", file("shadow.wgsl", SHADOW_WGSL))
-}
+    /// The complete source of the mesh shader module, every feature included (the general
+    /// shader; directives are comments).
+    #[must_use]
+    pub fn mesh_shader_source(&self) -> String {
+        let files = [
+            self.file("lighting.wgsl", LIGHTING_WGSL),
+            self.file("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
+            self.file("mesh.wgsl", MESH_WGSL),
+            self.file("screen_space.wgsl", SCREEN_SPACE_WGSL),
+        ];
+        files.join("\n")
+    }
 
-/// The complete source of the mesh shader module, every feature included (the general shader;
-/// directives are comments).
-#[must_use]
-pub fn mesh_shader_source() -> String {
-    let files = [
-        file("lighting.wgsl", LIGHTING_WGSL),
-        file("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
-        file("mesh.wgsl", MESH_WGSL),
-        file("screen_space.wgsl", SCREEN_SPACE_WGSL),
-    ];
-    let mut s = String::with_capacity(files.iter().map(|f| f.len() + 1).sum());
-    for (i, f) in files.iter().enumerate() {
-        if i > 0 {
+    /// The source of the module of `key` running the user's WGSL (which defines `user_shade`)
+    /// over shade's meshes and lights: the user's code first (WGSL declarations may be used
+    /// before they appear, and so its lines keep their numbers in naga's errors), then the
+    /// specialised variant. The renderer compiles exactly this, and validates it first.
+    #[must_use]
+    pub fn user_variant_source(&self, key: &FeatureKey, user_wgsl: &str) -> String {
+        let mut s = String::with_capacity(user_wgsl.len() + 40_000);
+        s.push_str(user_wgsl);
+        if !user_wgsl.ends_with('\n') {
             s.push('\n');
         }
-        s.push_str(f);
+        s.push_str("// ---- shade: lighting.wgsl, shadow_maps.wgsl, mesh.wgsl, screen_space.wgsl, custom.wgsl ----\n");
+        s.push_str(&self.variant_source(key));
+        s
     }
-    s
 }
 
-/// The source of the module of `key` running the user's WGSL (which defines `user_shade`) over
-/// shade's meshes and lights: the user's code first (WGSL declarations may be used before they
-/// appear, and so its lines keep their numbers in naga's errors), then the specialised variant.
-/// The renderer compiles exactly this, and validates it first.
+/// The source of the shader variant for `key` from the built-in files:
+/// [`WgslFiles::variant_source`].
+#[must_use]
+pub fn variant_source(key: &FeatureKey) -> String {
+    WgslFiles::default().variant_source(key)
+}
+
+/// The built-in source of the mesh shader module, every feature included:
+/// [`WgslFiles::mesh_shader_source`].
+#[must_use]
+pub fn mesh_shader_source() -> String {
+    WgslFiles::default().mesh_shader_source()
+}
+
+/// The built-in source of `key` running the user's WGSL: [`WgslFiles::user_variant_source`].
 #[must_use]
 pub fn user_variant_source(key: &FeatureKey, user_wgsl: &str) -> String {
-    let mut s = String::with_capacity(user_wgsl.len() + 40_000);
-    s.push_str(user_wgsl);
-    if !user_wgsl.ends_with('\n') {
-        s.push('\n');
-    }
-    s.push_str("// ---- shade: lighting.wgsl, shadow_maps.wgsl, mesh.wgsl, screen_space.wgsl, custom.wgsl ----\n");
-    s.push_str(&variant_source(key));
-    s
+    WgslFiles::default().user_variant_source(key, user_wgsl)
 }
 
 /// [`user_variant_source`] for a mesh without vertex colours: what a user's function is checked
@@ -178,6 +196,25 @@ pub fn validate_wgsl(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn replaced_files_are_a_value_each_renderer_holds() {
+        let key = FeatureKey::floor();
+        let built_in = WgslFiles::default();
+        assert_eq!(built_in.variant_source(&key), variant_source(&key));
+        let marked = format!("{FLOOR_WGSL}\n// planted\n");
+        let replaced = built_in.clone().replace("floor.wgsl", marked).unwrap();
+        assert!(replaced.variant_source(&key).contains("// planted"));
+        // The built-in set is untouched: nothing process-wide changed.
+        assert!(!WgslFiles::default()
+            .variant_source(&key)
+            .contains("// planted"));
+        let err = built_in.replace("nope.wgsl", String::new()).unwrap_err();
+        assert!(
+            err.contains("nope.wgsl") && err.contains("mesh.wgsl"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn every_wgsl_file_parses_and_validates() {
@@ -222,8 +259,8 @@ mod tests {
 
     #[test]
     fn shadow_wgsl_validates_after_lighting() {
-        let (module, _) =
-            validate_wgsl("shadow.wgsl", &shadow_pass_source()).unwrap_or_else(|e| panic!("{e}"));
+        let (module, _) = validate_wgsl("shadow.wgsl", &WgslFiles::default().shadow_pass_source())
+            .unwrap_or_else(|e| panic!("{e}"));
         let entries: Vec<&str> = module
             .entry_points
             .iter()

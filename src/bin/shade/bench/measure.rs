@@ -38,7 +38,7 @@ pub struct Warm {
 
 /// The cost of shadows in a scene whose lights cast them. Warm frames of a still scene reuse
 /// the maps ([`Warm::warm`]); here the camera moves a hair every frame
-/// (`shade::report::timing::shadow_pass_pair`), which makes every frame draw the maps again (as a viewer whose lights or objects move does), and the same
+/// (`shade::report::shadow_pass_pair`), which makes every frame draw the maps again (as a viewer whose lights or objects move does), and the same
 /// scene with shadows off is timed beside it.
 #[derive(Debug, Clone)]
 pub struct Shadowed {
@@ -120,7 +120,7 @@ fn warm_unscoped(gpu: &HeadlessGpu, scene: &Scene, frames: usize) -> Result<Warm
         for i in 0..frames {
             // A moved frame draws the maps again; the same frame once more reuses them: the
             // difference of the pair is the shadow pass.
-            let (with_pass, reused) = shade::report::timing::shadow_pass_pair(
+            let (with_pass, reused) = shade::report::shadow_pass_pair(
                 &mut lit,
                 (device, queue),
                 &mut lit_scene,

@@ -7,7 +7,7 @@ use shade::{HeadlessGpu, Scene};
 
 use super::measure;
 use super::summary::{power_fit, r_squared};
-use shade::report::analysis::least_squares;
+use shade::report::least_squares;
 
 /// One point of a sweep.
 #[derive(Debug, Clone, Serialize)]

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use shade::gpu::ImageRenderer;
-use shade::report::analysis::least_squares;
+use shade::report::least_squares;
 use shade::scene::ShadingMode;
 use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
 

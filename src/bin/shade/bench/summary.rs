@@ -1,7 +1,7 @@
 //! Samples summarised (median and spread) and straight-line fits on log-log axes.
 
 use serde::Serialize;
-use shade::report::analysis::least_squares;
+use shade::report::least_squares;
 
 /// Median and spread of repeated measurements.
 #[derive(Debug, Clone, Copy, Serialize)]

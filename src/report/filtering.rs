@@ -125,12 +125,7 @@ pub fn scene(width: u32, height: u32, sampler: Sampler, image: Arc<TextureImage>
         color: DVec3::ONE,
         intensity: 0.3,
     };
-    s.lights = vec![Light::Directional {
-        shadows: false,
-        direction: DVec3::NEG_Y,
-        color: DVec3::ONE,
-        intensity: 0.7,
-    }];
+    s.lights = vec![Light::directional(DVec3::NEG_Y).intensity(0.7)];
     let mut material = Material {
         ka: DVec3::ONE,
         kd: DVec3::ONE,
@@ -215,10 +210,7 @@ pub fn reference(scene: &Scene, side: u32, flip_v: bool) -> LinearImage {
                         ..m
                     };
                     sum += crate::lighting::shade_clamped(
-                        &scene.ambient,
-                        &scene.lights,
-                        &mapped,
-                        scene.shading.specular,
+                        &crate::lighting::Model::of(scene, &mapped),
                         p,
                         DVec3::Y,
                         scene.camera.eye,
@@ -392,5 +384,5 @@ pub fn csv(rows: &[TextureRow]) -> String {
 /// # Errors
 /// [`ReportError::Io`] naming the file.
 pub fn write_files(dir: &std::path::Path, rows: &[TextureRow]) -> Result<(), ReportError> {
-    super::output::write_rows(dir, "texture", &csv(rows), rows)
+    super::tables::write_rows(dir, "texture", &csv(rows), rows)
 }

@@ -91,7 +91,8 @@ fn filter(f: Filter) -> wgpu::FilterMode {
 /// `image` uploaded with all its levels, reduced first to the device's largest texture (a
 /// warning names it), and viewed with level 0 only when `sampler` has no mipmapping.
 fn upload(
-    (device, queue): (&wgpu::Device, &wgpu::Queue),
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
     image: &TextureImage,
     sampler: &Sampler,
     source: &str,
@@ -177,7 +178,8 @@ impl GpuTextures {
     /// Uploads the textures of `scene` that `textured` objects (by index) use, and makes their
     /// bind groups against `layout` (given when some object is textured).
     pub(crate) fn new(
-        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
         layout: Option<&wgpu::BindGroupLayout>,
         scene: &Scene,
         textured: &[bool],
@@ -212,7 +214,7 @@ impl GpuTextures {
             .map(|(t, &u)| {
                 u.then(|| {
                     (
-                        upload((device, queue), &t.image, &t.sampler, &t.source),
+                        upload(device, queue, &t.image, &t.sampler, &t.source),
                         sampler_of(device, &t.sampler),
                     )
                 })
@@ -220,7 +222,7 @@ impl GpuTextures {
             .collect();
         let white = TextureImage::solid([255; 4], ColorSpace::Linear);
         let white = (
-            upload((device, queue), &white, &Sampler::default(), "white"),
+            upload(device, queue, &white, &Sampler::default(), "white"),
             sampler_of(device, &Sampler::default()),
         );
         let groups = maps

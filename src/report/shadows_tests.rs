@@ -3,14 +3,14 @@
 //! is far from every shadowed image (the comparison can fail); the files, plot and findings are
 //! complete, and `shade report --from` redoes them.
 
-use shade::report::analytic::reference_image;
-use shade::report::metrics::LinearImage;
-use shade::report::shadows::{self, ShadowRow, ShadowSpec, KINDS};
-use shade::report::sweep::BACKGROUND_BYTES;
-use shade::report::timing::Bench;
-use shade::report::{analysis, output, shadow_plots};
-use shade::scene::{ShadowFilter, ShadowSettings};
-use shade::HeadlessGpu;
+use crate::report::analytic::reference_image;
+use crate::report::metrics::LinearImage;
+use crate::report::shadows::{self, ShadowRow, ShadowSpec, KINDS};
+use crate::report::sweep::BACKGROUND_BYTES;
+use crate::report::timing::Bench;
+use crate::report::{analysis, shadow_plots};
+use crate::scene::{ShadowFilter, ShadowSettings};
+use crate::HeadlessGpu;
 
 fn spec() -> ShadowSpec {
     ShadowSpec {
@@ -109,37 +109,6 @@ fn shadow_maps_converge_to_the_exact_visibility() {
     let img = image::open(&pngs[0]).unwrap();
     assert!(img.width() > 1000 && img.height() > 600);
     assert!(shadow_plots::draw(dir, &[], 40.0).unwrap().is_empty());
-
-    // `shade report --from` finds the shadow rows beside report.json and redoes their table,
-    // files and plot.
-    output::write_files(
-        dir,
-        &[],
-        &analysis::Findings::new(&[], analysis::PSNR_BUDGET),
-        "test adapter",
-    )
-    .unwrap();
-    let out = dir.join("again");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_shade"))
-        .args(["report", "--from"])
-        .arg(dir.join("report.json"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert!(
-        stdout.contains("Shadows, point light") && stdout.contains("redrawn"),
-        "{stdout}"
-    );
-    for file in ["shadows.csv", "shadows.json", "shadows-error-vs-time.png"] {
-        assert!(out.join(file).is_file(), "{file} missing");
-    }
 }
 
 /// The comparison can fail: against the exact image of the same scene without shadows, a
@@ -156,8 +125,8 @@ fn a_reference_without_shadows_is_caught() {
     for kind in KINDS {
         let lit = shadows::scene(shadows::light(kind, true), settings, w, h);
         let open = shadows::scene(shadows::light(kind, false), settings, w, h);
-        let image = |s: &shade::scene::Scene| {
-            let image = shade::render_image(&gpu.device, &gpu.queue, s).unwrap();
+        let image = |s: &crate::scene::Scene| {
+            let image = crate::render_image(&gpu.device, &gpu.queue, s).unwrap();
             LinearImage::from_linear_rgba8(&image, BACKGROUND_BYTES)
         };
         let (actual, floor) = (image(&lit), image(&open));

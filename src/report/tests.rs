@@ -1,17 +1,17 @@
-//! `shade report`'s measurements: on a small sweep, error falls with tessellation and the modes
+//! `shade report`'s measurements (unit tests: they reach the report's private parts): on a small sweep, error falls with tessellation and the modes
 //! rank as they should; the exact f64 reference agrees with the GPU's Phong shading on a finely
 //! tessellated sphere and on the precision probe within the tolerances stated in
 //! docs/report.md; and the outputs are complete.
 
 use std::sync::OnceLock;
 
-use shade::report::analytic::reference_image;
-use shade::report::metrics::{error_figures, ErrorFigures, LinearImage, QUANTISATION_RMSE};
-use shade::report::sweep::{scene, Case, LightSetup, Pass, SweepSpec, BACKGROUND_BYTES};
-use shade::report::timing::Bench;
-use shade::report::{analysis, output, plots, run_sweep, Row};
-use shade::scene::{BuiltinMesh, ShadingMode, SpecularForm};
-use shade::HeadlessGpu;
+use crate::report::analytic::reference_image;
+use crate::report::metrics::{error_figures, ErrorFigures, LinearImage, QUANTISATION_RMSE};
+use crate::report::sweep::{scene, Case, LightSetup, Pass, SweepSpec, BACKGROUND_BYTES};
+use crate::report::timing::Bench;
+use crate::report::{analysis, plots, run_sweep, tables, Row};
+use crate::scene::{BuiltinMesh, ShadingMode, SpecularForm};
+use crate::HeadlessGpu;
 
 /// Tolerance of the GPU's Phong mode against the exact reference where tessellation error is
 /// negligible (docs/report.md states the same numbers): RMSE within 1.5 times the 8-bit rounding
@@ -109,7 +109,7 @@ fn gpu_against_reference(
 ) -> (ErrorFigures, LinearImage, LinearImage) {
     let s = scene(surface, segments, ShadingMode::Phong, case, size, size);
     let gpu = gpu();
-    let image = shade::render_image(&gpu.device, &gpu.queue, &s).unwrap_or_else(|e| panic!("{e}"));
+    let image = crate::render_image(&gpu.device, &gpu.queue, &s).unwrap_or_else(|e| panic!("{e}"));
     let actual = LinearImage::from_linear_rgba8(&image, BACKGROUND_BYTES);
     let reference = reference_image(&s).unwrap_or_else(|e| panic!("{e}"));
     (error_figures(&reference, &actual), reference, actual)
@@ -219,7 +219,7 @@ fn findings_and_files_are_complete() {
 
     let scratch = tempfile::tempdir().unwrap();
     let dir = scratch.path();
-    output::write_files(dir, rows, &findings, "test adapter").unwrap();
+    tables::write_files(dir, rows, &findings, "test adapter").unwrap();
     let csv = std::fs::read_to_string(dir.join("report.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     for column in [
@@ -246,7 +246,7 @@ fn findings_and_files_are_complete() {
         .lines()
         .skip(1)
         .all(|l| l.split(',').count() == header.len()));
-    let (back, adapter) = output::read_rows(&dir.join("report.json")).unwrap();
+    let (back, adapter) = tables::read_rows(&dir.join("report.json")).unwrap();
     assert_eq!((back.len(), adapter.as_str()), (rows.len(), "test adapter"));
     assert_eq!(back[3].triangles, rows[3].triangles);
     let pngs = plots::draw_all(dir, rows, &findings).unwrap();
@@ -260,52 +260,12 @@ fn findings_and_files_are_complete() {
     assert!(md.contains("Cheapest setting with PSNR >= 40 dB") && md.contains("test adapter"));
 }
 
-#[test]
-fn the_command_redoes_table_files_and_plots_from_a_report() {
-    let rows = small_sweep();
-    let findings = analysis::Findings::new(rows, analysis::PSNR_BUDGET);
-    let scratch = tempfile::tempdir().unwrap();
-    let dir = scratch.path();
-    output::write_files(dir, rows, &findings, "test adapter").unwrap();
-    let out = dir.join("again");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_shade"))
-        .args(["report", "--budget", "35", "--from"])
-        .arg(dir.join("report.json"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert!(
-        stdout.contains("frame_ms") && stdout.contains("gouraud"),
-        "no table: {stdout}"
-    );
-    assert!(
-        stdout.contains("PSNR >= 35 dB"),
-        "the budget is not applied: {stdout}"
-    );
-    for file in [
-        "report.csv",
-        "report.json",
-        "findings.md",
-        "error-vs-time-sphere.png",
-        "error-vs-triangles-sphere.png",
-    ] {
-        assert!(out.join(file).is_file(), "{file} missing");
-    }
-}
-
 /// Texture rows: every filter is measured with finite figures; mipmapping beats the unfiltered
 /// lookups where the checker is minified; and a reference with mirrored texture coordinates is
 /// far from every filter's image (the comparison can fail).
 #[test]
 fn texture_filters_against_the_supersampled_reference() {
-    use shade::report::texture;
+    use crate::report::filtering as texture;
     let bench = Bench::new(gpu()).unwrap_or_else(|e| panic!("{e}"));
     let rows = texture::run(&bench, 128, 96, 1).unwrap_or_else(|e| panic!("{e}"));
     println!("{}", texture::table(&rows));
@@ -327,7 +287,7 @@ fn texture_filters_against_the_supersampled_reference() {
     // A reference with mirrored coordinates is caught.
     let (_, trilinear) = texture::filters().remove(3);
     let s = texture::scene(128, 96, trilinear, std::sync::Arc::new(texture::checker()));
-    let image = shade::render_image(&gpu().device, &gpu().queue, &s).unwrap();
+    let image = crate::render_image(&gpu().device, &gpu().queue, &s).unwrap();
     let actual = LinearImage::from_linear_rgba8(&image, [0, 0, 0]);
     let right = error_figures(
         &texture::reference(&s, texture::SUPERSAMPLE, false),
@@ -345,4 +305,27 @@ fn texture_filters_against_the_supersampled_reference() {
         wrong.rmse,
         right.rmse
     );
+}
+
+/// A [`Measurement`](crate::report::Measurement) written and read back is the same, and its
+/// text holds the tables only when asked.
+#[test]
+fn a_measurement_survives_its_files() {
+    let report = crate::report::Measurement {
+        rows: small_sweep().to_vec(),
+        adapter: "test adapter".into(),
+        texture: Vec::new(),
+        shadows: Vec::new(),
+    };
+    let scratch = tempfile::tempdir().unwrap();
+    let written = report.write(scratch.path(), 35.0).unwrap();
+    assert_eq!(written.len(), 5, "{written:?}");
+    assert!(written.iter().all(|p| p.is_file()));
+    let back = crate::report::Measurement::read(&scratch.path().join("report.json")).unwrap();
+    assert_eq!(back.adapter, "test adapter");
+    assert_eq!(back.rows.len(), report.rows.len());
+    assert!(back.texture.is_empty() && back.shadows.is_empty());
+    let (with, without) = (report.text(35.0, true), report.text(35.0, false));
+    assert!(with.contains("frame_ms") && !without.contains("frame_ms"));
+    assert!(without.contains("PSNR >= 35 dB"), "{without}");
 }

@@ -21,8 +21,8 @@ use std::path::PathBuf;
 use glam::DVec3;
 
 use super::{
-    Ambient, Attenuation, BuiltinMesh, Camera, Light, Material, MeshSource, Object, Scene,
-    ShadingMode, Transform,
+    Ambient, Attenuation, BuiltinMesh, Camera, Light, LightKind, Material, MeshSource, Object,
+    Scene, ShadingMode, Transform,
 };
 
 impl Scene {
@@ -110,76 +110,63 @@ impl Light {
     /// A white point light of intensity 1 at `position`, not attenuated.
     #[must_use]
     pub fn point(position: DVec3) -> Self {
-        Light::Point {
-            shadows: false,
+        Light::new(LightKind::Point {
             position,
-            color: DVec3::ONE,
-            intensity: 1.0,
             attenuation: Attenuation::NONE,
-        }
+        })
     }
 
     /// A white spotlight of intensity 1 at `position` shining along `direction`, with a hard
     /// edge at `cone_deg` from its axis (see [`Light::inner_cone`]), not attenuated.
     #[must_use]
     pub fn spot(position: DVec3, direction: DVec3, cone_deg: f64) -> Self {
-        Light::Spot {
-            shadows: false,
+        Light::new(LightKind::Spot {
             position,
             direction,
             cone_deg,
             inner_cone_deg: cone_deg,
-            color: DVec3::ONE,
-            intensity: 1.0,
             attenuation: Attenuation::NONE,
-        }
+        })
     }
 
     /// A white directional light of intensity 1 travelling along `direction`.
     #[must_use]
     pub fn directional(direction: DVec3) -> Self {
-        Light::Directional {
-            shadows: false,
-            direction,
-            color: DVec3::ONE,
-            intensity: 1.0,
-        }
+        Light::new(LightKind::Directional { direction })
     }
 
     /// The RGB colour.
     #[must_use]
     pub fn color(mut self, rgb: DVec3) -> Self {
-        match &mut self {
-            Light::Point { color, .. }
-            | Light::Spot { color, .. }
-            | Light::Directional { color, .. } => {
-                *color = rgb;
-            }
-        }
+        self.color = rgb;
         self
     }
 
     /// The scalar intensity.
     #[must_use]
     pub fn intensity(mut self, value: f64) -> Self {
-        match &mut self {
-            Light::Point { intensity, .. }
-            | Light::Spot { intensity, .. }
-            | Light::Directional { intensity, .. } => *intensity = value,
-        }
+        self.intensity = value;
         self
     }
 
     /// Distance attenuation `min(1 / (c1 + c2 d + c3 d²), 1)` of a point or spot light (a
     /// directional light has none: unchanged).
     #[must_use]
-    pub fn attenuated(mut self, c1: f64, c2: f64, c3: f64) -> Self {
-        if let Light::Point { attenuation, .. } | Light::Spot { attenuation, .. } = &mut self {
-            *attenuation = Attenuation {
-                constant: c1,
-                linear: c2,
-                quadratic: c3,
-            };
+    pub fn attenuated(self, c1: f64, c2: f64, c3: f64) -> Self {
+        self.attenuated_by(Attenuation {
+            constant: c1,
+            linear: c2,
+            quadratic: c3,
+        })
+    }
+
+    /// [`Light::attenuated`] with the coefficients as an [`Attenuation`].
+    #[must_use]
+    pub fn attenuated_by(mut self, a: Attenuation) -> Self {
+        if let LightKind::Point { attenuation, .. } | LightKind::Spot { attenuation, .. } =
+            &mut self.kind
+        {
+            *attenuation = a;
         }
         self
     }
@@ -188,10 +175,10 @@ impl Light {
     /// (other lights: unchanged).
     #[must_use]
     pub fn inner_cone(mut self, inner_cone_deg: f64) -> Self {
-        if let Light::Spot {
+        if let LightKind::Spot {
             inner_cone_deg: inner,
             ..
-        } = &mut self
+        } = &mut self.kind
         {
             *inner = inner_cone_deg;
         }
@@ -202,11 +189,7 @@ impl Light {
     /// (drawn with a shadow map, see [`crate::scene::ShadowSettings`]).
     #[must_use]
     pub fn shadowed(mut self, on: bool) -> Self {
-        match &mut self {
-            Light::Point { shadows, .. }
-            | Light::Spot { shadows, .. }
-            | Light::Directional { shadows, .. } => *shadows = on,
-        }
+        self.shadows = on;
         self
     }
 }
