@@ -98,7 +98,7 @@ fn light_at(i: u32) -> Light {
 }
 //#endif
 @group(1) @binding(0) var<uniform> object: Object;
-// Texture maps (src/gpu/textures.rs): only those of the key are declared.
+// Texture maps (src/gpu/map_uploads.rs): only those of the key are declared.
 //#if map_ka
 @group(2) @binding(0) var ka_map: texture_2d<f32>;
 @group(2) @binding(1) var ka_sampler: sampler;

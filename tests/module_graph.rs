@@ -301,11 +301,16 @@ fn root_graph(sources: &[(String, String)]) -> String {
     }
     let mut layer: BTreeMap<String, usize> = BTreeMap::new();
     while layer.len() < uses.len() {
+        let placed = layer.len();
         for (m, deps) in &uses {
             if !layer.contains_key(m) && deps.iter().all(|d| layer.contains_key(d)) {
                 let l = deps.iter().map(|d| layer[d] + 1).max().unwrap_or(0);
                 layer.insert(m.clone(), l);
             }
+        }
+        if layer.len() == placed {
+            let left: Vec<&String> = uses.keys().filter(|m| !layer.contains_key(*m)).collect();
+            panic!("a loop among {left:?}: no layer for them (see the loop test)");
         }
     }
     let mut lines: Vec<(usize, String)> = uses
@@ -448,13 +453,20 @@ fn mutable_statics(sources: &[(String, String)]) -> Vec<String> {
     let mut found = Vec::new();
     for (rel, code) in sources.iter().filter(|(rel, _)| !test_only(rel)) {
         for line in strip(code).lines() {
-            let t = line.trim_start();
-            let declares = t.starts_with("static ")
-                || t.starts_with("pub static ")
-                || t.starts_with("pub(crate) static ")
-                || t.starts_with("thread_local!");
+            let mut t = line.trim_start();
+            // Attributes and a visibility before `static`: `#[used] pub(in crate::x) static …`.
+            while t.starts_with("#[") {
+                t = t.find(']').map_or("", |e| t[e + 1..].trim_start());
+            }
+            if let Some(rest) = t.strip_prefix("pub") {
+                t = match rest.trim_start().strip_prefix('(') {
+                    Some(inner) => inner.find(')').map_or("", |e| inner[e + 1..].trim_start()),
+                    None => rest.trim_start(),
+                };
+            }
+            let declares = t.starts_with("static ") || t.starts_with("thread_local!");
             if declares && INTERIOR.iter().any(|w| t.contains(w)) {
-                found.push(format!("{rel}: {}", t.trim()));
+                found.push(format!("{rel}: {}", line.trim()));
             }
         }
     }
@@ -473,12 +485,17 @@ fn no_process_wide_mutable_state() {
     // The check sees one, and leaves test code and plain constants alone.
     let planted = vec![(
         "a.rs".to_owned(),
-        "static FONT: &[u8] = b\"\";\nstatic LAST: std::sync::Mutex<u8> = std::sync::Mutex::new(0);\n\
-         #[cfg(test)]\nmod tests {\n    static T: std::sync::OnceLock<u8> = std::sync::OnceLock::new();\n}\n"
+        "static FONT: &[u8] = b\"Mutex\";\nstatic LAST: std::sync::Mutex<u8> = std::sync::Mutex::new(0);\n\
+         #[used] pub(in crate::a) static N: std::sync::atomic::AtomicU8 = AtomicU8::new(0);\n\
+         #[cfg(test)]\nmod tests {\n    static T: std::sync::OnceLock<u8> = std::sync::OnceLock::new();\n}\n\
+         #[cfg(all(test, feature = \"x\"))]\n#[allow(unused)]\nstatic U: std::sync::Once = std::sync::Once::new();\n"
             .to_owned(),
     )];
     assert_eq!(
         mutable_statics(&planted),
-        ["a.rs: static LAST: std::sync::Mutex<u8> = std::sync::Mutex::new(0);"]
+        [
+            "a.rs: static LAST: std::sync::Mutex<u8> = std::sync::Mutex::new(0);",
+            "a.rs: #[used] pub(in crate::a) static N: std::sync::atomic::AtomicU8 = AtomicU8::new(0);"
+        ]
     );
 }

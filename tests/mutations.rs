@@ -231,9 +231,13 @@ fn misses(image: &image::RgbaImage, oracle: &[Option<DVec3>]) -> (usize, usize) 
 fn render(wgsl: &WgslFiles, probe: &Probe) -> Result<image::RgbaImage, String> {
     let gpu = common::gpu();
     let options = shade::RendererOptions::for_encoding(probe.scene.image.encoding);
-    let renderer =
-        shade::Renderer::with_wgsl(&gpu.device, options, probe.program.clone(), wgsl.clone())
-            .map_err(|e| e.to_string())?;
+    let renderer = shade::gpu::low_level::renderer_with_wgsl(
+        &gpu.device,
+        options,
+        probe.program.clone(),
+        wgsl.clone(),
+    )
+    .map_err(|e| e.to_string())?;
     shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
         .render(&gpu.device, &gpu.queue, &probe.scene)
         .map_err(|e| e.to_string())

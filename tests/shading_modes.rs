@@ -307,7 +307,7 @@ fn modes_differ_on_a_low_poly_sphere() {
 }
 
 /// Every shipped scene, drawn per pixel (Phong) at 160×120 with its curved meshes finely
-/// tessellated, matches the exact ray-cast reference (`shade::report::analytic`) away from
+/// tessellated, matches the exact ray-cast reference (`shade::report::reference_image`) away from
 /// silhouettes (measured: 99th percentile ≤ 0.6/255, worst 2.7/255 on the torus; bounds 1 and
 /// 4): a missing object, a wrong material, light or camera shows as pixels far off.
 #[test]

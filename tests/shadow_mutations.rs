@@ -1,5 +1,5 @@
 //! The shadow code catches plausible bugs: every mutation in `shaders/shadow-mutations.txt` is
-//! planted into the WGSL (shade's hidden source override, as tests/mutations.rs does) and the
+//! planted into the WGSL (a `WgslFiles` value, as tests/mutations.rs does) and the
 //! shadow probes (tests/shadows/probe.rs) are rendered with it; at least one must fail. The
 //! mutated files are a value ([`WgslFiles`]) each renderer is made with.
 
@@ -19,9 +19,13 @@ const SHADOW_MUTATIONS: &str = include_str!("../shaders/shadow-mutations.txt");
 fn render(wgsl: &WgslFiles, scene: &shade::Scene) -> image::RgbaImage {
     let gpu = common::gpu();
     let options = shade::RendererOptions::for_encoding(scene.image.encoding);
-    let renderer =
-        shade::Renderer::with_wgsl(&gpu.device, options, shade::gpu::Program::Lit, wgsl.clone())
-            .unwrap_or_else(|e| panic!("{e}"));
+    let renderer = shade::gpu::low_level::renderer_with_wgsl(
+        &gpu.device,
+        options,
+        shade::gpu::Program::Lit,
+        wgsl.clone(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
         .render(&gpu.device, &gpu.queue, scene)
         .unwrap_or_else(|e| panic!("{e}"))

@@ -48,6 +48,21 @@ pub use variants::Program;
 /// Stable enough to use, but shaped by shade's needs, not an embedder's: prefer the items of
 /// [`crate::gpu`].
 pub mod low_level {
+    /// A renderer of `program` whose shaders are composed from `wgsl` rather than the built-in
+    /// files: how the WGSL mutation tests render mutated shaders without a rebuild. A tool's
+    /// hook, not an embedder's interface.
+    ///
+    /// # Errors
+    /// As [`Renderer::with_program`](super::Renderer::with_program).
+    pub fn renderer_with_wgsl(
+        device: &wgpu::Device,
+        options: super::RendererOptions,
+        program: super::Program,
+        wgsl: WgslFiles,
+    ) -> Result<super::Renderer, super::RenderError> {
+        super::Renderer::with_wgsl(device, options, program, wgsl)
+    }
+
     pub use super::attachments::{format_for, OffscreenTarget};
     pub use super::image_renderer::{KEPT_TARGETS, MAX_IMAGE_BYTES};
     pub use super::mesh_buffers::{

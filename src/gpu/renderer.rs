@@ -59,12 +59,8 @@ impl Renderer {
     }
 
     /// A renderer of `program` whose shaders are composed from `wgsl` rather than the built-in
-    /// files: how the WGSL mutation test renders mutated shaders. A tool's hook, not an
-    /// embedder's interface.
-    ///
-    /// # Errors
-    /// As [`Renderer::with_program`].
-    pub fn with_wgsl(
+    /// files ([`low_level::renderer_with_wgsl`](super::low_level::renderer_with_wgsl)).
+    pub(crate) fn with_wgsl(
         device: &wgpu::Device,
         options: RendererOptions,
         program: Program,

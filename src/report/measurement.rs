@@ -75,6 +75,9 @@ impl Measurement {
             rows: filtering::filters().len() as u64,
         });
         let texture = filtering::run(bench, width, height, sweep.warm_frames)?;
+        for r in &texture {
+            step(Step::Row(r.filter.clone()));
+        }
         step(Step::Part {
             name: format!(
                 "shadow maps at {}x{}",

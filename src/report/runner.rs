@@ -86,6 +86,7 @@ pub(super) fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Err
 }
 
 /// What the sweep tells its caller as it goes.
+#[non_exhaustive]
 #[derive(Debug)]
 pub enum Progress<'a> {
     /// A stage begins (computing references, preparing a mesh).

@@ -10,6 +10,7 @@ use toml::Spanned;
 
 use super::error::{invalid_at, line_column, with_suggestion};
 use super::file_reader::FileReader;
+use super::ranges::{camera_rule, inner_cone_rule};
 use super::values::{
     Color, ConeAngle, Direction, FieldOfView, ImageSize, NonNegative, Positive, Scale, Segments,
     Vec3,
@@ -272,22 +273,8 @@ impl FileReader<'_> {
             near: f.near.map_or(d.near, |v| v.0),
             far: f.far.map_or(d.far, |v| v.0),
         };
-        let span = c.span();
-        if cam.near >= cam.far {
-            return self.err(
-                span,
-                format!("near ({}) must be less than far ({})", cam.near, cam.far),
-            );
-        }
-        let view = cam.target - cam.eye;
-        let Some(view) = view.try_normalize() else {
-            return self.err(span, "eye and target must differ");
-        };
-        if view.cross(cam.up.normalize()).length() < 1e-9 {
-            return self.err(
-                span,
-                "up must not be parallel to the view direction (target - eye)",
-            );
+        if let Err((_, message)) = camera_rule(cam.eye, cam.target, cam.up, (cam.near, cam.far)) {
+            return self.err(c.span(), message);
         }
         Ok(cam)
     }
@@ -339,11 +326,9 @@ impl FileReader<'_> {
             LightKind::Spot => {
                 let cone_deg = f.cone_deg.as_ref().map_or(30.0, |c| c.get_ref().0);
                 let inner_cone_deg = match &f.inner_cone_deg {
-                    Some(i) if i.get_ref().0 > cone_deg => {
-                        return self.err(
-                            i.span(),
-                            format!("must be <= cone_deg ({cone_deg}), got {}", i.get_ref().0),
-                        )
+                    Some(i) if inner_cone_rule(cone_deg, i.get_ref().0).is_err() => {
+                        let message = inner_cone_rule(cone_deg, i.get_ref().0).unwrap_err();
+                        return self.err(i.span(), message);
                     }
                     Some(i) => i.get_ref().0,
                     None => cone_deg,

@@ -10,6 +10,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::file_reader::FileReader;
+use super::ranges::{uv_ok, UV_RULE};
 use super::values::{Coefficient, NonNegative};
 use super::{dvec3, Maps, Material, SceneError};
 use crate::texture::{ColorSpace, Filter, Sampler, TextureMap, UvTransform, Wrap};
@@ -148,13 +149,8 @@ impl FileReader<'_> {
     fn uv_transform(&self, f: &MaterialFile) -> Result<UvTransform, SceneError> {
         let pair = |v: &Option<Spanned<[f64; 2]>>, default: [f64; 2], key: &str| match v {
             None => Ok(glam::DVec2::from(default)),
-            Some(s) if s.get_ref().iter().all(|x| x.is_finite() && x.abs() <= 1e6) => {
-                Ok(glam::DVec2::from(*s.get_ref()))
-            }
-            Some(s) => self.err(
-                s.span(),
-                format!("`{key}` must be two finite numbers within ±1e6"),
-            ),
+            Some(s) if uv_ok(*s.get_ref()) => Ok(glam::DVec2::from(*s.get_ref())),
+            Some(s) => self.err(s.span(), format!("`{key}` {UV_RULE}")),
         };
         let rotation = match &f.map_rotation_deg {
             None => 0.0,

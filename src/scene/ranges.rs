@@ -127,6 +127,58 @@ pub(crate) const SHADOW_BIAS: Range = Range {
     rule: "must be a number in 0..=16 (texels)",
 };
 
+/// The largest texture offset or scale accepted (each component), so that `u·scale + offset`
+/// stays exact enough in f32.
+pub(crate) const UV_LIMIT: f64 = 1e6;
+
+/// Whether each component of a texture offset or scale is finite and within ±[`UV_LIMIT`].
+pub(crate) fn uv_ok(v: [f64; 2]) -> bool {
+    v.iter().all(|x| x.is_finite() && x.abs() <= UV_LIMIT)
+}
+
+/// The words of the texture transform's rule.
+pub(crate) const UV_RULE: &str = "must be two finite numbers within ±1e6";
+
+/// The rules across a camera's fields: near before far, eye and target apart, up not along the
+/// view. The broken one, as the key it names and its words.
+pub(crate) fn camera_rule(
+    eye: glam::DVec3,
+    target: glam::DVec3,
+    up: glam::DVec3,
+    (near, far): (f64, f64),
+) -> Result<(), (&'static str, String)> {
+    if near >= far {
+        return Err((
+            "far",
+            format!("near ({near}) must be less than far ({far})"),
+        ));
+    }
+    let Some(view) = (target - eye).try_normalize() else {
+        return Err(("target", "eye and target must differ".into()));
+    };
+    if up
+        .try_normalize()
+        .is_none_or(|up| view.cross(up).length() < 1e-9)
+    {
+        return Err((
+            "up",
+            "up must not be parallel to the view direction (target - eye)".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// A spot's inner cone is no wider than its cone.
+pub(crate) fn inner_cone_rule(cone_deg: f64, inner_cone_deg: f64) -> Result<(), String> {
+    if inner_cone_deg > cone_deg {
+        Err(format!(
+            "must be <= cone_deg ({cone_deg}), got {inner_cone_deg}"
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// The words of a direction's rule.
 pub(crate) const DIRECTION_RULE: &str = "a direction must have a non-zero, finite length";
 

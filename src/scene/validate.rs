@@ -5,8 +5,8 @@
 use glam::DVec3;
 
 use super::ranges::{
-    Range, ATTENUATION, COEFFICIENT, COLOR, CONE_ANGLE, DIRECTION_RULE, FIELD_OF_VIEW, FINITE,
-    IMAGE_SIDE, NON_NEGATIVE, POSITIVE, SEGMENTS,
+    camera_rule, inner_cone_rule, uv_ok, Range, ATTENUATION, COEFFICIENT, COLOR, CONE_ANGLE,
+    DIRECTION_RULE, FIELD_OF_VIEW, FINITE, IMAGE_SIDE, NON_NEGATIVE, POSITIVE, SEGMENTS, UV_RULE,
 };
 use super::{Light, LightKind, MeshSource, Scene, SceneError};
 
@@ -88,12 +88,13 @@ impl Scene {
         }
         for (i, t) in self.textures.iter().enumerate() {
             let key = |field: &str| format!("textures[{i}].{field}");
-            let finite = |v: glam::DVec2| v.is_finite() && v.abs().max_element() <= 1e6;
-            if !finite(t.transform.offset) || !finite(t.transform.scale) {
-                return Err(bad(
-                    key("transform"),
-                    "offset and scale must be finite, within ±1e6",
-                ));
+            for (field, v) in [
+                ("transform.offset", t.transform.offset),
+                ("transform.scale", t.transform.scale),
+            ] {
+                if !uv_ok(v.to_array()) {
+                    return Err(bad(key(field), UV_RULE));
+                }
             }
             number(&key("transform.rotation"), t.transform.rotation, FINITE)?;
         }
@@ -139,24 +140,8 @@ impl Scene {
         number("camera.fov_y_deg", c.fov_y_deg, FIELD_OF_VIEW)?;
         number("camera.near", c.near, POSITIVE)?;
         number("camera.far", c.far, POSITIVE)?;
-        if c.near >= c.far {
-            return Err(bad(
-                "camera.far",
-                format!("near ({}) must be less than far ({})", c.near, c.far),
-            ));
-        }
-        let Some(view) = (c.target - c.eye).try_normalize() else {
-            return Err(bad("camera.target", "eye and target must differ"));
-        };
-        let parallel =
-            c.up.try_normalize()
-                .is_none_or(|up| view.cross(up).length() < 1e-9);
-        if parallel {
-            return Err(bad(
-                "camera.up",
-                "up must not be parallel to the view direction (target - eye)",
-            ));
-        }
+        camera_rule(c.eye, c.target, c.up, (c.near, c.far))
+            .map_err(|(field, message)| bad(format!("camera.{field}"), message))?;
         Ok(())
     }
 }
@@ -178,12 +163,7 @@ fn validate_light(i: usize, light: &Light) -> Checked {
             direction(&key("direction"), d)?;
             number(&key("cone_deg"), cone_deg, CONE_ANGLE)?;
             number(&key("inner_cone_deg"), inner_cone_deg, CONE_ANGLE)?;
-            if inner_cone_deg > cone_deg {
-                return Err(bad(
-                    key("inner_cone_deg"),
-                    format!("must be <= cone_deg ({cone_deg}), got {inner_cone_deg}"),
-                ));
-            }
+            inner_cone_rule(cone_deg, inner_cone_deg).map_err(|m| bad(key("inner_cone_deg"), m))?;
         }
         LightKind::Directional { direction: d, .. } => direction(&key("direction"), d)?,
     }

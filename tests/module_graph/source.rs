@@ -36,70 +36,195 @@ pub fn test_only(rel: &str) -> bool {
     stem == "tests" || stem.ends_with("_tests") || stem == "test_util" || stem == "doc_blocks"
 }
 
-/// The code without comments, string literals and `#[cfg(test)]` items.
+/// The code without comments, string and character literals, and test items (those under a
+/// `#[cfg(…)]` that names `test`, such as `#[cfg(test)]` or `#[cfg(all(test, feature = "x"))]`,
+/// with the attributes after it), line breaks kept.
 pub fn strip(code: &str) -> String {
-    let mut out = String::new();
-    let mut skip_depth: Option<usize> = None;
-    let mut depth = 0usize;
-    let mut pending_test = false;
-    for line in code.lines() {
-        let t = line.trim_start();
-        if t.starts_with("//") {
-            continue;
-        }
-        if t.starts_with("#[cfg(test)]") {
-            pending_test = true;
-            continue;
-        }
-        let line = strip_strings(line);
-        let opens = line.matches('{').count();
-        let closes = line.matches('}').count();
-        if pending_test && skip_depth.is_none() {
-            pending_test = false;
-            if opens > closes {
-                skip_depth = Some(depth);
-            } else {
-                // A one-line test item (`mod tests;`, a `use`): dropped.
-                continue;
+    drop_test_items(&lex(code))
+}
+
+/// `code` with comments (line, block, nested) and the insides of string, raw string and
+/// character literals removed; lifetimes (`'a`) are kept.
+fn lex(code: &str) -> String {
+    let c: Vec<char> = code.chars().collect();
+    let mut out = String::with_capacity(code.len());
+    let mut i = 0;
+    while i < c.len() {
+        let next = c.get(i + 1).copied();
+        match c[i] {
+            '/' if next == Some('/') => {
+                while i < c.len() && c[i] != '\n' {
+                    i += 1;
+                }
+            }
+            '/' if next == Some('*') => {
+                let mut depth = 0;
+                while i < c.len() {
+                    if c[i] == '/' && c.get(i + 1) == Some(&'*') {
+                        depth += 1;
+                        i += 2;
+                    } else if c[i] == '*' && c.get(i + 1) == Some(&'/') {
+                        depth -= 1;
+                        i += 2;
+                        if depth == 0 {
+                            break;
+                        }
+                    } else {
+                        if c[i] == '\n' {
+                            out.push('\n');
+                        }
+                        i += 1;
+                    }
+                }
+            }
+            'r' if (next == Some('"') || next == Some('#'))
+                && (i == 0 || !(c[i - 1].is_alphanumeric() || c[i - 1] == '_')) =>
+            {
+                // A raw string r"…" or r#"…"#.
+                let mut j = i + 1;
+                let mut hashes = 0;
+                while c.get(j) == Some(&'#') {
+                    hashes += 1;
+                    j += 1;
+                }
+                if c.get(j) != Some(&'"') {
+                    out.push(c[i]);
+                    i += 1;
+                    continue;
+                }
+                j += 1;
+                'raw: while j < c.len() {
+                    if c[j] == '"' && (0..hashes).all(|h| c.get(j + 1 + h) == Some(&'#')) {
+                        j += 1 + hashes;
+                        break 'raw;
+                    }
+                    if c[j] == '\n' {
+                        out.push('\n');
+                    }
+                    j += 1;
+                }
+                out.push_str("\"\"");
+                i = j;
+            }
+            '"' => {
+                let mut j = i + 1;
+                while j < c.len() && c[j] != '"' {
+                    if c[j] == '\\' {
+                        j += 1;
+                    } else if c[j] == '\n' {
+                        out.push('\n');
+                    }
+                    j += 1;
+                }
+                out.push_str("\"\"");
+                i = j + 1;
+            }
+            '\'' => {
+                // A character literal ('x', '\n', '\'', '{') or a lifetime ('a).
+                let close = if next == Some('\\') {
+                    (i + 3..c.len().min(i + 12)).find(|&k| c[k] == '\'')
+                } else if c.get(i + 2) == Some(&'\'') {
+                    Some(i + 2)
+                } else {
+                    None
+                };
+                match close {
+                    Some(k) => {
+                        out.push_str("' '");
+                        i = k + 1;
+                    }
+                    None => {
+                        out.push('\'');
+                        i += 1;
+                    }
+                }
+            }
+            ch => {
+                out.push(ch);
+                i += 1;
             }
         }
-        depth = (depth + opens).saturating_sub(closes);
-        if let Some(d) = skip_depth {
-            if depth <= d {
-                skip_depth = None;
-            }
-            continue;
-        }
-        out.push_str(&line);
-        out.push('\n');
     }
     out
 }
 
-/// `line` with the insides of `"…"` literals and trailing `//` comments removed.
-fn strip_strings(line: &str) -> String {
-    let mut out = String::new();
-    let mut in_string = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (in_string, c) {
-            (true, '\\') => {
-                chars.next();
+/// `code` (lexed) without its test items: an attribute `#[cfg(…)]` naming `test` (not
+/// `not(test)`), the attributes after it, and the item they annotate, up to its `;` or its
+/// closing brace.
+fn drop_test_items(code: &str) -> String {
+    let c: Vec<char> = code.chars().collect();
+    let mut out = String::with_capacity(code.len());
+    let mut i = 0;
+    while i < c.len() {
+        if c[i] == '#' && c.get(i + 1) == Some(&'[') {
+            let end = attribute_end(&c, i);
+            let attr: String = c[i..end].iter().collect();
+            let compact: String = attr.chars().filter(|ch| !ch.is_whitespace()).collect();
+            let names_test = compact.starts_with("#[cfg(")
+                && compact
+                    .split(|ch: char| !(ch.is_alphanumeric() || ch == '_'))
+                    .any(|w| w == "test")
+                && !compact.contains("not(test");
+            if names_test {
+                // Skip further attributes, then the item.
+                let mut j = end;
+                loop {
+                    while j < c.len() && c[j].is_whitespace() {
+                        j += 1;
+                    }
+                    if c.get(j) == Some(&'#') && c.get(j + 1) == Some(&'[') {
+                        j = attribute_end(&c, j);
+                    } else {
+                        break;
+                    }
+                }
+                let mut depth = 0usize;
+                while j < c.len() {
+                    match c[j] {
+                        '{' => depth += 1,
+                        '}' => {
+                            depth = depth.saturating_sub(1);
+                            if depth == 0 {
+                                j += 1;
+                                break;
+                            }
+                        }
+                        ';' if depth == 0 => {
+                            j += 1;
+                            break;
+                        }
+                        _ => {}
+                    }
+                    j += 1;
+                }
+                // Keep the line breaks, so that line numbers still mean something.
+                out.extend(c[i..j.min(c.len())].iter().filter(|ch| **ch == '\n'));
+                i = j;
+                continue;
             }
-            (true, '"') => {
-                in_string = false;
-                out.push('"');
-            }
-            (true, _) => {}
-            (false, '"') => {
-                in_string = true;
-                out.push('"');
-            }
-            (false, '/') if chars.peek() == Some(&'/') => break,
-            (false, _) => out.push(c),
         }
+        out.push(c[i]);
+        i += 1;
     }
     out
+}
+
+/// The index just past the `]` closing the attribute that starts at `start` (`#[`).
+fn attribute_end(c: &[char], start: usize) -> usize {
+    let mut depth = 0usize;
+    for (k, ch) in c.iter().enumerate().skip(start + 1) {
+        match ch {
+            '[' => depth += 1,
+            ']' => {
+                depth -= 1;
+                if depth == 0 {
+                    return k + 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    c.len()
 }
 
 /// Every path the code names from `crate`, `super` or `self`, as written (`use` trees expanded).

@@ -39,7 +39,7 @@ pub const WGSL_FILES: [(&str, &str); 7] = [
 /// The texts of shade's WGSL files that shaders are composed from: the built-in ones
 /// ([`WgslFiles::default`]), or with some replaced ([`WgslFiles::replace`]) — how the WGSL
 /// mutation test (`tests/mutations.rs`) swaps in mutated shaders without a rebuild, through
-/// [`Renderer::with_wgsl`](crate::gpu::Renderer::with_wgsl). A value, not process state: a
+/// [`renderer_with_wgsl`](crate::gpu::low_level::renderer_with_wgsl). A value, not process state: a
 /// renderer holds the files it was made with.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct WgslFiles {
