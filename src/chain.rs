@@ -7,27 +7,19 @@
 /// (for `Copy` types, whose old field values need no drop).
 macro_rules! chained {
     (const $ty:ty { $($(#[$doc:meta])* $field:ident: $fty:ty),* $(,)? }) => {
-        impl $ty {
-            $(
-                $(#[$doc])*
-                #[must_use]
-                pub const fn $field(mut self, $field: $fty) -> Self {
-                    self.$field = $field;
-                    self
-                }
-            )*
-        }
+        $(crate::chain::chained!(@one [const] $ty; $(#[$doc])* $field: $fty);)*
     };
     ($ty:ty { $($(#[$doc:meta])* $field:ident: $fty:ty),* $(,)? }) => {
+        $(crate::chain::chained!(@one [] $ty; $(#[$doc])* $field: $fty);)*
+    };
+    (@one [$($constness:tt)?] $ty:ty; $(#[$doc:meta])* $field:ident: $fty:ty) => {
         impl $ty {
-            $(
-                $(#[$doc])*
-                #[must_use]
-                pub fn $field(mut self, $field: $fty) -> Self {
-                    self.$field = $field;
-                    self
-                }
-            )*
+            $(#[$doc])*
+            #[must_use]
+            pub $($constness)? fn $field(mut self, $field: $fty) -> Self {
+                self.$field = $field;
+                self
+            }
         }
     };
 }

@@ -15,36 +15,26 @@ pub(crate) fn load_mesh<'a>(
     source: &'a MeshSource,
     scene: &Scene,
 ) -> Result<std::borrow::Cow<'a, Mesh>, RenderError> {
-    use std::borrow::Cow;
-    match source {
-        MeshSource::Builtin { shape, segments } => Ok(Cow::Owned(Mesh::builtin(*shape, *segments))),
-        MeshSource::Shared(mesh) => {
-            mesh.0.validate().map_err(|e| RenderError::Mesh {
+    // An in-memory mesh is checked here: a model file's import checks its own.
+    if let MeshSource::Shared(mesh) = source {
+        mesh.0.validate().map_err(|e| RenderError::Mesh {
+            source_name: "in-memory mesh".into(),
+            message: e.to_string(),
+        })?;
+        if mesh.0.polygon_count() == 0 {
+            return Err(RenderError::Mesh {
                 source_name: "in-memory mesh".into(),
-                message: e.to_string(),
-            })?;
-            if mesh.0.polygon_count() == 0 {
-                return Err(RenderError::Mesh {
-                    source_name: "in-memory mesh".into(),
-                    message: "the mesh has no polygons".into(),
-                });
-            }
-            Ok(Cow::Borrowed(&*mesh.0))
-        }
-        MeshSource::File(path) => {
-            let options = crate::import::ImportOptions {
-                limits: scene.limits,
-                root: scene.root.clone(),
-                ..Default::default()
-            };
-            crate::import::load_file_with(path, &options)
-                .map(Cow::Owned)
-                .map_err(|e| RenderError::Mesh {
-                    source_name: path.display().to_string(),
-                    message: e.to_string(),
-                })
+                message: "the mesh has no polygons".into(),
+            });
         }
     }
+    crate::import::mesh_of(source, scene).map_err(|e| RenderError::Mesh {
+        source_name: match source {
+            MeshSource::File(path) => path.display().to_string(),
+            _ => "in-memory mesh".into(),
+        },
+        message: e.to_string(),
+    })
 }
 
 /// Which forms of a mesh are built: the smooth one (shared vertices with averaged normals, for

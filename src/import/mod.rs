@@ -220,6 +220,30 @@ pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, Im
     })
 }
 
+/// The mesh of `source` as `scene` holds it: a built-in shape built, an in-memory mesh borrowed
+/// (unchecked), a model file read within the scene's limits and root. The renderer and
+/// [`occluders`] both load meshes through it.
+///
+/// # Errors
+/// [`ImportError`] for a model file that cannot be read.
+pub(crate) fn mesh_of<'a>(
+    source: &'a crate::scene::MeshSource,
+    scene: &Scene,
+) -> Result<std::borrow::Cow<'a, Mesh>, ImportError> {
+    use crate::scene::MeshSource;
+    use std::borrow::Cow;
+    Ok(match source {
+        MeshSource::Builtin { shape, segments } => Cow::Owned(Mesh::builtin(*shape, *segments)),
+        MeshSource::Shared(m) => Cow::Borrowed(&*m.0),
+        MeshSource::File(path) => {
+            let options = ImportOptions::default()
+                .limits(scene.limits)
+                .root(scene.root.clone());
+            Cow::Owned(load_file_with(path, &options)?)
+        }
+    })
+}
+
 /// The triangles of every object of `scene` (built-in, in-memory and model-file meshes), for
 /// the reference's shadow rays ([`Occluders`](crate::lighting::Occluders)); model files are read
 /// within the scene's limits and root.
@@ -227,21 +251,9 @@ pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, Im
 /// # Errors
 /// [`ImportError`] for a model file that cannot be read.
 pub fn occluders(scene: &Scene) -> Result<crate::lighting::Occluders, ImportError> {
-    use crate::scene::MeshSource;
-    use std::borrow::Cow;
-    let options = ImportOptions {
-        limits: scene.limits,
-        root: scene.root.clone(),
-        ..Default::default()
-    };
     let mut meshes = Vec::with_capacity(scene.objects.len());
     for o in &scene.objects {
-        let mesh = match &o.mesh {
-            MeshSource::Builtin { shape, segments } => Cow::Owned(Mesh::builtin(*shape, *segments)),
-            MeshSource::Shared(m) => Cow::Borrowed(&*m.0),
-            MeshSource::File(path) => Cow::Owned(load_file_with(path, &options)?),
-        };
-        meshes.push((mesh, o.transform.matrix()));
+        meshes.push((mesh_of(&o.mesh, scene)?, o.transform.matrix()));
     }
     Ok(crate::lighting::Occluders::new(
         meshes.iter().map(|(m, t)| (&**m, *t)),

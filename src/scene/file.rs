@@ -326,11 +326,12 @@ impl FileReader<'_> {
             LightKind::Spot => {
                 let cone_deg = f.cone_deg.as_ref().map_or(30.0, |c| c.get_ref().0);
                 let inner_cone_deg = match &f.inner_cone_deg {
-                    Some(i) if inner_cone_rule(cone_deg, i.get_ref().0).is_err() => {
-                        let message = inner_cone_rule(cone_deg, i.get_ref().0).unwrap_err();
-                        return self.err(i.span(), message);
+                    Some(i) => {
+                        if let Err(message) = inner_cone_rule(cone_deg, i.get_ref().0) {
+                            return self.err(i.span(), message);
+                        }
+                        i.get_ref().0
                     }
-                    Some(i) => i.get_ref().0,
                     None => cone_deg,
                 };
                 Ok(Light::spot(require_pos()?, require_dir()?, cone_deg)

@@ -106,6 +106,13 @@ impl Camera {
     }
 }
 
+crate::chain::chained!(Light {
+    /// The RGB colour.
+    color: DVec3,
+    /// The scalar intensity.
+    intensity: f64,
+});
+
 impl Light {
     /// A white point light of intensity 1 at `position`, not attenuated.
     #[must_use]
@@ -133,20 +140,6 @@ impl Light {
     #[must_use]
     pub fn directional(direction: DVec3) -> Self {
         Light::new(LightKind::Directional { direction })
-    }
-
-    /// The RGB colour.
-    #[must_use]
-    pub fn color(mut self, rgb: DVec3) -> Self {
-        self.color = rgb;
-        self
-    }
-
-    /// The scalar intensity.
-    #[must_use]
-    pub fn intensity(mut self, value: f64) -> Self {
-        self.intensity = value;
-        self
     }
 
     /// Distance attenuation `min(1 / (c1 + c2 d + c3 d²), 1)` of a point or spot light (a
