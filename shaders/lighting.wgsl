@@ -1,5 +1,5 @@
 // lighting.wgsl — the illumination equation, per RGB channel:
-//   I = I_a k_a + Σ_i I_pi f_at,i S_i [k_d (L_i·N) + k_s (R_i·V)^n]     (or (N·H)^n, Blinn-Phong)
+//   I = I_a k_a + k_e + Σ_i I_pi f_at,i S_i [k_d (L_i·N) + k_s (R_i·V)^n]   (or (N·H)^n, Blinn-Phong)
 // No bindings here: mesh.wgsl owns them. The f64 twin of every function is in src/lighting.rs.
 //
 // Symbols                         | meaning                                   | space
@@ -8,8 +8,9 @@
 //                                 | specular form, image size, tone map, tile)|
 // Light                           | one light, 64 bytes (src/gpu/uniforms.rs) | camera-relative world
 // Object                          | per-object uniform: model, normal matrix, | model → cam-rel world
-//                                 | material k_a k_d k_s n, facing sign, the  |
-//                                 | maps' texture-coordinate transforms       | texture coordinates
+//                                 | material k_a k_d k_s n k_e, facing sign,  |
+//                                 | alpha and cutoff, the maps' texture-      | texture coordinates
+//                                 | coordinate transforms                     |
 // LIGHT_POINT/SPOT/DIRECTIONAL    | Light.kind values                         | —
 // SPECULAR_PHONG/BLINN_PHONG      | Frame.specular_form values                | —
 // TONE_CLAMP/REINHARD/NONE        | Frame.tone_map values                     | —
@@ -102,8 +103,10 @@ struct Object {
     ks: vec3<f32>,               // k_s
     shininess: f32,              // n
     facing: vec4<f32>,           // x: +1, or -1 when the model matrix flips winding
-    uv: array<vec4<f32>, 6>,     // texture-coordinate transforms of the k_a, k_d, k_s maps:
-                                 // rows u, v (xyz) of a 2×3 matrix on (u, v, 1) (mesh.wgsl)
+    ke: vec4<f32>,               // rgb: k_e (the emission, added before the tone map)
+    alpha: vec4<f32>,            // x: opacity (× the k_d map's alpha), y: the mask's cutoff
+    uv: array<vec4<f32>, 8>,     // texture-coordinate transforms of the k_a, k_d, k_s, k_e
+                                 // maps: rows u, v (xyz) of a 2×3 matrix on (u, v, 1) (mesh.wgsl)
 }
 
 fn safe_normalize(v: vec3<f32>) -> vec3<f32> {

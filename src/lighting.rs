@@ -1,10 +1,11 @@
 //! The illumination equation in f64: the oracle that GPU output is compared with.
 //!
 //! Per RGB channel,
-//! `I = I_a k_a + Σ_i I_pi f_at,i S_i [k_d (L_i·N) + k_s (R_i·V)^n]`
+//! `I = I_a k_a + k_e + Σ_i I_pi f_at,i S_i [k_d (L_i·N) + k_s (R_i·V)^n]`
 //! with `f_at = min(1 / (c1 + c2 d + c3 d²), 1)` for positional lights (1 for directional ones),
 //! `S_i` the spotlight cone factor (1 for other lights), and `(N·H)^n`, `H = (L+V)/|L+V|`, in
-//! place of `(R·V)^n` for Blinn-Phong. A light contributes nothing where `L·N <= 0`.
+//! place of `(R·V)^n` for Blinn-Phong. A light contributes nothing where `L·N <= 0`. `k_e` is
+//! the material's emission (zero unless it is set): light of its own, with no light at all.
 //!
 //! Shadows: [`shade_visible`] multiplies each light's term by its visibility `V_i` from the
 //! point, found by a shadow ray against every triangle of the scene ([`Occluders`]).
@@ -179,12 +180,12 @@ impl<'a> Model<'a> {
     }
 }
 
-/// The whole equation, unclamped: ambient plus the sum over the model's lights at surface point
-/// `p` with unit normal `normal`, seen from `eye`.
+/// The whole equation, unclamped: ambient plus emission plus the sum over the model's lights at
+/// surface point `p` with unit normal `normal`, seen from `eye`.
 #[must_use]
 pub fn shade(model: &Model<'_>, p: DVec3, normal: DVec3, eye: DVec3) -> DVec3 {
     model.lights.iter().fold(
-        model.ambient.radiance() * model.material.ka,
+        model.ambient.radiance() * model.material.ka + model.material.ke,
         |acc, light| acc + light_contribution(light, model.material, model.form, p, normal, eye),
     )
 }
@@ -193,6 +194,30 @@ pub fn shade(model: &Model<'_>, p: DVec3, normal: DVec3, eye: DVec3) -> DVec3 {
 #[must_use]
 pub fn shade_clamped(model: &Model<'_>, p: DVec3, normal: DVec3, eye: DVec3) -> DVec3 {
     shade(model, p, normal, eye).clamp(DVec3::ZERO, DVec3::ONE)
+}
+
+/// Whether a pixel of a surface of `material` is drawn, where the k_d map's alpha there is
+/// `map_alpha` (1 without a map): always for an opaque material; for a mask where
+/// `opacity × map_alpha >= cutoff`. A dropped pixel shows what lies behind it.
+#[must_use]
+pub fn alpha_kept(material: &Material, map_alpha: f64) -> bool {
+    material
+        .alpha_mode
+        .cutoff()
+        .is_none_or(|cutoff| material.opacity * map_alpha >= cutoff)
+}
+
+/// The colour of a pixel where the ray meets `layers` (each the colour and alpha of a surface
+/// there, in any order of `depth`, the distance along the ray) in front of `behind`: composited
+/// exactly, back to front, `c = α c_layer + (1 − α) c` for each layer from the farthest. An
+/// opaque layer (α = 1) hides everything behind it.
+#[must_use]
+pub fn composite(layers: &[(f64, DVec3, f64)], behind: DVec3) -> DVec3 {
+    let mut sorted = layers.to_vec();
+    sorted.sort_by(|a, b| b.0.total_cmp(&a.0));
+    sorted.iter().fold(behind, |c, &(_, color, alpha)| {
+        color * alpha + c * (1.0 - alpha)
+    })
 }
 
 /// Applies a tone map to a lit value: clamp to [0, 1], Reinhard `c / (1 + c)`, or nothing.

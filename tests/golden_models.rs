@@ -118,3 +118,23 @@ fn textured_models() {
         check(name, &model(rel));
     }
 }
+
+/// Khronos' test models of the material features, checked by eye once against their published
+/// screenshots (docs/models.md) and by golden since: TextureSettingsTest's "single-sided" row
+/// shows a green check only where the face turned away is culled; TextureLinearInterpolationTest's
+/// spheres glow green (emissive textures) under labels drawn through alpha masks.
+#[test]
+fn material_feature_models() {
+    for (name, rel) in [
+        (
+            "texture-settings",
+            "khronos-sample-assets/TextureSettingsTest/glTF-Binary/TextureSettingsTest.glb",
+        ),
+        (
+            "texture-linear-interpolation",
+            "khronos-sample-assets/TextureLinearInterpolationTest/glTF-Binary/TextureLinearInterpolationTest.glb",
+        ),
+    ] {
+        check(name, &model(rel));
+    }
+}

@@ -220,7 +220,7 @@ fn coloured_lights_add_per_channel() {
             kd: DVec3::new(0.6, 0.5, 0.4),
             ks: DVec3::new(0.3, 0.2, 0.1),
             n: 12.0,
-            maps: shade::scene::Maps::NONE,
+            ..shade::scene::Material::default()
         },
         SpecularForm::BlinnPhong,
     );

@@ -65,9 +65,12 @@ fn load(text: &str) -> Result<Scene, String> {
     Scene::load(&path).map_err(|e| e.to_string())
 }
 
+/// The k_a, k_d and k_s slots of material `name` (none of these scenes has a k_e map).
 fn maps(scene: &Scene, name: &str) -> [Option<usize>; 3] {
     let m = scene.materials.iter().find(|(n, _)| n == name).unwrap();
-    m.1.maps.slots()
+    let [a, d, s, e] = m.1.maps.slots();
+    assert_eq!(e, None);
+    [a, d, s]
 }
 
 #[test]

@@ -178,7 +178,7 @@ fn two_spheres() -> Scene {
         kd: DVec3::ZERO,
         ks: DVec3::ZERO,
         n: 1.0,
-        maps: shade::scene::Maps::NONE,
+        ..shade::scene::Material::default()
     };
     let green = Material {
         ka: DVec3::new(0.0, 0.8, 0.0),

@@ -71,7 +71,7 @@ fn material() -> impl Strategy<Value = Material> {
         kd: DVec3::splat(kd),
         ks: DVec3::splat(ks),
         n,
-        maps: shade::scene::Maps::NONE,
+        ..shade::scene::Material::default()
     })
 }
 
@@ -267,7 +267,7 @@ fn the_tolerance_catches_wrong_references() {
         kd: DVec3::splat(0.3),
         ks: DVec3::splat(0.15),
         n,
-        maps: shade::scene::Maps::NONE,
+        ..shade::scene::Material::default()
     };
     let wrong = |right: Material| {
         let mut list = vec![

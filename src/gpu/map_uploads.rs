@@ -23,7 +23,7 @@ pub(crate) fn warn_without_coordinates(
             continue;
         }
         let (material, m) = &scene.materials[object.material];
-        let maps: Vec<String> = ["ka_map", "kd_map", "ks_map"]
+        let maps: Vec<String> = Maps::KEYS
             .into_iter()
             .zip(m.maps.slots())
             .filter_map(|(key, slot)| {
@@ -40,7 +40,7 @@ pub(crate) fn warn_without_coordinates(
     }
 }
 
-/// Group 2: k_a, k_d and k_s maps, each a texture and its sampler (shaders/mesh.wgsl).
+/// Group 2: k_a, k_d, k_s and k_e maps, each a texture and its sampler (shaders/mesh.wgsl).
 pub(crate) fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let entry = |binding: u32| wgpu::BindGroupLayoutEntry {
         binding,
@@ -58,7 +58,7 @@ pub(crate) fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade texture maps"),
-        entries: &[entry(0), entry(1), entry(2), entry(3), entry(4), entry(5)],
+        entries: &(0..8).map(entry).collect::<Vec<_>>(),
     })
 }
 
@@ -233,9 +233,8 @@ impl GpuTextures {
                     let pick = |slot: Option<usize>| {
                         slot.and_then(|i| views[i].as_ref()).unwrap_or(&white)
                     };
-                    let [a, d, s] = m.slots().map(pick);
-                    let mut entries = Vec::with_capacity(6);
-                    for (k, (view, sampler)) in [a, d, s].into_iter().enumerate() {
+                    let mut entries = Vec::with_capacity(8);
+                    for (k, (view, sampler)) in m.slots().map(pick).into_iter().enumerate() {
                         entries.push(wgpu::BindGroupEntry {
                             binding: 2 * k as u32,
                             resource: wgpu::BindingResource::TextureView(view),

@@ -282,6 +282,16 @@ fn stages(
     }
 }
 
+/// Whether the device blends into `format` (8-bit and half-float targets always do; a 32-bit
+/// float target only with `FLOAT32_BLENDABLE`, and the `Rgba32Uint` bits target never). Where it
+/// does not, blended materials are drawn opaque, and `Renderer::prepare` warns.
+pub(crate) fn can_blend(device: &wgpu::Device, format: wgpu::TextureFormat) -> bool {
+    format
+        .guaranteed_format_features(device.features())
+        .flags
+        .contains(wgpu::TextureFormatFeatureFlags::BLENDABLE)
+}
+
 /// Builds the pipeline of `key` from `module`.
 fn create(
     device: &wgpu::Device,
@@ -291,6 +301,7 @@ fn create(
     key: FeatureKey,
 ) -> wgpu::RenderPipeline {
     let (vs, fs, buffers) = stages(key.kind);
+    let blends = key.alpha_blend && can_blend(device, options.color_format);
     let fs = if key.target == TargetWrite::F32Bits {
         format!("{fs}_bits")
     } else {
@@ -330,7 +341,9 @@ fn create(
         },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
+            // Blended surfaces are tested against the depth of the opaque ones but write none:
+            // each shows the blended surfaces behind it, drawn before it (back to front).
+            depth_write_enabled: Some(!blends),
             depth_compare: Some(wgpu::CompareFunction::Greater),
             stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState::default(),
@@ -345,7 +358,7 @@ fn create(
             compilation_options,
             targets: &[Some(wgpu::ColorTargetState {
                 format: options.color_format,
-                blend: None,
+                blend: blends.then_some(wgpu::BlendState::ALPHA_BLENDING),
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),

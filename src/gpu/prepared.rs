@@ -42,6 +42,9 @@ pub struct PreparedScene {
     shadow_limits: Option<DeviceMax>,
     normals: NormalWeighting,
     draws: Vec<Draw>,
+    /// The draws that blend, back to front from the eye as last written (drawn after the
+    /// others); kept between frames so that a frame allocates nothing.
+    blend_order: Vec<(f64, usize)>,
     /// The objects' uniform bytes as last written (the shadow pass reads them too), kept
     /// between frames so that a frame allocates nothing.
     object_bytes: Vec<u8>,
@@ -190,6 +193,15 @@ impl PreparedScene {
         for d in &draws {
             cache.ensure(device, d.key);
         }
+        let format = cache.options().color_format;
+        if draws.iter().any(|d| d.key.alpha_blend)
+            && !super::pipeline_cache::can_blend(device, format)
+        {
+            log::warn!(
+                "the target format {format:?} cannot blend on this device: the blended \
+                 materials (alpha_mode = \"blend\") are drawn opaque"
+            );
+        }
         if drawing.drawn == Drawn::As(PipelineKind::Custom) {
             cache.ensure(device, cache.fullscreen_key());
         }
@@ -291,6 +303,7 @@ impl PreparedScene {
             shadow_draws: 0,
             shadow_limits,
             draws,
+            blend_order: Vec::new(),
             object_bytes: Vec::new(),
             light_bytes: Vec::new(),
             viewport: Viewport::whole((scene.image.width, scene.image.height)),
@@ -419,6 +432,21 @@ impl PreparedScene {
         if !scratch.is_empty() {
             queue.write_buffer(&self.object_buffer, 0, scratch);
         }
+        // Blended objects back to front: by the distance of their bounds' centre from the eye.
+        self.blend_order.clear();
+        for (i, d) in self
+            .draws
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.key.alpha_blend)
+        {
+            let info = &self.meshes[d.mesh].info;
+            let t = &scene.objects[d.object].transform;
+            let center = t.matrix().transform_point3(info.center.as_dvec3());
+            self.blend_order.push((center.distance(eye), i));
+        }
+        self.blend_order
+            .sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let bg = scene.image.background;
         self.background = wgpu::Color {
             r: bg.x,
@@ -521,7 +549,10 @@ impl PreparedScene {
 
     pub(crate) fn record(&self, cache: &PipelineCache, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(0, &self.frame_group, &[]);
-        for draw in &self.draws {
+        // The opaque (and masked) objects in scene order, then the blended ones back to front.
+        let opaque = self.draws.iter().filter(|d| !d.key.alpha_blend);
+        let blended = self.blend_order.iter().map(|&(_, i)| &self.draws[i]);
+        for draw in opaque.chain(blended) {
             let mesh = &self.meshes[draw.mesh];
             let buffers = match draw.key.kind {
                 PipelineKind::Mode(ShadingMode::Flat) | PipelineKind::Floor { faceted: true } => {

@@ -212,9 +212,13 @@ pub struct ObjectRaw {
     pub shininess: f32,
     /// x: +1, or -1 when the model matrix flips winding.
     pub facing: [f32; 4],
-    /// The texture-coordinate transforms of the k_a, k_d and k_s maps, two rows each (u, then
-    /// v) of the 2×3 affine matrix acting on (u, v, 1); identity where there is no map.
-    pub uv: [[f32; 4]; 6],
+    /// rgb: k_e.
+    pub ke: [f32; 4],
+    /// x: the opacity; y: the mask's cutoff (0 without a mask).
+    pub alpha: [f32; 4],
+    /// The texture-coordinate transforms of the k_a, k_d, k_s and k_e maps, two rows each (u,
+    /// then v) of the 2×3 affine matrix acting on (u, v, 1); identity where there is no map.
+    pub uv: [[f32; 4]; 8],
 }
 
 fn v3(v: DVec3) -> [f32; 3] {
@@ -319,14 +323,21 @@ impl ObjectRaw {
             ks: v3(material.ks),
             shininess: material.n as f32,
             facing: [if flips { -1.0 } else { 1.0 }, 0.0, 0.0, 0.0],
+            ke: v4(material.ke),
+            alpha: [
+                material.opacity as f32,
+                material.alpha_mode.cutoff().unwrap_or(0.0) as f32,
+                0.0,
+                0.0,
+            ],
             uv: uv_rows(material, textures),
         }
     }
 }
 
 /// The rows of [`ObjectRaw::uv`].
-fn uv_rows(material: &Material, textures: &[crate::texture::TextureMap]) -> [[f32; 4]; 6] {
-    let mut rows = [[0.0; 4]; 6];
+fn uv_rows(material: &Material, textures: &[crate::texture::TextureMap]) -> [[f32; 4]; 8] {
+    let mut rows = [[0.0; 4]; 8];
     for (k, slot) in material.maps.slots().into_iter().enumerate() {
         let m = slot
             .and_then(|t| textures.get(t))

@@ -1,6 +1,6 @@
 //! The default scene of a glTF document: its node hierarchy walked without recursion (refused
 //! when cyclic or when a node has two parents), one object per primitive instance, materials,
-//! `KHR_lights_punctual` lights and the first perspective camera.
+//! `KHR_lights_punctual` lights and a perspective camera (the first, or the one asked for).
 
 use std::collections::HashMap;
 
@@ -8,8 +8,8 @@ use glam::{DMat4, DVec3, DVec4, EulerRot};
 
 use super::buffers::Buffer;
 use super::framing::FileLight;
-use super::model_maps::{self, Images};
-use super::{gltf_primitive, merge, phong_from_metallic_roughness, ImportError, Imported, Reader};
+use super::model_maps::Images;
+use super::{gltf_material, gltf_primitive, merge, CameraChoice, ImportError, Imported, Reader};
 use crate::scene::{Camera, Light, MeshSource, Object, Scene, SharedMesh, Transform};
 
 pub(super) fn build(
@@ -19,7 +19,18 @@ pub(super) fn build(
 ) -> Result<Imported, ImportError> {
     let nodes: Vec<gltf::Node> = doc.nodes().collect();
     let parents = hierarchy(reader, &nodes)?;
-    let roots: Vec<usize> = match doc.default_scene().or_else(|| doc.scenes().next()) {
+    gltf_material::note_document(reader, doc);
+    let chosen = match reader.choice.0 {
+        Some(i) => Some(doc.scenes().nth(i).ok_or_else(|| {
+            reader.invalid(format!(
+                "scene {i} was asked for; the file has {} scenes (0..{})",
+                doc.scenes().len(),
+                doc.scenes().len()
+            ))
+        })?),
+        None => doc.default_scene().or_else(|| doc.scenes().next()),
+    };
+    let roots: Vec<usize> = match chosen {
         Some(scene) => scene.nodes().map(|n| n.index()).collect(),
         // No scene at all: draw every root node.
         None => (0..nodes.len()).filter(|&i| parents[i].is_none()).collect(),
@@ -65,6 +76,16 @@ pub(super) fn build(
         b.node(reader, doc, node, world, buffers)?;
         for child in node.children().collect::<Vec<_>>().into_iter().rev() {
             stack.push((child.index(), world));
+        }
+    }
+    if let CameraChoice::Index(i) = reader.choice.1 {
+        if b.camera.is_none() {
+            return Err(reader.invalid(format!(
+                "camera {i} was asked for; the file has {} cameras (0..{}), and a node of the \
+                 drawn scene must place a perspective one",
+                doc.cameras().len(),
+                doc.cameras().len()
+            )));
         }
     }
     Ok(Imported {
@@ -139,8 +160,13 @@ impl Builder {
             let owner = node.weights().map(|_| node.index());
             self.mesh(reader, doc, &mesh, weights, owner, world, buffers)?;
         }
-        if self.camera.is_none() {
-            if let Some(camera) = node.camera() {
+        if let Some(camera) = node.camera() {
+            let wanted = match reader.choice.1 {
+                CameraChoice::First => self.camera.is_none(),
+                CameraChoice::Index(i) => camera.index() == i && self.camera.is_none(),
+                CameraChoice::Auto => false,
+            };
+            if wanted {
                 self.camera = camera_of(reader, &camera, world)?;
             }
         }
@@ -195,11 +221,7 @@ impl Builder {
             let shared = match self.meshes.get(&key) {
                 Some(built) => built.clone(),
                 None => {
-                    let uv_set = prim
-                        .material()
-                        .pbr_metallic_roughness()
-                        .base_color_texture()
-                        .map(|info| model_maps::gltf_set(&info));
+                    let uv_set = gltf_material::uv_set(&prim.material());
                     let built = gltf_primitive::build(
                         reader,
                         doc,
@@ -260,41 +282,12 @@ impl Builder {
         if let Some(&i) = self.materials.get(&index) {
             return i;
         }
-        let pbr = m.pbr_metallic_roughness();
-        let [r, g, b, _] = pbr.base_color_factor().map(f64::from);
-        // The metallic-roughness texture is not sampled (see docs/models.md); it usually marks
-        // most of a surface dielectric, so its presence makes the material dielectric.
-        let metallic = if pbr.metallic_roughness_texture().is_some() {
-            0.0
-        } else {
-            f64::from(pbr.metallic_factor())
-        };
-        let mut material = phong_from_metallic_roughness(
-            DVec3::new(r, g, b),
-            metallic,
-            f64::from(pbr.roughness_factor()),
-        );
         let name = match m.name() {
             Some(n) => format!("{n} (materials[{index}])"),
             None => format!("materials[{index}]"),
         };
-        // baseColorTexture multiplies the base colour, so k_a and k_d (both are the base colour
-        // times a constant), in sRGB.
-        if let Some(info) = pbr.base_color_texture() {
-            let texture = info.texture();
-            let image = texture.source().and_then(|image| {
-                self.images
-                    .gltf(reader, &image, buffers, &name)
-                    .map(|texels| (texels, format!("images[{}]", image.index())))
-            });
-            if let Some((texels, source)) = image {
-                let map = self
-                    .scene
-                    .add_texture(model_maps::gltf_map(&info, texels, source));
-                material.maps.ka = Some(map);
-                material.maps.kd = Some(map);
-            }
-        }
+        let material =
+            gltf_material::material(reader, &mut self.images, &mut self.scene, m, buffers, &name);
         let i = self.scene.add_material(name, material);
         self.materials.insert(index, i);
         i

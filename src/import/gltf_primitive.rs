@@ -30,10 +30,9 @@ pub(super) fn build(
         mode,
         Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
     ) {
-        log::warn!(
-            "{}: {at}: skipping a primitive of mode {mode:?} (only triangles are drawn)",
-            reader.path.display()
-        );
+        reader.dropped(format!(
+            "primitives of mode {mode:?} (first {at}; only triangles are drawn)"
+        ));
         return Ok(None);
     }
     let Some(position_acc) = prim.get(&Semantic::Positions) else {

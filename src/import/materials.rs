@@ -80,7 +80,7 @@ pub fn phong_from_metallic_roughness(base: DVec3, metallic: f64, roughness: f64)
         kd: base * (1.0 - m),
         ks: (f0 * scale).clamp(DVec3::ZERO, DVec3::ONE),
         n,
-        maps: crate::scene::Maps::NONE,
+        ..Material::default()
     }
 }
 
@@ -121,21 +121,21 @@ pub fn phong_from_mtl(
             kd: DVec3::ZERO,
             ks: DVec3::ZERO,
             n,
-            maps: crate::scene::Maps::NONE,
+            ..Material::default()
         },
         Some(1) => Material {
             ka,
             kd,
             ks: DVec3::ZERO,
             n,
-            maps: crate::scene::Maps::NONE,
+            ..Material::default()
         },
         _ => Material {
             ka,
             kd,
             ks,
             n,
-            maps: crate::scene::Maps::NONE,
+            ..Material::default()
         },
     }
 }

@@ -25,6 +25,8 @@ mod glb;
 #[cfg(feature = "gltf")]
 mod gltf_file;
 #[cfg(feature = "gltf")]
+mod gltf_material;
+#[cfg(feature = "gltf")]
 mod gltf_nodes;
 #[cfg(feature = "gltf")]
 mod gltf_primitive;
@@ -34,6 +36,7 @@ mod merge;
 mod model_maps;
 #[cfg(feature = "obj")]
 mod obj;
+mod options;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -47,6 +50,7 @@ pub use framing::{
 };
 pub use materials::{exponent_from_roughness, phong_from_metallic_roughness, phong_from_mtl};
 pub use merge::merge_scene;
+pub use options::{CameraChoice, ImportOptions};
 
 /// What can go wrong reading a model file. Every message starts with the file's path.
 #[non_exhaustive]
@@ -113,6 +117,16 @@ pub enum ImportError {
         /// The file, where it resolves, and the root.
         outside: Outside,
     },
+    /// The file has parts that shade reads but does not draw (alpha blending, normal maps,
+    /// skins, animations, `KHR_materials_*` extensions, ...), and the import was
+    /// [strict](ImportOptions::strict). Without `strict` each is a warning.
+    #[error("{}: read but not drawn (strict): {}", path.display(), features.join("; "))]
+    Dropped {
+        /// The file.
+        path: PathBuf,
+        /// Each part, as the warning says it.
+        features: Vec<String>,
+    },
     /// A reader panicked on the file; the panic was caught.
     #[error("{}: the model reader failed on this file (a bug in it, caught): {message}", path.display())]
     Panicked {
@@ -135,45 +149,11 @@ impl ImportError {
             | ImportError::Invalid { path, .. }
             | ImportError::TooLarge { path, .. }
             | ImportError::OutsideRoot { path, .. }
+            | ImportError::Dropped { path, .. }
             | ImportError::Panicked { path, .. } => path,
         }
     }
 }
-
-/// Options of [`load_scene_with`].
-#[non_exhaustive]
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct ImportOptions {
-    /// Size bounds.
-    pub limits: Limits,
-    /// With a root, every file the import reads (the model, its buffers, material libraries
-    /// and images) must resolve inside this folder once `..` and symbolic links are followed,
-    /// or the import fails with [`ImportError::OutsideRoot`]. Without one (the default), files
-    /// are read wherever the model names them: relative to it, and `..` may leave its folder.
-    pub root: Option<PathBuf>,
-    /// Image width to frame the camera for; `None`: 640, or from the file camera's aspect ratio
-    /// and the height.
-    pub width: Option<u32>,
-    /// Image height to frame the camera for; `None`: 480, or from the file camera's aspect ratio
-    /// and the width.
-    pub height: Option<u32>,
-    /// Every light of the scene (the file's, or the default rig) casts shadows. Default false:
-    /// imports leave shadows off.
-    pub shadows: bool,
-}
-
-crate::chain::chained!(ImportOptions {
-    /// Sets [`ImportOptions::limits`].
-    limits: Limits,
-    /// Sets [`ImportOptions::root`].
-    root: Option<PathBuf>,
-    /// Sets [`ImportOptions::width`].
-    width: Option<u32>,
-    /// Sets [`ImportOptions::height`].
-    height: Option<u32>,
-    /// Sets [`ImportOptions::shadows`].
-    shadows: bool,
-});
 
 /// Reads a model file into a whole scene: one object per glTF primitive instance or OBJ
 /// group/material, its materials, its lights (or a default rig), its camera (or one framing the
@@ -205,13 +185,14 @@ pub fn load_scene(path: &Path) -> Result<Scene, ImportError> {
 pub fn load_scene_with(path: &Path, options: &ImportOptions) -> Result<Scene, ImportError> {
     let format = Format::of(path)?;
     guarded(path, || {
-        let mut reader = Reader::new(path, options.limits, options.root.clone());
+        let mut reader = Reader::new(path, options);
         let imported = match format {
             #[cfg(feature = "obj")]
             Format::Obj => obj::load(&mut reader)?,
             #[cfg(feature = "gltf")]
             Format::Gltf => gltf_file::load(&mut reader)?,
         };
+        std::mem::take(&mut reader.dropped).report(path, options.strict)?;
         let mut scene = framing::finish(&reader, imported, options)?;
         if options.shadows {
             scene.lights = scene.lights.iter().map(|l| l.shadowed(true)).collect();
@@ -345,6 +326,9 @@ pub(crate) struct Reader {
     pub path: PathBuf,
     pub limits: Limits,
     pub root: Option<PathBuf>,
+    /// Which scene and camera were asked for.
+    pub choice: (Option<usize>, CameraChoice),
+    dropped: options::Dropped,
     bytes: u64,
     vertices: usize,
     triangles: usize,
@@ -353,16 +337,24 @@ pub(crate) struct Reader {
 
 #[cfg_attr(not(all(feature = "gltf", feature = "obj")), allow(dead_code))]
 impl Reader {
-    fn new(path: &Path, limits: Limits, root: Option<PathBuf>) -> Self {
+    fn new(path: &Path, options: &ImportOptions) -> Self {
         Self {
             path: path.to_path_buf(),
-            limits,
-            root,
+            limits: options.limits,
+            root: options.root.clone(),
+            choice: (options.scene, options.camera),
+            dropped: options::Dropped::default(),
             bytes: 0,
             vertices: 0,
             triangles: 0,
             objects: 0,
         }
+    }
+
+    /// Notes a part of the file that is read but not drawn: said once per file, after the
+    /// import (an error when it is strict).
+    pub fn dropped(&mut self, what: impl Into<String>) {
+        self.dropped.note(what.into());
     }
 
     /// The folder that relative references are resolved against.

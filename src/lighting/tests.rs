@@ -12,7 +12,7 @@ fn mat(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
         kd: DVec3::splat(kd),
         ks: DVec3::splat(ks),
         n,
-        maps: crate::scene::Maps::NONE,
+        ..Material::default()
     }
 }
 

@@ -119,7 +119,7 @@ impl Case {
             kd: DVec3::splat(KD),
             ks: DVec3::splat(if self.specular.is_some() { KS } else { 0.0 }),
             n: self.specular.map_or(1.0, |(_, n)| n),
-            maps: crate::scene::Maps::NONE,
+            ..Material::default()
         }
     }
 }

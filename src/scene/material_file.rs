@@ -1,5 +1,6 @@
-//! `[material.NAME]` in scene files: the factors, and the texture maps that multiply them
-//! (`ka_map`, `kd_map`, `ks_map`, paths relative to the scene file, with the `map_*` sampler
+//! `[material.NAME]` in scene files: the factors and the emission, which sides are drawn, the
+//! alpha mask, and the texture maps that multiply the factors (`ka_map`, `kd_map`, `ks_map`,
+//! `ke_map`, paths relative to the scene file, with the `map_*` sampler
 //! and transform keys shared by a material's maps, and `map_color_space`: how their bytes are
 //! decoded).
 
@@ -11,8 +12,8 @@ use toml::Spanned;
 
 use super::file_reader::FileReader;
 use super::ranges::{uv_ok, UV_RULE};
-use super::values::{Coefficient, NonNegative};
-use super::{dvec3, Maps, Material, SceneError};
+use super::values::{Coefficient, Fraction, NonNegative};
+use super::{dvec3, AlphaMode, Maps, Material, SceneError};
 use crate::texture::{ColorSpace, Filter, Sampler, TextureMap, UvTransform, Wrap};
 
 #[derive(Deserialize)]
@@ -25,6 +26,12 @@ pub(super) struct MaterialFile {
     ka_map: Option<Spanned<String>>,
     kd_map: Option<Spanned<String>>,
     ks_map: Option<Spanned<String>>,
+    ke: Option<Coefficient>,
+    ke_map: Option<Spanned<String>>,
+    double_sided: Option<bool>,
+    opacity: Option<Fraction>,
+    alpha_mode: Option<AlphaModeName>,
+    alpha_cutoff: Option<Spanned<Fraction>>,
     map_wrap: Option<WrapName>,
     map_filter: Option<FilterName>,
     map_mipmaps: Option<bool>,
@@ -32,6 +39,14 @@ pub(super) struct MaterialFile {
     map_offset: Option<Spanned<[f64; 2]>>,
     map_rotation_deg: Option<Spanned<f64>>,
     map_color_space: Option<ColorSpaceName>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum AlphaModeName {
+    Opaque,
+    Mask,
+    Blend,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -117,13 +132,32 @@ impl FileReader<'_> {
             ka: map(&f.ka_map)?,
             kd: map(&f.kd_map)?,
             ks: map(&f.ks_map)?,
+            ke: map(&f.ke_map)?,
         };
         Ok(Material {
             ka: f.ka.map_or(d.ka, |v| dvec3(v.0)),
             kd: f.kd.map_or(d.kd, |v| dvec3(v.0)),
             ks: f.ks.map_or(d.ks, |v| dvec3(v.0)),
             n: f.n.map_or(d.n, |v| v.0),
+            ke: f.ke.map_or(d.ke, |v| dvec3(v.0)),
             maps,
+            double_sided: f.double_sided.unwrap_or(d.double_sided),
+            opacity: f.opacity.map_or(d.opacity, |v| v.0),
+            alpha_mode: match (f.alpha_mode, &f.alpha_cutoff) {
+                (None | Some(AlphaModeName::Opaque), None) => AlphaMode::Opaque,
+                (Some(AlphaModeName::Blend), None) => AlphaMode::Blend,
+                (None | Some(AlphaModeName::Opaque | AlphaModeName::Blend), Some(c)) => {
+                    return self.err(
+                        c.span(),
+                        "`alpha_cutoff` applies to `alpha_mode = \"mask\"` only",
+                    )
+                }
+                (Some(AlphaModeName::Mask), c) => AlphaMode::Mask {
+                    cutoff: c
+                        .as_ref()
+                        .map_or(AlphaMode::DEFAULT_CUTOFF, |c| c.get_ref().0),
+                },
+            },
         })
     }
 

@@ -39,7 +39,7 @@ pub use file::{parse_scene, DEMO_SCENE};
 /// The name of a scene's material 0, the one objects without a material of their own use.
 pub const DEFAULT_MATERIAL: &str = "default";
 pub use light::{Ambient, Attenuation, Light, LightKind};
-pub use material::{Maps, Material};
+pub use material::{AlphaMode, Maps, Material};
 pub use object::{cofactor_normal_matrix, BuiltinMesh, MeshSource, Object, SharedMesh, Transform};
 pub use ranges::MAX_IMAGE_SIDE;
 pub use ranges::{MAX_PCF_KERNEL, MAX_SHADOW_BIAS, MAX_SHADOW_RESOLUTION, MIN_SHADOW_RESOLUTION};

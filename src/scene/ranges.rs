@@ -57,6 +57,11 @@ pub(crate) const COEFFICIENT: Range = Range {
     ok: |v| (0.0..=1.0).contains(&v),
     rule: "each channel must be in 0..1",
 };
+/// A single number in 0..1: an alpha factor, an alpha cutoff.
+pub(crate) const FRACTION: Range = Range {
+    ok: |v| (0.0..=1.0).contains(&v),
+    rule: "must be in 0..1",
+};
 /// Each factor of an attenuation `[c1, c2, c3]`, >= 0.
 pub(crate) const ATTENUATION: Range = Range {
     ok: |v| v >= 0.0,

@@ -206,8 +206,52 @@ impl Material {
             kd: color,
             ks: DVec3::ZERO,
             n: 0.0,
-            maps: crate::scene::Maps::NONE,
+            ..Self::default()
         }
+    }
+
+    /// The emission k_e: light the surface gives off with no light at all, added before the tone
+    /// map in every mode.
+    #[must_use]
+    pub fn emission(mut self, ke: DVec3) -> Self {
+        self.ke = ke;
+        self
+    }
+
+    /// k_e multiplied by the scene's texture `index`.
+    #[must_use]
+    pub fn ke_map(mut self, index: usize) -> Self {
+        self.maps.ke = Some(index);
+        self
+    }
+
+    /// Whether both sides are drawn ([`Material::double_sided`]); `false` culls back faces.
+    #[must_use]
+    pub fn double_sided(mut self, both: bool) -> Self {
+        self.double_sided = both;
+        self
+    }
+
+    /// The base colour's alpha factor ([`Material::opacity`]).
+    #[must_use]
+    pub fn opacity(mut self, alpha: f64) -> Self {
+        self.opacity = alpha;
+        self
+    }
+
+    /// The surface is blended over what is behind it with its alpha
+    /// ([`AlphaMode::Blend`](crate::scene::AlphaMode::Blend)).
+    #[must_use]
+    pub fn alpha_blend(mut self) -> Self {
+        self.alpha_mode = crate::scene::AlphaMode::Blend;
+        self
+    }
+
+    /// Pixels whose alpha is below `cutoff` are dropped ([`AlphaMode::Mask`](crate::scene::AlphaMode::Mask)).
+    #[must_use]
+    pub fn alpha_mask(mut self, cutoff: f64) -> Self {
+        self.alpha_mode = crate::scene::AlphaMode::Mask { cutoff };
+        self
     }
 
     /// The ambient coefficient k_a.

@@ -6,9 +6,10 @@ use glam::DVec3;
 
 use super::ranges::{
     camera_rule, inner_cone_rule, uv_ok, Range, ATTENUATION, COEFFICIENT, COLOR, CONE_ANGLE,
-    DIRECTION_RULE, FIELD_OF_VIEW, FINITE, IMAGE_SIDE, NON_NEGATIVE, POSITIVE, SEGMENTS, UV_RULE,
+    DIRECTION_RULE, FIELD_OF_VIEW, FINITE, FRACTION, IMAGE_SIDE, NON_NEGATIVE, POSITIVE, SEGMENTS,
+    UV_RULE,
 };
-use super::{Light, LightKind, MeshSource, Scene, SceneError};
+use super::{Light, LightKind, Maps, MeshSource, Scene, SceneError};
 
 /// The first rule a value breaks.
 type Checked = Result<(), SceneError>;
@@ -74,7 +75,12 @@ impl Scene {
             vector(&key("kd"), m.kd, COEFFICIENT)?;
             vector(&key("ks"), m.ks, COEFFICIENT)?;
             number(&key("n"), m.n, NON_NEGATIVE)?;
-            for (slot, map) in ["ka_map", "kd_map", "ks_map"].iter().zip(m.maps.slots()) {
+            vector(&key("ke"), m.ke, COEFFICIENT)?;
+            number(&key("opacity"), m.opacity, FRACTION)?;
+            if let Some(cutoff) = m.alpha_mode.cutoff() {
+                number(&key("alpha_cutoff"), cutoff, FRACTION)?;
+            }
+            for (slot, map) in Maps::KEYS.iter().zip(m.maps.slots()) {
                 if let Some(t) = map.filter(|&t| t >= self.textures.len()) {
                     return Err(bad(
                         key(slot),

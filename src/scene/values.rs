@@ -33,6 +33,9 @@ bounded!(
     /// A finite number > 0.
     Positive(f64), ranges::POSITIVE);
 bounded!(
+    /// A number in 0..1 (an alpha, a cutoff).
+    Fraction(f64), ranges::FRACTION);
+bounded!(
     /// An angle in the open interval (0°, 180°).
     FieldOfView(f64), ranges::FIELD_OF_VIEW);
 bounded!(

@@ -4,6 +4,8 @@
 
 use std::sync::OnceLock;
 
+pub mod gltf_quads;
+
 use glam::DVec3;
 use shade::scene::{BuiltinMesh, ShadingMode};
 use shade::scene::{Encoding, Light, Material, MeshSource, Object, Scene, SpecularForm, Transform};
@@ -190,7 +192,7 @@ pub fn material(ka: f64, kd: f64, ks: f64, n: f64) -> Material {
         kd: DVec3::splat(kd),
         ks: DVec3::splat(ks),
         n,
-        maps: shade::scene::Maps::NONE,
+        ..shade::scene::Material::default()
     }
 }
 

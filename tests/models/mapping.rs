@@ -300,7 +300,8 @@ fn spot_directional_camera_and_material_mappings() {
         0.25,
         0.4f32 as f64,
     );
-    assert_eq!(*m, expected);
+    // glTF's default `doubleSided` is false: single-sided.
+    assert_eq!(*m, expected.double_sided(false));
     // Renders with its own lights and camera.
     let mut small = scene.clone();
     small.image.width = 96;

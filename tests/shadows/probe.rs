@@ -38,7 +38,7 @@ pub fn shadow_scene(lights: Vec<Light>, mode: ShadingMode) -> Scene {
             kd: DVec3::splat(0.8),
             ks: DVec3::ZERO,
             n: 1.0,
-            maps: shade::scene::Maps::NONE,
+            ..shade::scene::Material::default()
         },
     )];
     scene.objects = vec![

@@ -93,7 +93,12 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn shader(args: &ShaderArgs) -> Result<()> {
-    let scene = render::load(args.scene.as_deref(), (None, None), None)?;
+    let scene = render::load(
+        args.scene.as_deref(),
+        (None, None),
+        None,
+        Default::default(),
+    )?;
     let program = if args.general {
         Program::General
     } else {

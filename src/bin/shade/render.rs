@@ -8,6 +8,7 @@ use std::time::Instant;
 use anyhow::{bail, Result};
 use clap::{Parser, ValueEnum};
 use shade::gpu::{ImageRenderer, Program};
+use shade::import::CameraChoice;
 use shade::scene::{ShadingMode, SpecularForm, ToneMap};
 use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
 
@@ -63,6 +64,41 @@ pub struct RenderArgs {
     /// link, is an error naming the path and the root.
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
+    /// glTF files: draw scene N of the file instead of its default scene.
+    #[arg(long = "scene", value_name = "N")]
+    model_scene: Option<usize>,
+    /// Model files: see the model through glTF camera N, or `auto`: a camera framing the whole
+    /// model, as if the file had none. Default: the file's first perspective camera, else auto.
+    #[arg(long, value_name = "N|auto", value_parser = parse_camera)]
+    camera: Option<CameraChoice>,
+    /// Model files: a part of the file that is read but not drawn (alpha blending, normal maps,
+    /// skins, animations, KHR_materials_* extensions, ...) is an error (exit 2), not a warning.
+    #[arg(long)]
+    strict: bool,
+}
+
+fn parse_camera(text: &str) -> Result<CameraChoice, String> {
+    CameraChoice::parse(text)
+        .ok_or_else(|| format!("`{text}` is neither `auto` nor a camera index (0, 1, ...)"))
+}
+
+/// How model files are read: the scene and camera asked for, and whether a part that is not
+/// drawn is an error.
+#[derive(Clone, Copy, Default)]
+pub struct ModelChoice {
+    scene: Option<usize>,
+    camera: CameraChoice,
+    strict: bool,
+}
+
+impl RenderArgs {
+    fn model_choice(&self) -> ModelChoice {
+        ModelChoice {
+            scene: self.model_scene,
+            camera: self.camera.unwrap_or_default(),
+            strict: self.strict,
+        }
+    }
 }
 
 /// Images over this many pixels are drawn in tiles streamed into the output, so a render's memory
@@ -100,19 +136,23 @@ fn extension(path: &Path) -> Option<String> {
         .map(str::to_ascii_lowercase)
 }
 
-/// The scene to render: a scene file, a model file framed for `size`, or the demo; with a
-/// `root`, every file read must lie inside it.
+/// The scene to render: a scene file, a model file framed for `size` (its scene and camera as
+/// `choice` says), or the demo; with a `root`, every file read must lie inside it.
 pub fn load(
     path: Option<&Path>,
     size: (Option<u32>, Option<u32>),
     root: Option<&Path>,
+    choice: ModelChoice,
 ) -> Result<Scene> {
     Ok(match path {
         Some(p) if is_model(p) => {
             let options = shade::import::ImportOptions::default()
                 .width(size.0)
                 .height(size.1)
-                .root(root.map(Path::to_path_buf));
+                .root(root.map(Path::to_path_buf))
+                .scene(choice.scene)
+                .camera(choice.camera)
+                .strict(choice.strict);
             let mut scene = shade::import::load_scene_with(p, &options)?;
             scene.root = options.root;
             scene
@@ -153,7 +193,12 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
             output.display()
         ))),
     };
-    let mut scene = load(scene_path, (args.width, args.height), args.root.as_deref())?;
+    let mut scene = load(
+        scene_path,
+        (args.width, args.height),
+        args.root.as_deref(),
+        args.model_choice(),
+    )?;
     apply_overrides(&mut scene, args)?;
     let mut stats = stats::Stats::new(start);
     stats.lap("load_ms");
@@ -311,7 +356,12 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 out.display()
             )));
         }
-        let mut scene = load(Some(path), (args.width, args.height), args.root.as_deref())?;
+        let mut scene = load(
+            Some(path),
+            (args.width, args.height),
+            args.root.as_deref(),
+            args.model_choice(),
+        )?;
         apply_overrides(&mut scene, args)?;
         jobs.push((path, out));
     }
@@ -338,8 +388,13 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 gpu.device.destroy();
             }
             let mut stats = stats::Stats::new(Instant::now());
-            let scene = match load(Some(path), (args.width, args.height), args.root.as_deref())
-                .and_then(|mut s| apply_overrides(&mut s, args).map(|()| s))
+            let scene = match load(
+                Some(path),
+                (args.width, args.height),
+                args.root.as_deref(),
+                args.model_choice(),
+            )
+            .and_then(|mut s| apply_overrides(&mut s, args).map(|()| s))
             {
                 Ok(scene) => scene,
                 Err(e) => {

@@ -82,7 +82,7 @@ fn object_matches_wgsl() {
     check(
         "Object",
         size_of::<ObjectRaw>(),
-        fields!(ObjectRaw: model, normal_matrix, ka, kd, ks, shininess, facing, uv),
+        fields!(ObjectRaw: model, normal_matrix, ka, kd, ks, shininess, facing, ke, alpha, uv),
     );
 }
 

@@ -173,6 +173,17 @@ pub struct FeatureKey {
     pub map_kd: bool,
     /// A texture map multiplies k_s (bind group 2, bindings 4 and 5).
     pub map_ks: bool,
+    /// A texture map multiplies k_e (bind group 2, bindings 6 and 7).
+    pub map_ke: bool,
+    /// The material emits (k_e is non-zero): the emission is added to the sum.
+    pub emissive: bool,
+    /// Pixels whose alpha (opacity × the k_d map's alpha) is below the material's cutoff are
+    /// discarded ([`AlphaMode::Mask`](crate::scene::AlphaMode::Mask)).
+    pub alpha_mask: bool,
+    /// The fragment's alpha (opacity × the k_d map's alpha) blends it over what is behind
+    /// ([`AlphaMode::Blend`](crate::scene::AlphaMode::Blend)): drawn after the opaque objects,
+    /// back to front, without writing depth.
+    pub alpha_blend: bool,
     /// Values are interpolated linearly in screen space (`[shading] interpolation = "screen"`),
     /// not with perspective correction.
     pub screen: bool,
@@ -241,8 +252,17 @@ impl FeatureKey {
         let mapped = |slot: Option<usize>| {
             slot.is_some() && mesh.has_uvs && matches!(kind, PipelineKind::Mode(_))
         };
-        let (map_ka, map_kd, map_ks) = (mapped(maps.ka), mapped(maps.kd), mapped(maps.ks));
-        let two_sided = back_faces_visible(scene, object, mesh);
+        let (map_ka, map_kd, map_ks, map_ke) = (
+            mapped(maps.ka),
+            mapped(maps.kd),
+            mapped(maps.ks),
+            mapped(maps.ke),
+        );
+        let m = scene.material_of(object);
+        let alpha_mask = m.alpha_mode.cutoff().is_some() && matches!(kind, PipelineKind::Mode(_));
+        let alpha_blend = m.alpha_mode.blends() && matches!(kind, PipelineKind::Mode(_));
+        // A single-sided material shows its front faces only: its back faces are culled.
+        let two_sided = m.double_sided && back_faces_visible(scene, object, mesh);
         // Culling and the vertex layout are the mesh's, not choices of the shader: the general
         // shader gets them too.
         let cull_back = !two_sided;
@@ -272,18 +292,21 @@ impl FeatureKey {
                 map_ka,
                 map_kd,
                 map_ks,
+                map_ke,
+                alpha_mask,
+                alpha_blend,
                 screen,
                 target,
                 ..Self::general(kind)
             };
         }
-        let m = scene.material_of(object);
         // Any light at all (the buckets hold u32::MAX for several: never add them up).
         let lit = [features.directional, features.point, features.spot]
             .iter()
             .any(|b| b.0 > 0);
         let specular = (lit && m.ks.max_element() > 0.0).then_some(scene.shading.specular);
         let ambient = features.ambient && m.ka.max_element() > 0.0;
+        let emissive = m.ke.max_element() > 0.0;
         Self {
             kind,
             specular,
@@ -302,10 +325,15 @@ impl FeatureKey {
             geometric_normal: kind == PipelineKind::Mode(ShadingMode::Phong)
                 && !(cull_back && mesh.normals_face_out),
             vertex_color,
-            // A map whose term is left out is not bound either.
+            // A map whose term is left out is not bound either (the k_d map also carries the
+            // alpha of a mask).
             map_ka: map_ka && ambient,
-            map_kd: map_kd && lit && m.kd.max_element() > 0.0,
+            map_kd: map_kd && ((lit && m.kd.max_element() > 0.0) || alpha_mask || alpha_blend),
             map_ks: map_ks && specular.is_some(),
+            map_ke: map_ke && emissive,
+            emissive,
+            alpha_mask,
+            alpha_blend,
             screen,
             tone: scene.image.tone_map,
             target,
@@ -337,6 +365,10 @@ impl FeatureKey {
             map_ka: false,
             map_kd: false,
             map_ks: false,
+            map_ke: false,
+            emissive: true,
+            alpha_mask: false,
+            alpha_blend: false,
             screen: false,
             tone: ToneMap::Clamp,
             target: TargetWrite::Value,
@@ -368,6 +400,10 @@ impl FeatureKey {
             map_ka: false,
             map_kd: false,
             map_ks: false,
+            map_ke: false,
+            emissive: false,
+            alpha_mask: false,
+            alpha_blend: false,
             screen: false,
             tone: ToneMap::None,
             target: TargetWrite::Value,
@@ -411,6 +447,10 @@ impl FeatureKey {
         add(self.map_ka, "map_ka");
         add(self.map_kd, "map_kd");
         add(self.map_ks, "map_ks");
+        add(self.map_ke, "map_ke");
+        add(self.emissive, "emissive");
+        add(self.alpha_mask, "alpha_mask");
+        add(self.alpha_blend, "alpha_blend");
         add(self.textured(), "textured");
         add(self.target == TargetWrite::HalfClamped, "target_half");
         add(self.target == TargetWrite::F32Bits, "target_bits");
@@ -455,6 +495,9 @@ impl FeatureKey {
                 (self.map_ka, "map_ka"),
                 (self.map_kd, "map_kd"),
                 (self.map_ks, "map_ks"),
+                (self.map_ke, "map_ke"),
+                (self.alpha_mask, "alpha_mask"),
+                (self.alpha_blend, "alpha_blend"),
                 (self.textured(), "textured"),
                 (self.screen, "screen"),
             ] {
@@ -476,7 +519,7 @@ impl FeatureKey {
     /// Whether some texture map is bound (bind group 2 and the texture-coordinate buffer).
     #[must_use]
     pub fn textured(&self) -> bool {
-        self.map_ka || self.map_kd || self.map_ks
+        self.map_ka || self.map_kd || self.map_ks || self.map_ke
     }
 
     /// The part of the key that decides the WGSL source (all but the loop bounds' values).
@@ -511,6 +554,7 @@ impl fmt::Display for FeatureKey {
             (self.map_ka, "ka"),
             (self.map_kd, "kd"),
             (self.map_ks, "ks"),
+            (self.map_ke, "ke"),
         ]
         .iter()
         .filter_map(|&(on, name)| on.then_some(name))
@@ -529,6 +573,15 @@ impl fmt::Display for FeatureKey {
         )?;
         if !maps.is_empty() {
             write!(f, " maps={}", maps.join(","))?;
+        }
+        if self.emissive {
+            write!(f, " emissive")?;
+        }
+        if self.alpha_mask {
+            write!(f, " alpha_mask")?;
+        }
+        if self.alpha_blend {
+            write!(f, " alpha_blend")?;
         }
         if self.shadows {
             write!(f, " shadows=kernel{}", self.shadow_kernel)?;

@@ -56,6 +56,10 @@ fn every_variant_validates() {
                     map_ka: bits % 5 == 1 || bits % 11 == 0,
                     map_kd: bits % 4 == 1 || bits % 7 == 0,
                     map_ks: bits % 6 == 2 || bits % 13 == 0,
+                    map_ke: bits % 7 == 3 || bits % 17 == 0,
+                    emissive: bits % 3 == 2 || bits % 7 == 3,
+                    alpha_mask: bits % 5 == 2 || bits % 19 == 0,
+                    alpha_blend: bits % 6 == 5 || bits % 23 == 0,
                     screen: bits % 5 == 3 || bits % 9 == 0,
                     tone: [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None][(bits % 3) as usize],
                     target: [
@@ -73,11 +77,17 @@ fn every_variant_validates() {
     }
     for kind in ShadingMode::ALL.map(PipelineKind::Mode) {
         for target in [TargetWrite::Value, TargetWrite::F32Bits] {
-            let key = FeatureKey {
-                target,
-                ..FeatureKey::general(kind)
-            };
-            validate_wgsl("general", &variant_source(&key)).unwrap();
+            for (textured, alpha) in [(false, false), (true, true)] {
+                let key = FeatureKey {
+                    target,
+                    map_kd: textured,
+                    map_ke: textured,
+                    alpha_mask: alpha,
+                    alpha_blend: alpha,
+                    ..FeatureKey::general(kind)
+                };
+                validate_wgsl("general", &variant_source(&key)).unwrap();
+            }
         }
     }
     assert_eq!(checked, 3 * 3 * 256);

@@ -173,7 +173,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     };
     let scenes: Vec<(PathBuf, Scene)> = paths
         .iter()
-        .map(|p| Ok((p.clone(), crate::render::load(Some(p), (None, None), None)?)))
+        .map(|p| {
+            Ok((
+                p.clone(),
+                crate::render::load(Some(p), (None, None), None, Default::default())?,
+            ))
+        })
         .collect::<Result<_>>()?;
     let gpu = crate::exit::device_with_timestamps()?;
     let progress = |what: &str| {
@@ -255,7 +260,7 @@ fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
         if !args.json {
             eprintln!("  soaking {}", path.display());
         }
-        let scene = crate::render::load(Some(path), (None, None), None)?;
+        let scene = crate::render::load(Some(path), (None, None), None, Default::default())?;
         let name = path.file_stem().unwrap_or_default().to_string_lossy();
         runs.extend(
             soak::scene(gpu, &name, &scene, n)

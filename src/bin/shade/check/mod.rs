@@ -179,7 +179,12 @@ fn check(args: &CheckArgs) -> Result<Results> {
     let scenes = scenes(args)?;
     // Every scene is read before anything is rendered or written: a bad one stops the run.
     for (_, path) in &scenes {
-        render::load(Some(path), (None, None), args.root.as_deref())?;
+        render::load(
+            Some(path),
+            (None, None),
+            args.root.as_deref(),
+            Default::default(),
+        )?;
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -193,7 +198,12 @@ fn check(args: &CheckArgs) -> Result<Results> {
     let mut cases = Vec::with_capacity(scenes.len());
     for (name, path) in &scenes {
         let start = Instant::now();
-        let scene = render::load(Some(path), (None, None), args.root.as_deref())?;
+        let scene = render::load(
+            Some(path),
+            (None, None),
+            args.root.as_deref(),
+            Default::default(),
+        )?;
         let options = RendererOptions::for_encoding(scene.image.encoding);
         let images = renderers.entry(options).or_insert_with(|| {
             ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options))
