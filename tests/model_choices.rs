@@ -215,3 +215,53 @@ fn scene_and_camera_are_chosen_and_auto_frames_the_whole_model() {
         "{stderr}"
     );
 }
+
+#[test]
+fn model_renders_are_multisampled_by_default_and_scene_files_are_not() {
+    let dir = temp_dir("samples");
+    let model = write(
+        &dir,
+        "quad.gltf",
+        &quads_doc(
+            json!({}),
+            &[json!({"rotation": [0.0, 0.0, 0.38, 0.92]})],
+            json!({}),
+        ),
+    );
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/demo.toml");
+    let png = |input: &std::path::Path, samples: Option<&str>| {
+        let out = dir.join("out.png");
+        let mut c = shade();
+        c.args(["render", "--width", "64", "--height", "48", "-o"])
+            .arg(&out)
+            .arg(input);
+        if let Some(n) = samples {
+            c.args(["--samples", n]);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        image::open(&out).unwrap().to_rgba8()
+    };
+    // A model: the default is 4 samples (edges blended), 1 on request.
+    let (default, four, one) = (
+        png(&model, None),
+        png(&model, Some("4")),
+        png(&model, Some("1")),
+    );
+    assert_eq!(default, four, "models default to 4 samples");
+    assert_ne!(default, one, "4 samples blend the quad's tilted edges");
+    // A scene file: the default is 1 sample.
+    assert_eq!(
+        png(&scene, None),
+        png(&scene, Some("1")),
+        "scene files default to 1 sample"
+    );
+    let o = shade()
+        .args(["render", "--samples", "3"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("1 or 4"), "{stderr}");
+}

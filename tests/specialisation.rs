@@ -67,6 +67,11 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
         "counts.y",
         "fs_flat",
         "vs_gouraud",
+        "obj.ke",
+        "use_alpha",
+        "blend_alpha",
+        "discard",
+        "ke_map",
     ] {
         assert!(
             !wgsl.contains(absent),
@@ -107,6 +112,17 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
     let unlit_wgsl = &code(&scene_variants(&unlit, &Program::Lit).unwrap()[0].1);
     assert!(bindings(unlit_wgsl) < bindings(full), "{unlit_wgsl}");
     assert!(!unlit_wgsl.contains("var<storage"));
+    // Emission, masks and blending are compiled in only for the materials that have them.
+    for (keys, present) in [
+        ("ke = 0.5", "obj.ke"),
+        ("alpha_mode = \"mask\"", "discard"),
+        ("alpha_mode = \"blend\"", "blend_alpha = alpha"),
+    ] {
+        let text = format!("[[object]]\nmesh = \"cube\"\nmaterial = \"m\"\n[material.m]\n{keys}\n");
+        let s = shade::scene::parse_scene(&text, Path::new("m.toml")).unwrap();
+        let wgsl = &code(&scene_variants(&s, &Program::Lit).unwrap()[0].1);
+        assert!(wgsl.contains(present), "`{present}` missing for {keys}");
+    }
 }
 
 #[test]

@@ -4,19 +4,20 @@
 use std::path::{Path, PathBuf};
 
 use super::analysis::Findings;
+use super::blending::BlendRow;
 use super::filtering::TextureRow;
 use super::runner::{run_sweep, Progress, Row};
 use super::shadows::{ShadowRow, ShadowSpec};
 use super::sweep::SweepSpec;
 use super::timing::Bench;
-use super::{filtering, plots, shadow_plots, shadows, tables, ReportError};
+use super::{blending, filtering, plots, shadow_plots, shadows, tables, ReportError};
 
 /// The size texture filtering is measured at: cheap (four frames and a 16× reference), so the
 /// same with `--quick`.
 pub const TEXTURE_SIZE: (u32, u32) = (256, 192);
 
-/// Everything one report measured: the shading modes' sweep, texture filtering and shadow maps,
-/// and the machine they were measured on.
+/// Everything one report measured: the shading modes' sweep, texture filtering, shadow maps and
+/// alpha blending, and the machine they were measured on.
 #[derive(Debug, Clone, Default)]
 pub struct Measurement {
     /// The sweep's rows (surface × tessellation × mode × specular × lights).
@@ -27,6 +28,8 @@ pub struct Measurement {
     pub texture: Vec<TextureRow>,
     /// Shadow maps' rows (empty when not measured).
     pub shadows: Vec<ShadowRow>,
+    /// Alpha blending's rows (empty when not measured).
+    pub blending: Vec<BlendRow>,
 }
 
 /// What a measurement tells its caller as it goes.
@@ -91,6 +94,15 @@ impl Measurement {
                 r.light, r.filter, r.resolution
             )));
         })?;
+        let (width, height) = blending::SIZE;
+        step(Step::Part {
+            name: format!("alpha blending at {width}x{height}"),
+            rows: 2,
+        });
+        let blending = blending::run(bench, width, height, sweep.warm_frames)?;
+        for r in &blending {
+            step(Step::Row(r.case.clone()));
+        }
         let adapter = format!(
             "{} on {} CPU core(s)",
             bench.adapter(),
@@ -101,10 +113,12 @@ impl Measurement {
             adapter,
             texture,
             shadows,
+            blending,
         })
     }
 
-    /// The measurement a run wrote: `report.json`, and `texture.json` and `shadows.json` beside
+    /// The measurement a run wrote: `report.json`, and `texture.json`, `shadows.json` and
+    /// `blending.json` beside
     /// it when they are there (an older run wrote none; an unreadable one is a warning and its
     /// rows are left out).
     ///
@@ -117,6 +131,7 @@ impl Measurement {
             adapter,
             texture: read_beside(&report_json.with_file_name("texture.json")),
             shadows: read_beside(&report_json.with_file_name("shadows.json")),
+            blending: read_beside(&report_json.with_file_name("blending.json")),
         })
     }
 
@@ -147,6 +162,12 @@ impl Measurement {
             }
             out.push_str(&shadows::finding(&self.shadows, budget_db));
         }
+        if !self.blending.is_empty() {
+            if with_tables {
+                out.push_str(&format!("\n{}\n", blending::table(&self.blending)));
+            }
+            out.push_str(&blending::finding(&self.blending));
+        }
         out
     }
 
@@ -173,6 +194,14 @@ impl Measurement {
             shadows::write_files(dir, &self.shadows)?;
             written.extend(["shadows.csv", "shadows.json"].iter().map(|f| dir.join(f)));
             written.extend(shadow_plots::draw(dir, &self.shadows, budget_db)?);
+        }
+        if !self.blending.is_empty() {
+            blending::write_files(dir, &self.blending)?;
+            written.extend(
+                ["blending.csv", "blending.json"]
+                    .iter()
+                    .map(|f| dir.join(f)),
+            );
         }
         Ok(written)
     }

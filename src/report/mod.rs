@@ -26,6 +26,7 @@
 
 mod analysis;
 mod analytic;
+mod blending;
 mod filtering;
 mod measurement;
 mod metrics;
@@ -39,6 +40,7 @@ mod timing;
 
 pub use analysis::{least_squares, PSNR_BUDGET};
 pub use analytic::reference_image;
+pub use blending::BlendRow;
 pub use filtering::TextureRow;
 pub use measurement::{Measurement, Step, TEXTURE_SIZE};
 pub use metrics::{error_figures, ErrorFigures, LinearImage};

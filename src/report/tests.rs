@@ -316,6 +316,7 @@ fn a_measurement_survives_its_files() {
         adapter: "test adapter".into(),
         texture: Vec::new(),
         shadows: Vec::new(),
+        blending: Vec::new(),
     };
     let scratch = tempfile::tempdir().unwrap();
     let written = report.write(scratch.path(), 35.0).unwrap();

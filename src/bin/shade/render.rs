@@ -71,10 +71,35 @@ pub struct RenderArgs {
     /// model, as if the file had none. Default: the file's first perspective camera, else auto.
     #[arg(long, value_name = "N|auto", value_parser = parse_camera)]
     camera: Option<CameraChoice>,
+    /// Samples per pixel, 1 or 4 (multisampled anti-aliasing). Default: 4 for model files, whose
+    /// edges are their own (measured in docs/models.md: 16–80 % fewer wrong edge pixels for
+    /// 1.3–2.6× the frame, a few milliseconds of a run), 1 for scene files, whose pixels the
+    /// tests compare with the equation. PNG output only (EXR and tiled images are 1).
+    #[arg(long, value_name = "N", value_parser = parse_samples)]
+    samples: Option<u32>,
     /// Model files: a part of the file that is read but not drawn (alpha blending, normal maps,
     /// skins, animations, KHR_materials_* extensions, ...) is an error (exit 2), not a warning.
     #[arg(long)]
     strict: bool,
+}
+
+fn parse_samples(text: &str) -> Result<u32, String> {
+    match text {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!(
+            "`{text}` samples: 1 or 4 (the counts every device has)"
+        )),
+    }
+}
+
+/// The options of a PNG render of the scene at `path`: its encoding's format, and `--samples`
+/// or the default for its kind (4 for model files, 1 otherwise).
+fn png_options(args: &RenderArgs, path: Option<&Path>, scene: &Scene) -> RendererOptions {
+    let samples = args
+        .samples
+        .unwrap_or(if path.is_some_and(is_model) { 4 } else { 1 });
+    RendererOptions::for_encoding(scene.image.encoding).sample_count(samples)
 }
 
 fn parse_camera(text: &str) -> Result<CameraChoice, String> {
@@ -222,7 +247,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
     } else {
         let renderer = Renderer::with_program(
             &gpu.device,
-            RendererOptions::for_encoding(scene.image.encoding),
+            png_options(args, scene_path, &scene),
             program(args),
         )?;
         let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
@@ -404,7 +429,7 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 }
             };
             let scene = &scene;
-            let options = RendererOptions::for_encoding(scene.image.encoding);
+            let options = png_options(args, Some(path), scene);
             let mut rendered = render_in_batch(&mut renderers, gpu, options, args, scene);
             if let (Err(shade::RenderError::DeviceLost { .. }), false) = (&rendered, recovered) {
                 // Once per batch: a new device, new renderers, and this scene again.
