@@ -650,18 +650,20 @@ fn phong_color(interpolated: PhongOut, front_facing: bool) -> vec3<f32> {
     //#if vertex_color
     tint = in.tint;
     //#endif
+    // The normal (its derivatives) and the maps (their implicit ones) before a mask may discard
+    // the fragment: derivatives beside a discarded fragment are undefined.
+    let n = phong_normal(in.world, in.normal, front_facing);
     //#if textured
     let m = map_values(in.uv);
     //#if alpha_mask || alpha_blend
     use_alpha(m.alpha);
     //#endif
-    let obj = mapped(tinted(tint), m);
-    return tone_map(light_sum(in.world, phong_normal(in.world, in.normal, front_facing), obj));
+    return tone_map(light_sum(in.world, n, mapped(tinted(tint), m)));
     //#else
     //#if alpha_mask || alpha_blend
     use_alpha(1.0);
     //#endif
-    return illuminate(in.world, phong_normal(in.world, in.normal, front_facing), tint);
+    return illuminate(in.world, n, tint);
     //#endif
 }
 

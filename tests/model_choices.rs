@@ -256,6 +256,22 @@ fn model_renders_are_multisampled_by_default_and_scene_files_are_not() {
         png(&scene, Some("1")),
         "scene files default to 1 sample"
     );
+    // A scene file has no glTF scenes or cameras to choose: asking is an error, not ignored.
+    for args in [
+        &["--scene", "1"][..],
+        &["--camera", "0"],
+        &["--camera", "auto"],
+    ] {
+        let o = shade()
+            .arg("render")
+            .arg(&scene)
+            .args(args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("is not a .gltf or .glb file"), "{stderr}");
+    }
     let o = shade()
         .args(["render", "--samples", "3"])
         .arg(&model)

@@ -414,8 +414,8 @@ fn planted_bugs_in_emission_masks_and_blending_are_caught() {
         ),
         ("blend_alpha = alpha;", "blend_alpha = 1.0 - alpha;", 3),
         (
-            "use_alpha(m.alpha);\n    //#endif\n    let obj = mapped",
-            "//#endif\n    let obj = mapped",
+            "use_alpha(m.alpha);\n    //#endif\n    return tone_map(light_sum(in.world, n, mapped",
+            "//#endif\n    return tone_map(light_sum(in.world, n, mapped",
             2,
         ),
     ];

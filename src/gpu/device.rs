@@ -80,7 +80,9 @@ impl HeadlessGpu {
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("shade headless device"),
-            required_features: wanted & adapter.features(),
+            // Blending into 32-bit float targets (blended materials in float renders) wherever
+            // the adapter has it.
+            required_features: (wanted | wgpu::Features::FLOAT32_BLENDABLE) & adapter.features(),
             required_limits: adapter.limits(),
             ..Default::default()
         }))

@@ -32,9 +32,14 @@ pub(crate) fn warn_without_coordinates(
             })
             .collect();
         let mesh = super::budget::describe(&object.mesh);
+        let emission = if m.maps.ke.is_some() {
+            " (and the emission, which its ke_map shapes, is left out)"
+        } else {
+            ""
+        };
         log::warn!(
             "object {i} ({mesh}, material `{material}`): the mesh has no texture coordinates, so \
-             {} cannot be drawn; the factors are used without the maps",
+             {} cannot be drawn; the factors are used without the maps{emission}",
             maps.join(" and ")
         );
     }

@@ -5,6 +5,7 @@ mod bench;
 mod check;
 mod environment;
 mod exit;
+mod model_choice;
 mod render;
 mod report;
 mod stats;

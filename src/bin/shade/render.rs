@@ -13,6 +13,8 @@ use shade::scene::{ShadingMode, SpecularForm, ToneMap};
 use shade::{HeadlessGpu, Renderer, RendererOptions, Scene};
 
 use crate::exit;
+pub use crate::model_choice::{extension, is_model};
+use crate::model_choice::{parse_camera, parse_samples, ModelChoice};
 use crate::stats;
 
 #[derive(Parser)]
@@ -77,20 +79,10 @@ pub struct RenderArgs {
     /// tests compare with the equation. PNG output only (EXR and tiled images are 1).
     #[arg(long, value_name = "N", value_parser = parse_samples)]
     samples: Option<u32>,
-    /// Model files: a part of the file that is read but not drawn (alpha blending, normal maps,
-    /// skins, animations, KHR_materials_* extensions, ...) is an error (exit 2), not a warning.
+    /// Model files: a part of the file that is read but not drawn (normal maps, skins,
+    /// animations, KHR_materials_* extensions, ...) is an error (exit 2), not a warning.
     #[arg(long)]
     strict: bool,
-}
-
-fn parse_samples(text: &str) -> Result<u32, String> {
-    match text {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        _ => Err(format!(
-            "`{text}` samples: 1 or 4 (the counts every device has)"
-        )),
-    }
 }
 
 /// The options of a PNG render of the scene at `path`: its encoding's format, and `--samples`
@@ -100,20 +92,6 @@ fn png_options(args: &RenderArgs, path: Option<&Path>, scene: &Scene) -> Rendere
         .samples
         .unwrap_or(if path.is_some_and(is_model) { 4 } else { 1 });
     RendererOptions::for_encoding(scene.image.encoding).sample_count(samples)
-}
-
-fn parse_camera(text: &str) -> Result<CameraChoice, String> {
-    CameraChoice::parse(text)
-        .ok_or_else(|| format!("`{text}` is neither `auto` nor a camera index (0, 1, ...)"))
-}
-
-/// How model files are read: the scene and camera asked for, and whether a part that is not
-/// drawn is an error.
-#[derive(Clone, Copy, Default)]
-pub struct ModelChoice {
-    scene: Option<usize>,
-    camera: CameraChoice,
-    strict: bool,
 }
 
 impl RenderArgs {
@@ -150,17 +128,6 @@ enum Tone {
     None,
 }
 
-/// Whether `path` names a model file rather than a scene file.
-pub fn is_model(path: &Path) -> bool {
-    matches!(extension(path).as_deref(), Some("gltf" | "glb" | "obj"))
-}
-
-fn extension(path: &Path) -> Option<String> {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-}
-
 /// The scene to render: a scene file, a model file framed for `size` (its scene and camera as
 /// `choice` says), or the demo; with a `root`, every file read must lie inside it.
 pub fn load(
@@ -169,6 +136,7 @@ pub fn load(
     root: Option<&Path>,
     choice: ModelChoice,
 ) -> Result<Scene> {
+    choice.check(path)?;
     Ok(match path {
         Some(p) if is_model(p) => {
             let options = shade::import::ImportOptions::default()

@@ -293,6 +293,7 @@ impl FeatureKey {
                 map_kd,
                 map_ks,
                 map_ke,
+                emissive: maps.ke.is_none() || map_ke,
                 alpha_mask,
                 alpha_blend,
                 screen,
@@ -306,7 +307,9 @@ impl FeatureKey {
             .any(|b| b.0 > 0);
         let specular = (lit && m.ks.max_element() > 0.0).then_some(scene.shading.specular);
         let ambient = features.ambient && m.ka.max_element() > 0.0;
-        let emissive = m.ke.max_element() > 0.0;
+        // An emission whose map cannot be drawn (no texture coordinates) is left out, not drawn
+        // at its factor alone: the factor is often 1 where the map is mostly dark.
+        let emissive = m.ke.max_element() > 0.0 && (maps.ke.is_none() || map_ke);
         Self {
             kind,
             specular,
