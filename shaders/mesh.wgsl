@@ -1,6 +1,6 @@
 // mesh.wgsl — vertex and fragment entry points of the three shading modes. Composed after
-// lighting.wgsl and shadow_maps.wgsl (src/gpu/variants/sources.rs), whose structs and functions
-// it uses.
+// lighting.wgsl and shadow_maps.wgsl, and before maps.wgsl (src/gpu/variants/sources.rs), whose
+// structs and functions it uses (the texture maps, emission and alpha are in maps.wgsl).
 //
 // Symbols                 | meaning                                          | space
 // ------------------------|--------------------------------------------------|----------------------
@@ -12,24 +12,11 @@
 // light_counts()          | (directional, point, spot) light counts          | —
 // light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
-// ka_map … ke_sampler     | group 2: texture and sampler of each map (map_*)  | texture coordinates
 // shadowed(light,i,p,n,c) | term c × V where light i has a map and c ≠ 0      | camera-relative world
 // tinted(tint)            | the object's material, tint × k_a, k_d            | —
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
 // light_sum(p, n, obj)    | ambient + Σ lights for material obj, not tone     | camera-relative world
 //                         | mapped                                            |
-// map_uv(k, uv)           | uv through map k's transform (Object.uv rows)     | texture coordinates
-// map_values(uv)          | the maps' linear values at uv (1 without a map),  | texture coordinates
-//                         | and the k_d map's alpha                          |
-// use_alpha(a)            | the fragment's alpha, opacity × a: discarded below| —
-//                         | the cutoff (alpha_mask), kept in blend_alpha     |
-//                         | (alpha_blend)                                    |
-// with_alpha(v)           | v with the blended alpha (alpha_blend)            | —
-// mapped(obj, m)          | obj's factors × the maps' values (Phong)          | —
-// light_parts(p, n, tint) | ambient, diffuse, specular terms without maps     | camera-relative world
-//                         | (Gouraud per vertex, flat per polygon)            |
-// combine(parts, m)       | Σ part × its map + k_e × its map, tone mapped     | —
-//                         | (per pixel)                                       |
 // tone_map(c)             | clamp / Reinhard / nothing, as frame.tone_map says| —
 // vs_flat / fs_flat       | flat: model once per polygon, at its centroid     | inputs: model space
 //                         | with its plane's normal; @interpolate(flat)      |
@@ -110,24 +97,6 @@ fn light_at(i: u32) -> Light {
 }
 //#endif
 @group(1) @binding(0) var<uniform> object: Object;
-// Texture maps (src/gpu/map_uploads.rs): only those of the key are declared.
-//#if map_ka
-@group(2) @binding(0) var ka_map: texture_2d<f32>;
-@group(2) @binding(1) var ka_sampler: sampler;
-//#endif
-//#if map_kd
-@group(2) @binding(2) var kd_map: texture_2d<f32>;
-@group(2) @binding(3) var kd_sampler: sampler;
-//#endif
-//#if map_ks
-@group(2) @binding(4) var ks_map: texture_2d<f32>;
-@group(2) @binding(5) var ks_sampler: sampler;
-//#endif
-//#if map_ke
-@group(2) @binding(6) var ke_map: texture_2d<f32>;
-@group(2) @binding(7) var ke_sampler: sampler;
-//#endif
-
 // Light `i`'s term `c` at p, n times its visibility: only where it has a map and lights the
 // point at all (outside a spot's cone, behind the surface, the map is never read; within the
 // noise on shadows-720p, where most lit pixels need it). Unchanged in a variant without shadows.
@@ -234,115 +203,6 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     return color;
 }
 
-//#if textured
-// Texture coordinates through map `k`'s transform (k_a 0, k_d 1, k_s 2, k_e 3): rows
-// Object.uv[2k] and uv[2k + 1] of a 2×3 matrix acting on (u, v, 1).
-fn map_uv(k: u32, uv: vec2<f32>) -> vec2<f32> {
-    let h = vec3<f32>(uv, 1.0);
-    return vec2<f32>(dot(object.uv[2u * k].xyz, h), dot(object.uv[2u * k + 1u].xyz, h));
-}
-
-// The maps' linear values at `uv`, 1 where a factor has none; `alpha` is the k_d map's alpha
-// (the base colour's, for a mask), 1 without one.
-struct MapValues {
-    ka: vec3<f32>,
-    kd: vec3<f32>,
-    ks: vec3<f32>,
-    ke: vec3<f32>,
-    alpha: f32,
-}
-
-fn map_values(uv: vec2<f32>) -> MapValues {
-    var m = MapValues(vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(1.0), vec3<f32>(1.0), 1.0);
-    //#if map_ka
-    m.ka = textureSample(ka_map, ka_sampler, map_uv(0u, uv)).rgb;
-    //#endif
-    //#if map_kd
-    let kd = textureSample(kd_map, kd_sampler, map_uv(1u, uv));
-    m.kd = kd.rgb;
-    m.alpha = kd.a;
-    //#endif
-    //#if map_ks
-    m.ks = textureSample(ks_map, ks_sampler, map_uv(2u, uv)).rgb;
-    //#endif
-    //#if map_ke
-    m.ke = textureSample(ke_map, ke_sampler, map_uv(3u, uv)).rgb;
-    //#endif
-    return m;
-}
-
-// `obj` with its factors multiplied by the maps' values: what a Phong fragment lights with.
-fn mapped(obj: Object, m: MapValues) -> Object {
-    var o = obj;
-    o.ka = vec4<f32>(o.ka.rgb * m.ka, o.ka.a);
-    o.kd = vec4<f32>(o.kd.rgb * m.kd, o.kd.a);
-    o.ks = o.ks * m.ks;
-    o.ke = vec4<f32>(o.ke.rgb * m.ke, o.ke.a);
-    return o;
-}
-
-// The equation's three terms at a vertex (Gouraud) or a polygon (flat), each with its factor
-// but without its map: the fragment multiplies each by its map and adds them (`combine`). The
-// model is linear in k_a, k_d and k_s, so this is the model with the mapped factors, the maps
-// sampled per pixel while the light is evaluated where the mode evaluates it. The emission is
-// the object's own constant: the fragment reads it from the uniform (`combine`).
-struct Parts {
-    ambient: vec3<f32>,
-    diffuse: vec3<f32>,
-    specular: vec3<f32>,
-}
-
-fn light_parts(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> Parts {
-    let obj = tinted(tint);
-    var diffuse_only = obj;
-    diffuse_only.ka = vec4<f32>(0.0);
-    diffuse_only.ks = vec3<f32>(0.0);
-    diffuse_only.ke = vec4<f32>(0.0);
-    var parts = Parts(vec3<f32>(0.0), light_sum(p, n, diffuse_only), vec3<f32>(0.0));
-    //#if ambient
-    parts.ambient = frame.ambient.rgb * obj.ka.rgb;
-    //#endif
-    //#if specular
-    var specular_only = obj;
-    specular_only.ka = vec4<f32>(0.0);
-    specular_only.kd = vec4<f32>(0.0);
-    specular_only.ke = vec4<f32>(0.0);
-    parts.specular = light_sum(p, n, specular_only);
-    //#endif
-    return parts;
-}
-
-fn combine(parts: Parts, m: MapValues) -> vec3<f32> {
-    var sum = parts.ambient * m.ka + parts.diffuse * m.kd + parts.specular * m.ks;
-    //#if emissive
-    sum = sum + object.ke.rgb * m.ke;
-    //#endif
-    return tone_map(sum);
-}
-//#endif
-
-//#if alpha_blend
-// The fragment's alpha where the material blends (use_alpha sets it), written with its colour.
-var<private> blend_alpha: f32 = 1.0;
-//#endif
-
-//#if alpha_mask || alpha_blend
-// The fragment's alpha is the opacity times the k_d map's alpha `map_alpha`. A mask drops the
-// fragment below its cutoff (glTF MASK: a pixel is drawn or not, never blended); a blend keeps
-// the alpha for the colour target's blending (blend_alpha).
-fn use_alpha(map_alpha: f32) {
-    let alpha = object.alpha.x * map_alpha;
-    //#if alpha_mask
-    if (alpha < object.alpha.y) {
-        discard;
-    }
-    //#endif
-    //#if alpha_blend
-    blend_alpha = alpha;
-    //#endif
-}
-//#endif
-
 // Brings a lit value into the output range: clamp (the model's rule), Reinhard, or nothing (HDR).
 fn tone_map(c: vec3<f32>) -> vec3<f32> {
     var out = c;
@@ -363,15 +223,6 @@ fn target_value(c: vec3<f32>) -> vec4<f32> {
     v = clamp(v, vec3<f32>(-65504.0), vec3<f32>(65504.0));
     //#endif
     return vec4<f32>(v, 1.0);
-}
-
-// `v` with the fragment's blended alpha where the material blends.
-fn with_alpha(v: vec4<f32>) -> vec4<f32> {
-    var out = v;
-    //#if alpha_blend
-    out.a = blend_alpha;
-    //#endif
-    return out;
 }
 
 //#if target_bits

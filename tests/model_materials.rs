@@ -133,16 +133,18 @@ fn facing_quad(material: Material) -> Scene {
 /// Draws a scene: shade's shaders with a program, or planted bugs.
 type Draw<'a> = &'a dyn Fn(&Scene) -> image::RgbaImage;
 
-/// Renders with `program`, and with `mesh.wgsl`'s `from` replaced by `to` where given (a planted
-/// bug, as `shaders/mutations.txt` plants them).
+/// Renders with `program`, and with `from` replaced by `to` where given, in the one file of
+/// `mesh.wgsl` and `maps.wgsl` that holds it once (a planted bug, as `shaders/mutations.txt`
+/// plants them).
 fn draw(scene: &Scene, program: Program, planted: Option<(&str, &str)>) -> image::RgbaImage {
     let mut wgsl = WgslFiles::default();
     if let Some((from, to)) = planted {
-        let text = common::wgsl_file("mesh.wgsl");
-        assert_eq!(text.matches(from).count(), 1, "`{from}` once in mesh.wgsl");
-        wgsl = wgsl
-            .replace("mesh.wgsl", text.replacen(from, to, 1))
-            .unwrap();
+        let (file, text) = ["mesh.wgsl", "maps.wgsl"]
+            .into_iter()
+            .map(|f| (f, common::wgsl_file(f)))
+            .find(|(_, t)| t.matches(from).count() == 1)
+            .unwrap_or_else(|| panic!("`{from}` once in mesh.wgsl or maps.wgsl"));
+        wgsl = wgsl.replace(file, text.replacen(from, to, 1)).unwrap();
     }
     let gpu = common::gpu();
     let options = shade::RendererOptions::for_encoding(scene.image.encoding);

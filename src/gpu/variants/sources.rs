@@ -1,7 +1,7 @@
 //! WGSL sources and their composition. `lighting.wgsl` holds the equation (no bindings);
 //! `shadow_maps.wgsl` the shadow maps' bindings and reading (all in the `shadows` feature);
-//! `mesh.wgsl` holds the other bindings and the entry points of the three shading modes; they
-//! are composed in that order; `custom.wgsl` or `floor.wgsl` may follow. A user's function goes first, so
+//! `mesh.wgsl` holds the other bindings and the entry points of the three shading modes, and
+//! `maps.wgsl` the texture maps, emission and alpha they call; they are composed in that order; `custom.wgsl` or `floor.wgsl` may follow. A user's function goes first, so
 //! that naga's errors in it name the user's own lines. All are embedded at build time, so the
 //! binary needs no files at run time.
 
@@ -11,6 +11,8 @@ use super::key::{FeatureKey, PipelineKind};
 pub const LIGHTING_WGSL: &str = include_str!("../../../shaders/lighting.wgsl");
 /// `shaders/mesh.wgsl`.
 pub const MESH_WGSL: &str = include_str!("../../../shaders/mesh.wgsl");
+/// `shaders/maps.wgsl`.
+pub const MAPS_WGSL: &str = include_str!("../../../shaders/maps.wgsl");
 
 /// `shaders/custom.wgsl`.
 pub const CUSTOM_WGSL: &str = include_str!("../../../shaders/custom.wgsl");
@@ -26,10 +28,11 @@ pub const SHADOW_WGSL: &str = include_str!("../../../shaders/shadow.wgsl");
 pub const SCREEN_SPACE_WGSL: &str = include_str!("../../../shaders/screen_space.wgsl");
 
 /// Every WGSL file of the crate, by name, for validation tests and `shade shader`.
-pub const WGSL_FILES: [(&str, &str); 7] = [
+pub const WGSL_FILES: [(&str, &str); 8] = [
     ("lighting.wgsl", LIGHTING_WGSL),
     ("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
     ("mesh.wgsl", MESH_WGSL),
+    ("maps.wgsl", MAPS_WGSL),
     ("screen_space.wgsl", SCREEN_SPACE_WGSL),
     ("custom.wgsl", CUSTOM_WGSL),
     ("floor.wgsl", FLOOR_WGSL),
@@ -125,6 +128,7 @@ impl WgslFiles {
             self.file("lighting.wgsl", LIGHTING_WGSL),
             self.file("shadow_maps.wgsl", SHADOW_MAPS_WGSL),
             self.file("mesh.wgsl", MESH_WGSL),
+            self.file("maps.wgsl", MAPS_WGSL),
             self.file("screen_space.wgsl", SCREEN_SPACE_WGSL),
         ];
         files.join("\n")
