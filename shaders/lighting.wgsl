@@ -104,9 +104,11 @@ struct Object {
     shininess: f32,              // n
     facing: vec4<f32>,           // x: +1, or -1 when the model matrix flips winding
     ke: vec4<f32>,               // rgb: k_e (the emission, added before the tone map)
-    alpha: vec4<f32>,            // x: opacity (× the k_d map's alpha), y: the mask's cutoff
-    uv: array<vec4<f32>, 8>,     // texture-coordinate transforms of the k_a, k_d, k_s, k_e
-                                 // maps: rows u, v (xyz) of a 2×3 matrix on (u, v, 1) (mesh.wgsl)
+    alpha: vec4<f32>,            // x: opacity (× the k_d map's alpha), y: the mask's cutoff,
+                                 // z: the normal map's scale
+    uv: array<vec4<f32>, 10>,    // texture-coordinate transforms of the k_a, k_d, k_s, k_e and
+                                 // normal maps: rows u, v (xyz) of a 2×3 matrix on (u, v, 1)
+                                 // (maps.wgsl)
 }
 
 fn safe_normalize(v: vec3<f32>) -> vec3<f32> {

@@ -18,9 +18,11 @@
 // combine(parts, m)       | Σ part × its map + k_e × its map, tone mapped     | —
 //                         | (per pixel)                                       |
 // blend_alpha             | the fragment's alpha where it blends (private)   | —
+// mapped_normal(n, t, uv) | n turned by the normal map at uv, in the frame of | camera-relative world
+//                         | tangent t (xyz; w the bitangent's sign)          | (the map: tangent space)
 //
 // Specialisation features used here (see lighting.wgsl): map_ka, map_kd, map_ks, map_ke,
-// textured, ambient, specular, emissive, alpha_mask, alpha_blend.
+// textured, ambient, specular, emissive, alpha_mask, alpha_blend, normal_map.
 
 // Texture maps (src/gpu/map_uploads.rs): only those of the key are declared.
 //#if map_ka
@@ -38,6 +40,10 @@
 //#if map_ke
 @group(2) @binding(6) var ke_map: texture_2d<f32>;
 @group(2) @binding(7) var ke_sampler: sampler;
+//#endif
+//#if normal_map
+@group(2) @binding(8) var normal_map: texture_2d<f32>;
+@group(2) @binding(9) var normal_sampler: sampler;
 //#endif
 
 //#if textured
@@ -157,3 +163,18 @@ fn with_alpha(v: vec4<f32>) -> vec4<f32> {
     //#endif
     return out;
 }
+
+//#if normal_map
+// The normal `n` turned by the normal map at `uv` (glTF's normalTexture, Phong only): the texel
+// 2 t − 1 in tangent space, its x and y times the map's scale (Object.alpha.z), in the frame of
+// the interpolated tangent (made orthogonal to n) and the bitangent n × t times its sign. A
+// degenerate result (a zero texel) keeps n.
+fn mapped_normal(n: vec3<f32>, tangent: vec4<f32>, uv: vec2<f32>) -> vec3<f32> {
+    let t = safe_normalize(tangent.xyz - n * dot(n, tangent.xyz));
+    let b = cross(n, t) * select(-1.0, 1.0, tangent.w >= 0.0);
+    let texel = textureSample(normal_map, normal_sampler, map_uv(4u, uv)).xyz * 2.0 - vec3<f32>(1.0);
+    let m = vec3<f32>(texel.xy * object.alpha.z, texel.z);
+    let turned = safe_normalize(t * m.x + b * m.y + n * m.z);
+    return select(n, turned, dot(turned, turned) > 0.5);
+}
+//#endif

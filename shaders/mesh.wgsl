@@ -36,7 +36,9 @@
 // @location(2) polygon centroid — each polygon's vertices carry the same normal and centroid.
 // With vertex colours, a second buffer gives @location(3) colour (flat: the polygon's mean).
 // With texture maps (`textured`), the next buffer gives @location(4) texture coordinates (per
-// corner for flat; the smooth vertices are split where coordinates differ across a seam).
+// corner for flat; the smooth vertices are split where coordinates differ across a seam). With a
+// normal map (`normal_map`, Phong only), the next gives @location(5) the MikkTSpace tangent
+// (xyz, and w the bitangent's sign).
 // Interpolated values are declared @interpolate(perspective) (perspective-correct). A variant for
 // `interpolation = "screen"` (`screen`) interpolates them linearly in screen space without
 // @interpolate(linear), which GLES lacks: the vertex stage sends each value multiplied by its clip
@@ -60,7 +62,7 @@
 // pipeline blends it over the target (src α + dst (1 − α)).
 //
 // Specialisation features used here (see lighting.wgsl): shadows, lights_overflow, ambient,
-// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, screen, map_ka, map_kd, map_ks, map_ke, textured, emissive, alpha_mask, alpha_blend, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
+// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, screen, map_ka, map_kd, map_ks, map_ke, textured, emissive, alpha_mask, alpha_blend, normal_map, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 //#if directional || point || spot
@@ -436,6 +438,9 @@ struct PhongOut {
     //#if screen
     @location(4) @interpolate(perspective) screen_w: f32,
     //#endif
+    //#if normal_map
+    @location(5) @interpolate(perspective) tangent: vec4<f32>,
+    //#endif
 }
 
 @vertex
@@ -447,6 +452,9 @@ fn vs_phong(
     //#endif
     //#if textured
     @location(4) uv: vec2<f32>,
+    //#endif
+    //#if normal_map
+    @location(5) tangent: vec4<f32>,
     //#endif
 ) -> PhongOut {
     let p = to_world(position);
@@ -460,6 +468,12 @@ fn vs_phong(
     out.clip = frame.view_proj * vec4<f32>(p, 1.0);
     out.world = p;
     out.normal = normal_to_world(normal);
+    //#if normal_map
+    // A tangent follows the surface (the model matrix, not the normal matrix); a mirroring
+    // model matrix turns the bitangent's sign.
+    let t = safe_normalize((object.model * vec4<f32>(tangent.xyz, 0.0)).xyz);
+    out.tangent = vec4<f32>(t, tangent.w * object.facing.x);
+    //#endif
     //#if screen
     out = phong_to_screen(out);
     //#endif
@@ -503,7 +517,10 @@ fn phong_color(interpolated: PhongOut, front_facing: bool) -> vec3<f32> {
     //#endif
     // The normal (its derivatives) and the maps (their implicit ones) before a mask may discard
     // the fragment: derivatives beside a discarded fragment are undefined.
-    let n = phong_normal(in.world, in.normal, front_facing);
+    var n = phong_normal(in.world, in.normal, front_facing);
+    //#if normal_map
+    n = mapped_normal(n, in.tangent, in.uv);
+    //#endif
     //#if textured
     let m = map_values(in.uv);
     //#if alpha_mask || alpha_blend

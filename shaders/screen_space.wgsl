@@ -89,6 +89,9 @@ fn phong_to_screen(v: PhongOut) -> PhongOut {
     //#if textured
     o.uv *= w;
     //#endif
+    //#if normal_map
+    o.tangent *= w;
+    //#endif
     o.screen_w = w;
     return o;
 }
@@ -103,6 +106,9 @@ fn phong_from_screen(v: PhongOut) -> PhongOut {
     //#endif
     //#if textured
     o.uv /= w;
+    //#endif
+    //#if normal_map
+    o.tangent /= w;
     //#endif
     return o;
 }

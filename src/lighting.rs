@@ -196,6 +196,23 @@ pub fn shade_clamped(model: &Model<'_>, p: DVec3, normal: DVec3, eye: DVec3) -> 
     shade(model, p, normal, eye).clamp(DVec3::ZERO, DVec3::ONE)
 }
 
+/// The normal `n` (unit) turned by a tangent-space normal map whose texel there is `texel`
+/// (linear, 0..1 per channel), with the map's `scale`, in the frame of `tangent` (xyz, made
+/// orthogonal to `n`; w the sign of the bitangent `n × t`): `normalize(t m.x + b m.y + n m.z)`
+/// with `m = 2 texel − 1` and its x, y times `scale` (glTF's `normalTexture`). A degenerate
+/// result keeps `n`.
+#[must_use]
+pub fn normal_mapped(n: DVec3, tangent: glam::DVec4, texel: DVec3, scale: f64) -> DVec3 {
+    let Some(t) = (tangent.truncate() - n * n.dot(tangent.truncate())).try_normalize() else {
+        return n;
+    };
+    let b = n.cross(t) * if tangent.w >= 0.0 { 1.0 } else { -1.0 };
+    let m = texel * 2.0 - DVec3::ONE;
+    (t * (m.x * scale) + b * (m.y * scale) + n * m.z)
+        .try_normalize()
+        .unwrap_or(n)
+}
+
 /// Whether a pixel of a surface of `material` is drawn, where the k_d map's alpha there is
 /// `map_alpha` (1 without a map): always for an opaque material; for a mask where
 /// `opacity × map_alpha >= cutoff`. A dropped pixel shows what lies behind it.

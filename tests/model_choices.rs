@@ -10,9 +10,9 @@ use glam::DVec3;
 use serde_json::{json, Value};
 use shade::import::{load_scene_with, CameraChoice, ImportError, ImportOptions};
 
-/// A quad with every part shade reads but does not draw: a normal map, an occlusion map, a
-/// metallic-roughness texture, a skin, an animation and a `KHR_materials_*` extension (and alpha
-/// blending, which is drawn).
+/// A quad with every part shade reads but does not draw: an occlusion map, a metallic-roughness
+/// texture, a skin, an animation and a `KHR_materials_*` extension (and alpha blending and a
+/// normal map, which are drawn).
 fn dropped_doc() -> Value {
     let material = json!({
         "alphaMode": "BLEND",
@@ -56,8 +56,7 @@ fn dropped_doc() -> Value {
 }
 
 /// Each dropped part, as the warning names it.
-const DROPPED: [&str; 6] = [
-    "normalTexture",
+const DROPPED: [&str; 5] = [
     "occlusionTexture",
     "metallicRoughnessTexture",
     "skins (1",
@@ -103,7 +102,7 @@ fn every_dropped_feature_is_named_once_and_strict_refuses_them() {
     let strict = run(true);
     let stderr = String::from_utf8_lossy(&strict.stderr);
     assert_eq!(strict.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("read but not drawn (strict)") && stderr.contains("normalTexture"));
+    assert!(stderr.contains("read but not drawn (strict)") && stderr.contains("occlusionTexture"));
     assert!(!out.exists(), "a refused model writes no image");
     // A file with nothing dropped passes --strict.
     let plain = quads_doc(json!({"doubleSided": true}), &[json!({})], json!({}));

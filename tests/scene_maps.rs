@@ -68,8 +68,8 @@ fn load(text: &str) -> Result<Scene, String> {
 /// The k_a, k_d and k_s slots of material `name` (none of these scenes has a k_e map).
 fn maps(scene: &Scene, name: &str) -> [Option<usize>; 3] {
     let m = scene.materials.iter().find(|(n, _)| n == name).unwrap();
-    let [a, d, s, e] = m.1.maps.slots();
-    assert_eq!(e, None);
+    let [a, d, s, e, n] = m.1.maps.slots();
+    assert_eq!((e, n), (None, None));
     [a, d, s]
 }
 

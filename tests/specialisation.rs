@@ -72,6 +72,7 @@ fn a_directional_matte_scene_gets_a_lean_shader() {
         "blend_alpha",
         "discard",
         "ke_map",
+        "mapped_normal",
     ] {
         assert!(
             !wgsl.contains(absent),

@@ -45,7 +45,8 @@ pub(crate) fn warn_without_coordinates(
     }
 }
 
-/// Group 2: k_a, k_d, k_s and k_e maps, each a texture and its sampler (shaders/mesh.wgsl).
+/// Group 2: k_a, k_d, k_s, k_e and normal maps, each a texture and its sampler
+/// (shaders/maps.wgsl).
 pub(crate) fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     let entry = |binding: u32| wgpu::BindGroupLayoutEntry {
         binding,
@@ -63,7 +64,7 @@ pub(crate) fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shade texture maps"),
-        entries: &(0..8).map(entry).collect::<Vec<_>>(),
+        entries: &(0..10).map(entry).collect::<Vec<_>>(),
     })
 }
 
@@ -238,7 +239,7 @@ impl GpuTextures {
                     let pick = |slot: Option<usize>| {
                         slot.and_then(|i| views[i].as_ref()).unwrap_or(&white)
                     };
-                    let mut entries = Vec::with_capacity(8);
+                    let mut entries = Vec::with_capacity(10);
                     for (k, (view, sampler)) in m.slots().map(pick).into_iter().enumerate() {
                         entries.push(wgpu::BindGroupEntry {
                             binding: 2 * k as u32,

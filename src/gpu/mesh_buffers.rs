@@ -62,6 +62,9 @@ pub struct IndexedBuffers {
     /// Texture coordinates (`[f32; 2]` per vertex, the slot after the colours), if the mesh
     /// has them and some object draws it with a texture map.
     pub uvs: Option<wgpu::Buffer>,
+    /// MikkTSpace tangents (`[f32; 4]` per vertex, the slot after the coordinates), if some
+    /// object draws the smooth form with a normal map.
+    pub tangents: Option<wgpu::Buffer>,
 }
 
 /// What the renderer needs to know of a mesh's shape.
@@ -334,8 +337,12 @@ pub(crate) fn buffer_with(
     buffer
 }
 
-/// Vertex colours and texture coordinates, each if the form has them.
-type Extras = (Option<Vec<[f32; 3]>>, Option<Vec<[f32; 2]>>);
+/// Vertex colours, texture coordinates and tangents, each if the form has them.
+type Extras = (
+    Option<Vec<[f32; 3]>>,
+    Option<Vec<[f32; 2]>>,
+    Option<Vec<[f32; 4]>>,
+);
 
 fn upload<V: bytemuck::Pod>(
     device: &wgpu::Device,
@@ -343,12 +350,14 @@ fn upload<V: bytemuck::Pod>(
     label: &str,
     v: &[V],
     i: &[u32],
-    (colors, uvs): Extras,
+    (colors, uvs, tangents): Extras,
 ) -> IndexedBuffers {
     let vertex = wgpu::BufferUsages::VERTEX;
     IndexedBuffers {
         colors: colors.map(|c| buffer_with(device, queue, label, bytemuck::cast_slice(&c), vertex)),
         uvs: uvs.map(|c| buffer_with(device, queue, label, bytemuck::cast_slice(&c), vertex)),
+        tangents: tangents
+            .map(|c| buffer_with(device, queue, label, bytemuck::cast_slice(&c), vertex)),
         vertices: buffer_with(device, queue, label, bytemuck::cast_slice(v), vertex),
         indices: buffer_with(
             device,
@@ -399,7 +408,9 @@ fn check_limits(
 impl GpuMesh {
     /// Uploads the forms of `mesh` that are asked for; with `textured` (some object draws it
     /// with a map) and texture coordinates in the mesh, each form also gets its coordinates,
-    /// the smooth one with its vertices split at seams (`smooth_vertices_with_uvs`).
+    /// the smooth one with its vertices split at seams (`smooth_vertices_with_uvs`), and with
+    /// `tangents` (some object draws it in Phong mode with a normal map) their MikkTSpace
+    /// tangents.
     ///
     /// # Errors
     /// [`RenderError::TooLarge`] if a buffer would exceed the device's `max_buffer_size`.
@@ -409,7 +420,7 @@ impl GpuMesh {
         mesh: &Mesh,
         weighting: NormalWeighting,
         forms: Forms,
-        textured: bool,
+        (textured, tangents): (bool, bool),
     ) -> Result<Self, RenderError> {
         let Forms { smooth, faceted } = forms;
         check_limits(device, mesh, smooth, faceted)?;
@@ -429,19 +440,27 @@ impl GpuMesh {
                     let (v, uvs, i, origin) = smooth_vertices_with_uvs(mesh, weighting);
                     normals_face_out = normals_agree(&v, &i);
                     let colors = colors(Some(&origin));
+                    let tangents = tangents.then(|| super::tangents::mikktspace(&v, &uvs, &i));
                     return upload(
                         device,
                         queue,
                         "shade smooth mesh",
                         &v,
                         &i,
-                        (colors, Some(uvs)),
+                        (colors, Some(uvs), tangents),
                     );
                 }
                 let (v, i) = smooth_vertices(mesh, weighting);
                 normals_face_out = normals_agree(&v, &i);
                 let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors(None));
-                upload(device, queue, "shade smooth mesh", &v, &i, (colors, None))
+                upload(
+                    device,
+                    queue,
+                    "shade smooth mesh",
+                    &v,
+                    &i,
+                    (colors, None, None),
+                )
             }),
             faceted: faceted.then(|| {
                 let (v, i) = facet_vertices(mesh);
@@ -453,7 +472,14 @@ impl GpuMesh {
                             .map(|u| u.iter().map(|c| c.to_array()).collect())
                     })
                     .flatten();
-                upload(device, queue, "shade faceted mesh", &v, &i, (colors, uvs))
+                upload(
+                    device,
+                    queue,
+                    "shade faceted mesh",
+                    &v,
+                    &i,
+                    (colors, uvs, None),
+                )
             }),
             info: MeshInfo::of(mesh),
         };

@@ -23,6 +23,7 @@ mod readback;
 mod renderer;
 mod shadow_maps;
 mod shadow_views;
+mod tangents;
 mod texels;
 mod tiles;
 mod timer;

@@ -26,6 +26,13 @@ const UV_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
     attributes: &wgpu::vertex_attr_array![4 => Float32x2],
 };
 
+/// The tangent buffer (the slot after the coordinates, `@location(5)`; normal maps).
+const TANGENT_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: 16,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &wgpu::vertex_attr_array![5 => Float32x4],
+};
+
 /// Layouts, modules and pipelines of one renderer. Holds no device: every method that creates
 /// GPU objects borrows the caller's.
 #[derive(Debug)]
@@ -316,6 +323,9 @@ fn create(
     }
     if key.textured() && !buffers.is_empty() {
         buffers.push(Some(UV_LAYOUT));
+    }
+    if key.normal_map && !buffers.is_empty() {
+        buffers.push(Some(TANGENT_LAYOUT));
     }
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(&fs),

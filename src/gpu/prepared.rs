@@ -76,6 +76,8 @@ struct Sources<'a> {
     of_object: Vec<usize>,
     /// Whether some object draws the mesh with a texture map.
     textured: Vec<bool>,
+    /// Whether some object draws the mesh in Phong mode with a normal map (its tangents).
+    tangents: Vec<bool>,
 }
 
 impl<'a> Sources<'a> {
@@ -83,6 +85,7 @@ impl<'a> Sources<'a> {
         let mut list: Vec<Built<&MeshSource>> = Vec::new();
         let mut of_object = Vec::with_capacity(scene.objects.len());
         let mut textured = Vec::new();
+        let mut tangents = Vec::new();
         for o in &scene.objects {
             let i = match list.iter().position(|b| b.source == &o.mesh) {
                 Some(i) => i,
@@ -92,6 +95,7 @@ impl<'a> Sources<'a> {
                         forms: Forms::default(),
                     });
                     textured.push(false);
+                    tangents.push(false);
                     list.len() - 1
                 }
             };
@@ -99,12 +103,16 @@ impl<'a> Sources<'a> {
             list[i].forms.smooth |= !flat;
             list[i].forms.faceted |= flat;
             textured[i] |= maps_drawn(scene, o, drawn);
+            tangents[i] |= drawn.by_mode()
+                && scene.material_of(o).maps.normal.is_some()
+                && scene.mode_of(o) == ShadingMode::Phong;
             of_object.push(i);
         }
         Self {
             list,
             of_object,
             textured,
+            tangents,
         }
     }
 }
@@ -161,7 +169,7 @@ impl PreparedScene {
                 &mesh,
                 scene.shading.normals,
                 built.forms,
-                sources.textured[i],
+                (sources.textured[i], sources.tangents[i]),
             )?);
         }
         let infos: Vec<MeshInfo> = sources.of_object.iter().map(|&m| meshes[m].info).collect();
@@ -581,7 +589,14 @@ impl PreparedScene {
                 else {
                     continue;
                 };
-                pass.set_vertex_buffer(1 + u32::from(draw.key.vertex_color), uvs.slice(..));
+                let slot = 1 + u32::from(draw.key.vertex_color);
+                pass.set_vertex_buffer(slot, uvs.slice(..));
+                if draw.key.normal_map {
+                    let Some(tangents) = &buffers.tangents else {
+                        continue;
+                    };
+                    pass.set_vertex_buffer(slot + 1, tangents.slice(..));
+                }
                 pass.set_bind_group(2, group, &[]);
             }
             pass.set_index_buffer(buffers.indices.slice(..), wgpu::IndexFormat::Uint32);

@@ -214,11 +214,12 @@ pub struct ObjectRaw {
     pub facing: [f32; 4],
     /// rgb: k_e.
     pub ke: [f32; 4],
-    /// x: the opacity; y: the mask's cutoff (0 without a mask).
+    /// x: the opacity; y: the mask's cutoff (0 without a mask); z: the normal map's scale.
     pub alpha: [f32; 4],
-    /// The texture-coordinate transforms of the k_a, k_d, k_s and k_e maps, two rows each (u,
-    /// then v) of the 2×3 affine matrix acting on (u, v, 1); identity where there is no map.
-    pub uv: [[f32; 4]; 8],
+    /// The texture-coordinate transforms of the k_a, k_d, k_s, k_e and normal maps, two rows
+    /// each (u, then v) of the 2×3 affine matrix acting on (u, v, 1); identity where there is no
+    /// map.
+    pub uv: [[f32; 4]; 10],
 }
 
 fn v3(v: DVec3) -> [f32; 3] {
@@ -327,7 +328,7 @@ impl ObjectRaw {
             alpha: [
                 material.opacity as f32,
                 material.alpha_mode.cutoff().unwrap_or(0.0) as f32,
-                0.0,
+                material.normal_scale as f32,
                 0.0,
             ],
             uv: uv_rows(material, textures),
@@ -336,8 +337,8 @@ impl ObjectRaw {
 }
 
 /// The rows of [`ObjectRaw::uv`].
-fn uv_rows(material: &Material, textures: &[crate::texture::TextureMap]) -> [[f32; 4]; 8] {
-    let mut rows = [[0.0; 4]; 8];
+fn uv_rows(material: &Material, textures: &[crate::texture::TextureMap]) -> [[f32; 4]; 10] {
+    let mut rows = [[0.0; 4]; 10];
     for (k, slot) in material.maps.slots().into_iter().enumerate() {
         let m = slot
             .and_then(|t| textures.get(t))

@@ -1,5 +1,5 @@
-//! glTF materials as shade's (see `docs/models.md`): metallic-roughness factors, the base colour
-//! and emissive textures, `emissiveFactor`, `doubleSided`, `alphaMode` (`MASK` with its cutoff,
+//! glTF materials as shade's (see `docs/models.md`): metallic-roughness factors, the base colour,
+//! emissive and normal textures, `emissiveFactor`, `doubleSided`, `alphaMode` (`MASK` with its cutoff,
 //! `BLEND`);
 //! and every part of a file that is read but not drawn, named once per file
 //! ([`Reader::dropped`]).
@@ -10,14 +10,16 @@ use super::buffers::Buffer;
 use super::model_maps::{self, Images};
 use super::{phong_from_metallic_roughness, Reader};
 use crate::scene::{AlphaMode, Material, Scene};
+use crate::texture::ColorSpace;
 
 /// The texture-coordinate set a primitive with material `m` is read with: the base colour
-/// texture's, else the emissive texture's (a mesh carries one set).
+/// texture's, else the emissive texture's, else the normal texture's (a mesh carries one set).
 pub(super) fn uv_set(m: &gltf::Material) -> Option<u32> {
     m.pbr_metallic_roughness()
         .base_color_texture()
         .map(|info| model_maps::gltf_set(&info))
         .or_else(|| m.emissive_texture().map(|info| model_maps::gltf_set(&info)))
+        .or_else(|| m.normal_texture().map(|n| n.tex_coord()))
 }
 
 /// shade's material for glTF material `m`, named `name`; its maps are added to `scene`'s
@@ -46,12 +48,15 @@ pub(super) fn material(
         metallic,
         f64::from(pbr.roughness_factor()),
     );
-    let mut map = |reader: &mut Reader, info: &gltf::texture::Info| {
-        let image = info.texture().source().and_then(|image| {
+    let mut image_of = |reader: &mut Reader, texture: gltf::Texture, color: ColorSpace| {
+        texture.source().and_then(|image| {
             images
-                .gltf(reader, &image, buffers, name)
+                .gltf(reader, (&image, color), buffers, name)
                 .map(|texels| (texels, format!("images[{}]", image.index())))
-        })?;
+        })
+    };
+    let mut map = |reader: &mut Reader, info: &gltf::texture::Info| {
+        let image = image_of(reader, info.texture(), ColorSpace::Srgb)?;
         Some(scene.add_texture(model_maps::gltf_map(info, image.0, image.1)))
     };
     // baseColorTexture multiplies the base colour, so k_a and k_d (both are the base colour
@@ -108,8 +113,20 @@ pub(super) fn material(
         },
         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };
-    if m.normal_texture().is_some() {
-        reader.dropped("normalTexture (normal maps; the vertex normals are used)");
+    if let Some(normal) = m.normal_texture() {
+        let set = uv_set(m);
+        if set.is_some_and(|s| s != normal.tex_coord()) {
+            reader.dropped(format!(
+                "the normalTexture of {name}: it reads another texture-coordinate set than the \
+                 base colour or emissive texture (a mesh carries one)"
+            ));
+        } else if let Some((image, source)) = image_of(reader, normal.texture(), ColorSpace::Linear)
+        {
+            let scale = f64::from(normal.scale());
+            material.normal_scale = if scale.is_finite() { scale } else { 1.0 };
+            material.maps.normal =
+                Some(scene.add_texture(model_maps::gltf_normal_map(&normal, image, source)));
+        }
     }
     if m.occlusion_texture().is_some() {
         reader.dropped("occlusionTexture (ambient occlusion)");

@@ -117,8 +117,8 @@ pub enum ImportError {
         /// The file, where it resolves, and the root.
         outside: Outside,
     },
-    /// The file has parts that shade reads but does not draw (normal maps, skins, animations,
-    /// `KHR_materials_*` extensions, ...), and the import was
+    /// The file has parts that shade reads but does not draw (occlusion maps, skins,
+    /// animations, `KHR_materials_*` extensions, ...), and the import was
     /// [strict](ImportOptions::strict). Without `strict` each is a warning.
     #[error("{}: read but not drawn (strict): {}", path.display(), features.join("; "))]
     Dropped {

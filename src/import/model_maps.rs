@@ -49,7 +49,7 @@ impl Images {
     pub fn gltf(
         &mut self,
         reader: &mut Reader,
-        image: &gltf::Image,
+        (image, color): (&gltf::Image, ColorSpace),
         buffers: &[Buffer],
         material: &str,
     ) -> Option<Arc<TextureImage>> {
@@ -57,7 +57,7 @@ impl Images {
         match image.source() {
             gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
                 match relative_file(&reader.base(), uri) {
-                    Ok(file) => self.file(reader, &file, ColorSpace::Srgb, material),
+                    Ok(file) => self.file(reader, &file, color, material),
                     Err(e) => {
                         warn(reader, material, &what, &format!("uri: {e}"));
                         None
@@ -65,12 +65,10 @@ impl Images {
                 }
             }
             gltf::image::Source::Uri { uri, .. } => {
-                self.cached(reader, what, ColorSpace::Srgb, material, |_| {
-                    data_uri_image(uri)
-                })
+                self.cached(reader, what, color, material, |_| data_uri_image(uri))
             }
             gltf::image::Source::View { view, .. } => {
-                self.cached(reader, what, ColorSpace::Srgb, material, |_| {
+                self.cached(reader, what, color, material, |_| {
                     view_bytes(&view, buffers)
                 })
             }
@@ -204,6 +202,23 @@ pub(super) fn gltf_map(
         sampler: gltf_sampler(&info.texture().sampler()),
         transform,
         set: gltf_set(info),
+        source,
+    }
+}
+
+#[cfg(feature = "gltf")]
+/// A map for glTF `normalTexture` `normal` whose image is `image` (linear values; its own
+/// `KHR_texture_transform` is not read).
+pub(super) fn gltf_normal_map(
+    normal: &gltf::material::NormalTexture,
+    image: Arc<TextureImage>,
+    source: String,
+) -> TextureMap {
+    TextureMap {
+        image,
+        sampler: gltf_sampler(&normal.texture().sampler()),
+        transform: UvTransform::IDENTITY,
+        set: normal.tex_coord(),
         source,
     }
 }

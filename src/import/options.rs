@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use super::{ImportError, Limits};
 
-/// Options of [`load_scene_with`].
+/// Options of [`load_scene_with`](super::load_scene_with).
 #[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ImportOptions {

@@ -44,7 +44,7 @@ pub struct BlendRow {
     pub rmse: f64,
     /// Largest channel error.
     pub max: f64,
-    /// Fraction of the pixels with a channel off by more than [`WRONG`].
+    /// Fraction of the pixels with a channel off by more than 2/255.
     pub wrong: f64,
     /// Best wall time of a warm frame, blended, ms.
     pub frame_ms: f64,

@@ -34,6 +34,9 @@ pub struct Material {
     /// What the alpha does: nothing (opaque, the default), keep and drop pixels by a cutoff, or
     /// blend the surface over what is behind it.
     pub alpha_mode: AlphaMode,
+    /// The normal map's scale (glTF `normalTexture.scale`): its tangent-space x and y are
+    /// multiplied by it before the normal is renormalised. 1 by default.
+    pub normal_scale: f64,
 }
 
 /// What a material's alpha (its [`Material::opacity`] × the k_d map's alpha) does to a pixel.
@@ -90,6 +93,10 @@ pub struct Maps {
     pub ks: Option<usize>,
     /// Multiplies k_e (sRGB-encoded, as glTF's `emissiveTexture`).
     pub ke: Option<usize>,
+    /// A tangent-space normal map (linear values, glTF's `normalTexture`): turns the normal per
+    /// pixel in Phong mode, scaled by [`Material::normal_scale`]; left out in flat and Gouraud
+    /// modes, which do not evaluate the model per pixel.
+    pub normal: Option<usize>,
 }
 
 impl Maps {
@@ -99,10 +106,11 @@ impl Maps {
         kd: None,
         ks: None,
         ke: None,
+        normal: None,
     };
 
     /// The scene-file keys of the slots, in [`Maps::slots`] order.
-    pub const KEYS: [&'static str; 4] = ["ka_map", "kd_map", "ks_map", "ke_map"];
+    pub const KEYS: [&'static str; 5] = ["ka_map", "kd_map", "ks_map", "ke_map", "normal_map"];
 
     /// Whether no factor has a map.
     #[must_use]
@@ -110,10 +118,10 @@ impl Maps {
         *self == Self::NONE
     }
 
-    /// The four slots: k_a, k_d, k_s, k_e.
+    /// The five slots: k_a, k_d, k_s, k_e and the normal map.
     #[must_use]
-    pub fn slots(&self) -> [Option<usize>; 4] {
-        [self.ka, self.kd, self.ks, self.ke]
+    pub fn slots(&self) -> [Option<usize>; 5] {
+        [self.ka, self.kd, self.ks, self.ke, self.normal]
     }
 }
 
@@ -130,6 +138,7 @@ impl Default for Material {
             double_sided: true,
             opacity: 1.0,
             alpha_mode: AlphaMode::Opaque,
+            normal_scale: 1.0,
         }
     }
 }
@@ -141,9 +150,15 @@ mod tests {
     #[test]
     fn maps_are_empty_only_without_a_map_in_any_slot() {
         assert!(Maps::NONE.is_empty() && Maps::default().is_empty());
-        for slot in 0..4 {
+        for slot in 0..5 {
             let mut maps = Maps::NONE;
-            *[&mut maps.ka, &mut maps.kd, &mut maps.ks, &mut maps.ke][slot] = Some(0);
+            *[
+                &mut maps.ka,
+                &mut maps.kd,
+                &mut maps.ks,
+                &mut maps.ke,
+                &mut maps.normal,
+            ][slot] = Some(0);
             assert!(!maps.is_empty(), "slot {slot}");
             assert_eq!(maps.slots()[slot], Some(0));
         }

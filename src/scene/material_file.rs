@@ -28,6 +28,8 @@ pub(super) struct MaterialFile {
     ks_map: Option<Spanned<String>>,
     ke: Option<Coefficient>,
     ke_map: Option<Spanned<String>>,
+    normal_map: Option<Spanned<String>>,
+    normal_scale: Option<Spanned<f64>>,
     double_sided: Option<bool>,
     opacity: Option<Fraction>,
     alpha_mode: Option<AlphaModeName>,
@@ -89,7 +91,9 @@ impl FileReader<'_> {
             None | Some(ColorSpaceName::Srgb) => ColorSpace::Srgb,
             Some(ColorSpaceName::Linear) => ColorSpace::Linear,
         };
-        let mut map = |file: &Option<Spanned<String>>| -> Result<Option<usize>, SceneError> {
+        let mut map = |file: &Option<Spanned<String>>,
+                       color: ColorSpace|
+         -> Result<Option<usize>, SceneError> {
             let Some(file) = file else { return Ok(None) };
             let full = self
                 .path
@@ -129,10 +133,17 @@ impl FileReader<'_> {
             }
         };
         let maps = Maps {
-            ka: map(&f.ka_map)?,
-            kd: map(&f.kd_map)?,
-            ks: map(&f.ks_map)?,
-            ke: map(&f.ke_map)?,
+            ka: map(&f.ka_map, color)?,
+            kd: map(&f.kd_map, color)?,
+            ks: map(&f.ks_map, color)?,
+            ke: map(&f.ke_map, color)?,
+            // A normal map holds directions, not colours: its bytes are values.
+            normal: map(&f.normal_map, ColorSpace::Linear)?,
+        };
+        let normal_scale = match &f.normal_scale {
+            None => d.normal_scale,
+            Some(s) if s.get_ref().is_finite() => *s.get_ref(),
+            Some(s) => return self.err(s.span(), "`normal_scale` must be a finite number"),
         };
         Ok(Material {
             ka: f.ka.map_or(d.ka, |v| dvec3(v.0)),
@@ -143,6 +154,7 @@ impl FileReader<'_> {
             maps,
             double_sided: f.double_sided.unwrap_or(d.double_sided),
             opacity: f.opacity.map_or(d.opacity, |v| v.0),
+            normal_scale,
             alpha_mode: match (f.alpha_mode, &f.alpha_cutoff) {
                 (None | Some(AlphaModeName::Opaque), None) => AlphaMode::Opaque,
                 (Some(AlphaModeName::Blend), None) => AlphaMode::Blend,

@@ -225,6 +225,15 @@ impl Material {
         self
     }
 
+    /// The scene's texture `index` as the tangent-space normal map, scaled by `scale`
+    /// ([`Maps::normal`](crate::scene::Maps::normal)).
+    #[must_use]
+    pub fn normal_map(mut self, index: usize, scale: f64) -> Self {
+        self.maps.normal = Some(index);
+        self.normal_scale = scale;
+        self
+    }
+
     /// Whether both sides are drawn ([`Material::double_sided`]); `false` culls back faces.
     #[must_use]
     pub fn double_sided(mut self, both: bool) -> Self {

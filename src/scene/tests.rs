@@ -165,7 +165,7 @@ fn builders_set_what_they_name() {
         (m.ka, m.kd, m.ks, m.n),
         (DVec3::splat(0.1), DVec3::splat(0.2), DVec3::splat(0.3), 7.0)
     );
-    assert_eq!(m.maps.slots(), [Some(1), Some(2), Some(3), None]);
+    assert_eq!(m.maps.slots(), [Some(1), Some(2), Some(3), None, None]);
     let matte = Material::matte(DVec3::splat(0.4));
     assert_eq!(
         (matte.ka, matte.kd, matte.ks),

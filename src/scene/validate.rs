@@ -77,6 +77,7 @@ impl Scene {
             number(&key("n"), m.n, NON_NEGATIVE)?;
             vector(&key("ke"), m.ke, COEFFICIENT)?;
             number(&key("opacity"), m.opacity, FRACTION)?;
+            number(&key("normal_scale"), m.normal_scale, FINITE)?;
             if let Some(cutoff) = m.alpha_mode.cutoff() {
                 number(&key("alpha_cutoff"), cutoff, FRACTION)?;
             }

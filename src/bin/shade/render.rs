@@ -79,7 +79,7 @@ pub struct RenderArgs {
     /// tests compare with the equation. PNG output only (EXR and tiled images are 1).
     #[arg(long, value_name = "N", value_parser = parse_samples)]
     samples: Option<u32>,
-    /// Model files: a part of the file that is read but not drawn (normal maps, skins,
+    /// Model files: a part of the file that is read but not drawn (occlusion maps, skins,
     /// animations, KHR_materials_* extensions, ...) is an error (exit 2), not a warning.
     #[arg(long)]
     strict: bool,

@@ -184,6 +184,9 @@ pub struct FeatureKey {
     /// ([`AlphaMode::Blend`](crate::scene::AlphaMode::Blend)): drawn after the opaque objects,
     /// back to front, without writing depth.
     pub alpha_blend: bool,
+    /// A tangent-space normal map turns the normal per pixel (Phong only; bind group 2,
+    /// bindings 8 and 9, and the mesh's tangents as a vertex buffer).
+    pub normal_map: bool,
     /// Values are interpolated linearly in screen space (`[shading] interpolation = "screen"`),
     /// not with perspective correction.
     pub screen: bool,
@@ -261,6 +264,9 @@ impl FeatureKey {
         let m = scene.material_of(object);
         let alpha_mask = m.alpha_mode.cutoff().is_some() && matches!(kind, PipelineKind::Mode(_));
         let alpha_blend = m.alpha_mode.blends() && matches!(kind, PipelineKind::Mode(_));
+        // Flat and Gouraud shading do not evaluate the model per pixel: a normal map there has
+        // nothing to turn (docs/models.md).
+        let normal_map = mapped(maps.normal) && kind == PipelineKind::Mode(ShadingMode::Phong);
         // A single-sided material shows its front faces only: its back faces are culled.
         let two_sided = m.double_sided && back_faces_visible(scene, object, mesh);
         // Culling and the vertex layout are the mesh's, not choices of the shader: the general
@@ -296,6 +302,7 @@ impl FeatureKey {
                 emissive: maps.ke.is_none() || map_ke,
                 alpha_mask,
                 alpha_blend,
+                normal_map,
                 screen,
                 target,
                 ..Self::general(kind)
@@ -337,6 +344,7 @@ impl FeatureKey {
             emissive,
             alpha_mask,
             alpha_blend,
+            normal_map,
             screen,
             tone: scene.image.tone_map,
             target,
@@ -372,6 +380,7 @@ impl FeatureKey {
             emissive: true,
             alpha_mask: false,
             alpha_blend: false,
+            normal_map: false,
             screen: false,
             tone: ToneMap::Clamp,
             target: TargetWrite::Value,
@@ -407,6 +416,7 @@ impl FeatureKey {
             emissive: false,
             alpha_mask: false,
             alpha_blend: false,
+            normal_map: false,
             screen: false,
             tone: ToneMap::None,
             target: TargetWrite::Value,
@@ -454,6 +464,7 @@ impl FeatureKey {
         add(self.emissive, "emissive");
         add(self.alpha_mask, "alpha_mask");
         add(self.alpha_blend, "alpha_blend");
+        add(self.normal_map, "normal_map");
         add(self.textured(), "textured");
         add(self.target == TargetWrite::HalfClamped, "target_half");
         add(self.target == TargetWrite::F32Bits, "target_bits");
@@ -501,6 +512,7 @@ impl FeatureKey {
                 (self.map_ke, "map_ke"),
                 (self.alpha_mask, "alpha_mask"),
                 (self.alpha_blend, "alpha_blend"),
+                (self.normal_map, "normal_map"),
                 (self.textured(), "textured"),
                 (self.screen, "screen"),
             ] {
@@ -522,7 +534,7 @@ impl FeatureKey {
     /// Whether some texture map is bound (bind group 2 and the texture-coordinate buffer).
     #[must_use]
     pub fn textured(&self) -> bool {
-        self.map_ka || self.map_kd || self.map_ks || self.map_ke
+        self.map_ka || self.map_kd || self.map_ks || self.map_ke || self.normal_map
     }
 
     /// The part of the key that decides the WGSL source (all but the loop bounds' values).

@@ -27,6 +27,7 @@ impl fmt::Display for FeatureKey {
             (self.map_kd, "kd"),
             (self.map_ks, "ks"),
             (self.map_ke, "ke"),
+            (self.normal_map, "normal"),
         ]
         .iter()
         .filter_map(|&(on, name)| on.then_some(name))
@@ -64,4 +65,3 @@ impl fmt::Display for FeatureKey {
         Ok(())
     }
 }
-

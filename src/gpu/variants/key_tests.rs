@@ -60,6 +60,8 @@ fn every_variant_validates() {
                     emissive: bits % 3 == 2 || bits % 7 == 3,
                     alpha_mask: bits % 5 == 2 || bits % 19 == 0,
                     alpha_blend: bits % 6 == 5 || bits % 23 == 0,
+                    normal_map: kind == PipelineKind::Mode(ShadingMode::Phong)
+                        && (bits % 4 == 3 || bits % 29 == 0),
                     screen: bits % 5 == 3 || bits % 9 == 0,
                     tone: [ToneMap::Clamp, ToneMap::Reinhard, ToneMap::None][(bits % 3) as usize],
                     target: [
@@ -84,6 +86,7 @@ fn every_variant_validates() {
                     map_ke: textured,
                     alpha_mask: alpha,
                     alpha_blend: alpha,
+                    normal_map: textured && kind == PipelineKind::Mode(ShadingMode::Phong),
                     ..FeatureKey::general(kind)
                 };
                 validate_wgsl("general", &variant_source(&key)).unwrap();

@@ -44,6 +44,7 @@ pub const KNOWN_FEATURES: &[&str] = &[
     "emissive",
     "alpha_mask",
     "alpha_blend",
+    "normal_map",
     "tone_clamp",
     "tone_reinhard",
     "mode_flat",
