@@ -519,7 +519,10 @@ fn phong_color(interpolated: PhongOut, front_facing: bool) -> vec3<f32> {
     // the fragment: derivatives beside a discarded fragment are undefined.
     var n = phong_normal(in.world, in.normal, front_facing);
     //#if normal_map
-    n = mapped_normal(n, in.tangent, in.uv);
+    // A back face (n turned to the eye) turns its whole tangent frame with it: the normal it
+    // gets is the front's, negated.
+    let frame_sign = select(-1.0, 1.0, shows_front(front_facing));
+    n = mapped_normal(n, in.tangent * frame_sign, in.uv);
     //#endif
     //#if textured
     let m = map_values(in.uv);

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use common::gltf_quads::{load, quads_doc, write};
 use common::{base64, temp_dir};
-use glam::{DVec2, DVec3, DVec4};
+use glam::{DVec2, DVec3};
 use serde_json::json;
 use shade::gpu::low_level::{renderer_with_wgsl, WgslFiles};
 use shade::gpu::Program;
@@ -22,10 +22,30 @@ use shade::texture::{ColorSpace, Filter, Sampler, TextureImage, TextureMap, Wrap
 /// bitangent shows), as linear bytes.
 const TEXELS: [[u8; 4]; 2] = [[166, 179, 230, 255], [77, 102, 222, 255]];
 
-/// A 2 × 2 plane facing +z (the built-in plane turned up: u along +x, v down), matte, lit by a
-/// directional light from the upper right and the front, with `TEXELS` as its normal map at
-/// `scale`, nearest-filtered; seen straight on, linear encoding.
-fn scene(scale: f64) -> Scene {
+/// How the plane is placed and seen.
+#[derive(Clone, Copy, Debug)]
+struct View {
+    /// The map's scale.
+    scale: f64,
+    /// Degrees the plane is turned about its normal (the tangent frame turns with it).
+    turn: f64,
+    /// Mirrored in its u direction (a negative scale: the bitangent's sign turns).
+    mirror: bool,
+    /// Seen from behind (a back face: the whole frame turns).
+    behind: bool,
+}
+
+const STRAIGHT: View = View {
+    scale: 1.0,
+    turn: 0.0,
+    mirror: false,
+    behind: false,
+};
+
+/// A 2 × 2 plane facing +z (the built-in plane turned up: u along +x, v down) as `view` places
+/// it, matte, lit by a directional light from the upper right and the viewer's side, with
+/// `TEXELS` as its normal map, nearest-filtered; linear encoding.
+fn scene(view: View) -> Scene {
     let map = TextureMap {
         sampler: Sampler::default()
             .wrap_u(Wrap::ClampToEdge)
@@ -38,46 +58,59 @@ fn scene(scale: f64) -> Scene {
             "bumps",
         )
     };
+    let side = if view.behind { -1.0 } else { 1.0 };
     let mut s = Scene::new()
         .size(96, 72)
-        .looking_at(DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO)
+        .looking_at(DVec3::new(0.0, 0.0, 3.0 * side), DVec3::ZERO)
         .shading_mode(ShadingMode::Phong)
-        .light(Light::directional(DVec3::new(-0.5, -0.4, -0.75)));
+        .light(Light::directional(DVec3::new(-0.5, -0.4, -0.75 * side)));
     s.image.encoding = Encoding::Linear;
     let t = s.add_texture(map);
     let m = s.add_material(
         "bumpy",
-        Material::matte(DVec3::splat(0.9)).normal_map(t, scale),
+        Material::matte(DVec3::splat(0.9)).normal_map(t, view.scale),
     );
-    s.object(
-        Object::new(MeshSource::plane())
-            .material(m)
-            .rotate_deg(DVec3::new(90.0, 0.0, 0.0)),
-    )
+    let mut plane = Object::new(MeshSource::plane())
+        .material(m)
+        .rotate_deg(DVec3::new(90.0, 0.0, view.turn));
+    if view.mirror {
+        plane = plane.scale_xyz(DVec3::new(-1.0, 1.0, 1.0));
+    }
+    s.object(plane)
 }
 
 /// Every pixel of the plane away from its edges and the texels' border, against the oracle lit
-/// with the normal `normal_mapped` turns from the texel there (tangent +x, bitangent +y).
+/// with the normal `normal_mapped` turns from the texel there, in the plane's frame: the
+/// tangent the direction of u, the bitangent's sign that of the image's up (−v), both through
+/// the plane's transform; seen from behind, the front's normal negated (glTF's rule).
 fn check(scene: &Scene, image: &image::RgbaImage) -> Result<usize, String> {
     let material = &scene.materials[1].1;
     let map = &scene.textures[material.maps.normal.unwrap()];
+    let m = scene.objects[0].transform.matrix();
+    let inverse = m.inverse();
+    let front = (scene.objects[0].transform.normal_matrix() * DVec3::Y).normalize();
+    let t = m.transform_vector3(DVec3::X).normalize();
+    let up = m.transform_vector3(DVec3::NEG_Z);
+    let sign = front.cross(t).dot(up).signum();
     let mut checked = 0;
     for (x, y, p) in image.enumerate_pixels() {
         let (o, d) = scene
             .camera
             .pixel_ray(x, y, scene.image.width, scene.image.height);
-        let hit = o + d * (-o.z / d.z);
-        let uv = DVec2::new((hit.x + 1.0) / 2.0, (1.0 - hit.y) / 2.0);
-        if uv.min_element() < 0.02 || uv.max_element() > 0.98 || (uv.x - 0.5).abs() < 0.02 {
+        let along = (-front.dot(o)) / front.dot(d);
+        let hit = o + d * along;
+        let local = inverse.transform_point3(hit);
+        let uv = DVec2::new((local.x + 1.0) / 2.0, (local.z + 1.0) / 2.0);
+        if uv.min_element() < 0.03 || uv.max_element() > 0.97 || (uv.x - 0.5).abs() < 0.03 {
             continue;
         }
         let texel = shade::texture::sample(map, uv, 0.0).truncate();
-        let n = normal_mapped(
-            DVec3::Z,
-            DVec4::new(1.0, 0.0, 0.0, 1.0),
-            texel,
-            material.normal_scale,
-        );
+        let turned = normal_mapped(front, t.extend(sign), texel, material.normal_scale);
+        let n = if front.dot(scene.camera.eye - hit) < 0.0 {
+            -turned
+        } else {
+            turned
+        };
         let want = shade_clamped(&Model::of(scene, material), hit, n, scene.camera.eye);
         let got = DVec3::new(p.0[0].into(), p.0[1].into(), p.0[2].into()) / 255.0;
         if (got - want).abs().max_element() > 2.0 / 255.0 {
@@ -88,72 +121,97 @@ fn check(scene: &Scene, image: &image::RgbaImage) -> Result<usize, String> {
     Ok(checked)
 }
 
-fn draw(scene: &Scene, planted: Option<(&str, &str)>) -> image::RgbaImage {
-    let mut wgsl = WgslFiles::default();
-    if let Some((from, to)) = planted {
-        let text = common::wgsl_file("maps.wgsl");
-        assert_eq!(text.matches(from).count(), 1, "`{from}` once in maps.wgsl");
-        wgsl = wgsl
-            .replace("maps.wgsl", text.replacen(from, to, 1))
-            .unwrap();
-    }
-    let gpu = common::gpu();
-    let options = shade::RendererOptions::for_encoding(scene.image.encoding);
-    let renderer = renderer_with_wgsl(&gpu.device, options, Program::Lit, wgsl)
-        .unwrap_or_else(|e| panic!("{e}"));
-    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
-        .render(&gpu.device, &gpu.queue, scene)
-        .unwrap_or_else(|e| panic!("{e}"))
+/// The views the checks run: straight, turned about the normal, mirrored, from behind.
+fn views() -> [View; 5] {
+    [
+        STRAIGHT,
+        View {
+            scale: 0.5,
+            ..STRAIGHT
+        },
+        View {
+            turn: 30.0,
+            ..STRAIGHT
+        },
+        View {
+            mirror: true,
+            ..STRAIGHT
+        },
+        View {
+            behind: true,
+            turn: -20.0,
+            ..STRAIGHT
+        },
+    ]
 }
 
 #[test]
 fn phong_lights_each_pixel_with_the_normal_its_map_turns() {
-    for scale in [1.0, 0.5] {
-        let s = scene(scale);
-        let image = draw(&s, None);
-        let checked = check(&s, &image).unwrap_or_else(|e| panic!("scale {scale}: {e}"));
-        assert!(checked > 2000, "{checked}");
-        // The bumps show: the two texels' halves differ.
-        let (left, right) = (image.get_pixel(30, 36).0, image.get_pixel(66, 36).0);
-        assert!(left[0].abs_diff(right[0]) > 20, "{left:?} {right:?}");
+    for view in views() {
+        let s = scene(view);
+        let image = common::render(&s);
+        let checked = check(&s, &image).unwrap_or_else(|e| panic!("{view:?}: {e}"));
+        assert!(checked > 1500, "{view:?}: {checked}");
     }
+    // The bumps show: the two texels' halves differ.
+    let image = common::render(&scene(STRAIGHT));
+    let (left, right) = (image.get_pixel(30, 36).0, image.get_pixel(66, 36).0);
+    assert!(left[0].abs_diff(right[0]) > 20, "{left:?} {right:?}");
 }
 
 #[test]
 fn flat_and_gouraud_leave_the_map_out() {
     for mode in [ShadingMode::Flat, ShadingMode::Gouraud] {
-        let mut with = scene(1.0).shading_mode(mode);
+        let mut with = scene(STRAIGHT).shading_mode(mode);
         let a = common::render(&with);
         with.materials[1].1.maps.normal = None;
         assert_eq!(a, common::render(&with), "{mode:?}");
     }
 }
 
+/// A renderer whose `file` has `from` replaced by `to`.
+fn planted(file: &str, from: &str, to: &str, s: &Scene) -> image::RgbaImage {
+    let text = common::wgsl_file(file);
+    assert_eq!(text.matches(from).count(), 1, "`{from}` once in {file}");
+    let wgsl = WgslFiles::default()
+        .replace(file, text.replacen(from, to, 1))
+        .unwrap();
+    let gpu = common::gpu();
+    let options = shade::RendererOptions::for_encoding(s.image.encoding);
+    let r = renderer_with_wgsl(&gpu.device, options, Program::Lit, wgsl).unwrap();
+    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, r)
+        .render(&gpu.device, &gpu.queue, s)
+        .unwrap()
+}
+
 #[test]
 fn planted_bugs_in_the_tangent_frame_are_caught() {
-    let s = scene(0.5);
-    for (from, to) in [
-        ("cross(n, t) * select(", "cross(t, n) * select("),
-        ("texel.xy * object.alpha.z", "texel.xy"),
-        ("map_uv(4u, uv)", "map_uv(1u, uv).yx"),
-        ("n = mapped_normal(n, in.tangent, in.uv);", "n = n;"),
+    for (file, from, to) in [
+        (
+            "maps.wgsl",
+            "cross(n, t) * select(",
+            "cross(t, n) * select(",
+        ),
+        ("maps.wgsl", "texel.xy * object.alpha.z", "texel.xy"),
+        ("maps.wgsl", "map_uv(4u, uv)", "map_uv(1u, uv).yx"),
+        (
+            "mesh.wgsl",
+            "n = mapped_normal(n, in.tangent * frame_sign, in.uv);",
+            "n = n;",
+        ),
+        ("mesh.wgsl", "in.tangent * frame_sign", "in.tangent"),
+        ("mesh.wgsl", "tangent.w * object.facing.x", "tangent.w"),
+        (
+            "mesh.wgsl",
+            "(object.model * vec4<f32>(tangent.xyz, 0.0)).xyz",
+            "tangent.xyz",
+        ),
     ] {
-        let planted = if from.starts_with("n = mapped") {
-            // In mesh.wgsl: drawn by a renderer made with that file replaced.
-            let text = common::wgsl_file("mesh.wgsl");
-            let wgsl = WgslFiles::default()
-                .replace("mesh.wgsl", text.replacen(from, to, 1))
-                .unwrap();
-            let gpu = common::gpu();
-            let options = shade::RendererOptions::for_encoding(s.image.encoding);
-            let r = renderer_with_wgsl(&gpu.device, options, Program::Lit, wgsl).unwrap();
-            shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, r)
-                .render(&gpu.device, &gpu.queue, &s)
-                .unwrap()
-        } else {
-            draw(&s, Some((from, to)))
-        };
-        let why = check(&s, &planted).expect_err(&format!("`{from}` → `{to}` is not caught"));
+        let caught = views().into_iter().find_map(|view| {
+            let s = scene(view);
+            check(&s, &planted(file, from, to, &s)).err()
+        });
+        let why = caught.unwrap_or_else(|| panic!("`{from}` → `{to}` is not caught"));
         eprintln!("caught `{to}`: {why}");
     }
 }

@@ -439,8 +439,19 @@ impl GpuMesh {
                     // scattered meshes; the seams' copies are few).
                     let (v, uvs, i, origin) = smooth_vertices_with_uvs(mesh, weighting);
                     normals_face_out = normals_agree(&v, &i);
+                    let (v, uvs, i, origin, tangents) = if tangents {
+                        use super::tangents::{split_by_tangents, SmoothForm};
+                        let (f, t) = split_by_tangents(SmoothForm {
+                            vertices: v,
+                            uvs,
+                            indices: i,
+                            origin,
+                        });
+                        (f.vertices, f.uvs, f.indices, f.origin, Some(t))
+                    } else {
+                        (v, uvs, i, origin, None)
+                    };
                     let colors = colors(Some(&origin));
-                    let tangents = tangents.then(|| super::tangents::mikktspace(&v, &uvs, &i));
                     return upload(
                         device,
                         queue,

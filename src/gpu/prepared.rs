@@ -76,7 +76,7 @@ struct Sources<'a> {
     of_object: Vec<usize>,
     /// Whether some object draws the mesh with a texture map.
     textured: Vec<bool>,
-    /// Whether some object draws the mesh in Phong mode with a normal map (its tangents).
+    /// Whether some object draws the mesh with a normal map (its tangents), in any mode.
     tangents: Vec<bool>,
 }
 
@@ -103,9 +103,9 @@ impl<'a> Sources<'a> {
             list[i].forms.smooth |= !flat;
             list[i].forms.faceted |= flat;
             textured[i] |= maps_drawn(scene, o, drawn);
-            tangents[i] |= drawn.by_mode()
-                && scene.material_of(o).maps.normal.is_some()
-                && scene.mode_of(o) == ShadingMode::Phong;
+            // Whatever the object's mode now: an update may turn it to Phong without
+            // rebuilding the buffers (`fits`).
+            tangents[i] |= drawn.by_mode() && scene.material_of(o).maps.normal.is_some();
             of_object.push(i);
         }
         Self {

@@ -1,17 +1,17 @@
 //! The tangents of a smooth mesh's vertices for normal maps: MikkTSpace, the rule glTF gives for
 //! meshes without `TANGENT` (`bevy_mikktspace`, a port of the reference implementation), over
 //! the vertices split at texture seams, with the normals the renderer draws. `TANGENT` itself
-//! is not read: MikkTSpace over the same normals and coordinates gives what the exporters wrote.
+//! is not read (the import names it where a file has it).
 
 use super::uniforms::SmoothVertex;
 
 /// The triangles of `indices` over `vertices` with coordinates `uvs`, as MikkTSpace reads them,
-/// and the tangent of each vertex as it writes them.
+/// and the tangent of each corner as it writes them.
 struct Triangles<'a> {
     vertices: &'a [SmoothVertex],
     uvs: &'a [[f32; 2]],
     indices: &'a [u32],
-    tangents: Vec<[f32; 4]>,
+    corners: Vec<[f32; 4]>,
 }
 
 impl Triangles<'_> {
@@ -51,26 +51,30 @@ impl bevy_mikktspace::Geometry for Triangles<'_> {
         vert: usize,
     ) {
         if let Some(t) = tangent_space {
-            let i = self.at(face, vert);
-            self.tangents[i] = t.tangent_encoded();
+            self.corners[face * 3 + vert] = t.tangent_encoded();
         }
     }
 }
 
-/// The MikkTSpace tangent of each vertex (xyz, and w the bitangent's sign, ±1): corners that
-/// share a vertex share its position, normal and coordinates, so MikkTSpace gives them one
-/// tangent. A vertex it gives none (only degenerate triangles around it) gets +x, sign +1.
+/// The smooth form with tangents: MikkTSpace's tangent of every corner (xyz, and w the
+/// bitangent's sign, ±1), and each vertex split where its corners got different tangents (a
+/// mirrored seam: coordinates shared across a mirror line, the bitangent's sign opposite). A
+/// corner MikkTSpace gives none (only degenerate triangles around it) gets +x, sign +1. Takes
+/// and returns the vertices, their coordinates, the triangle indices and each vertex's position
+/// index, with the tangents.
 #[must_use]
-pub(crate) fn mikktspace(
-    vertices: &[SmoothVertex],
-    uvs: &[[f32; 2]],
-    indices: &[u32],
-) -> Vec<[f32; 4]> {
-    let mut t = Triangles {
+pub(crate) fn split_by_tangents(form: SmoothForm) -> (SmoothForm, Vec<[f32; 4]>) {
+    let SmoothForm {
         vertices,
         uvs,
         indices,
-        tangents: vec![[1.0, 0.0, 0.0, 1.0]; vertices.len()],
+        origin,
+    } = form;
+    let mut t = Triangles {
+        vertices: &vertices,
+        uvs: &uvs,
+        indices: &indices,
+        corners: vec![[1.0, 0.0, 0.0, 1.0]; indices.len()],
     };
     // The only error is a mesh of more faces than MikkTSpace indexes; the default tangents stay.
     if bevy_mikktspace::generate_tangents(&mut t).is_err() {
@@ -79,12 +83,83 @@ pub(crate) fn mikktspace(
             indices.len() / 3
         );
     }
-    t.tangents
+    let corners = t.corners;
+    let mut seen: std::collections::HashMap<(u32, [u32; 4]), u32> =
+        std::collections::HashMap::with_capacity(vertices.len());
+    let (mut v, mut c, mut o, mut tangents) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut out = Vec::with_capacity(indices.len());
+    for (&i, tangent) in indices.iter().zip(&corners) {
+        let key = (i, tangent.map(f32::to_bits));
+        let index = *seen.entry(key).or_insert_with(|| {
+            v.push(vertices[i as usize]);
+            c.push(uvs[i as usize]);
+            o.push(origin[i as usize]);
+            tangents.push(*tangent);
+            v.len() as u32 - 1
+        });
+        out.push(index);
+    }
+    let form = SmoothForm {
+        vertices: v,
+        uvs: c,
+        indices: out,
+        origin: o,
+    };
+    (form, tangents)
+}
+
+/// A smooth form split at texture seams: its vertices, their coordinates, the triangle indices
+/// and each vertex's position index (`smooth_vertices_with_uvs`).
+pub(crate) struct SmoothForm {
+    pub vertices: Vec<SmoothVertex>,
+    pub uvs: Vec<[f32; 2]>,
+    pub indices: Vec<u32>,
+    pub origin: Vec<u32>,
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_mirrored_seam_splits_its_vertices() {
+        // Two quads side by side sharing the middle edge's coordinates (u = 1 there on both):
+        // the right one mirrors the left in u, so its tangents point the other way.
+        let v = |x: f32, y: f32| SmoothVertex {
+            position: [x, y, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        };
+        let vertices = vec![
+            v(-1.0, -1.0),
+            v(0.0, -1.0),
+            v(0.0, 1.0),
+            v(-1.0, 1.0),
+            v(1.0, -1.0),
+            v(1.0, 1.0),
+        ];
+        let uvs = vec![
+            [0.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 0.0],
+            [0.0, 0.0],
+            [0.0, 1.0],
+            [0.0, 0.0],
+        ];
+        let indices = vec![0, 1, 2, 0, 2, 3, 1, 4, 5, 1, 5, 2];
+        let (f, t) = split_by_tangents(SmoothForm {
+            vertices,
+            uvs,
+            indices,
+            origin: (0..6).collect(),
+        });
+        let (v, i, origin) = (f.vertices, f.indices, f.origin);
+        assert_eq!(v.len(), 8, "the two middle vertices are split");
+        for (corner, &index) in i.iter().enumerate() {
+            let x = t[index as usize][0];
+            assert_eq!(x, if corner < 6 { 1.0 } else { -1.0 }, "corner {corner}");
+        }
+        assert_eq!(origin.len(), 8);
+    }
 
     #[test]
     fn a_quad_mapped_straight_gets_the_u_direction() {
@@ -95,7 +170,17 @@ mod tests {
         };
         let vertices = [v(-1.0, -1.0), v(1.0, -1.0), v(1.0, 1.0), v(-1.0, 1.0)];
         let uvs = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
-        let t = mikktspace(&vertices, &uvs, &[0, 1, 2, 0, 2, 3]);
+        let (f, t) = split_by_tangents(SmoothForm {
+            vertices: vertices.to_vec(),
+            uvs: uvs.to_vec(),
+            indices: vec![0, 1, 2, 0, 2, 3],
+            origin: vec![0, 1, 2, 3],
+        });
+        assert_eq!(
+            (f.vertices.len(), f.indices.len()),
+            (4, 6),
+            "one tangent a vertex: no split"
+        );
         for tangent in t {
             let [x, y, z, w] = tangent;
             assert!(

@@ -236,6 +236,14 @@ impl Builder {
                     built
                 }
             };
+            if prim.get(&gltf::Semantic::Tangents).is_some()
+                && prim.material().normal_texture().is_some()
+            {
+                reader.dropped(
+                    "TANGENT (normal maps use MikkTSpace tangents computed from the normals and \
+                     texture coordinates instead)",
+                );
+            }
             if let Some(shared) = shared {
                 let material = self.material(reader, &prim.material(), buffers);
                 self.place(reader, shared, world, material)?;
