@@ -297,3 +297,47 @@ fn shadowed_frames_hold_steady() {
         images.render(&gpu.device, &gpu.queue, &shadowed).unwrap();
     });
 }
+
+#[test]
+fn blended_masked_emissive_and_normal_mapped_frames_hold_steady() {
+    // The demo's objects blended, masked, glowing and normal-mapped, the camera moving: the
+    // blended objects are sorted again every frame (into a list kept between frames).
+    use shade::texture::{ColorSpace, TextureImage, TextureMap};
+    let _serial = lock();
+    let gpu = common::gpu();
+    let mut scene = demo_in(ShadingMode::Phong);
+    let texels = vec![
+        [128, 128, 255, 255],
+        [200, 128, 230, 90],
+        [128, 200, 230, 255],
+        [60, 128, 230, 30],
+    ];
+    let image = std::sync::Arc::new(TextureImage::new(2, 2, texels, ColorSpace::Linear));
+    let t = scene.add_texture(TextureMap::new(image, "bumps"));
+    let base = shade::scene::Material::of_color(glam::DVec3::new(0.7, 0.5, 0.3));
+    let looks = [
+        base.opacity(0.5).alpha_blend(),
+        base.kd_map(t).alpha_mask(0.5),
+        base.emission(glam::DVec3::splat(0.2)),
+        base.normal_map(t, 1.0),
+        base.opacity(0.3).alpha_blend().normal_map(t, 0.5),
+    ];
+    for (i, o) in scene.objects.iter_mut().enumerate() {
+        o.material = scene.materials.len();
+        scene
+            .materials
+            .push((format!("look{i}"), looks[i % looks.len()]));
+    }
+    let renderer = Renderer::new(&gpu.device, RendererOptions::default());
+    let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+    images.time_on_gpu(false);
+    let mut prepared = images.prepare(&gpu.device, &gpu.queue, &scene).unwrap();
+    let mut frame = image::RgbaImage::new(0, 0);
+    let eye = scene.camera.eye;
+    holds_steady("blended, masked, emissive and normal-mapped frames", |i| {
+        scene.camera.eye = eye + glam::DVec3::X * (i as f64 * 0.05).sin() * 3.0;
+        images
+            .render_prepared_into(&gpu.device, &gpu.queue, &mut prepared, &scene, &mut frame)
+            .unwrap();
+    });
+}
