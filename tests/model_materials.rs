@@ -11,7 +11,7 @@ use common::gltf_quads::{covered, load, quads_doc, texture_parts, write};
 use common::{render, temp_dir};
 use glam::{DVec2, DVec3};
 use serde_json::json;
-use shade::gpu::low_level::{renderer_with_wgsl, WgslFiles};
+use shade::gpu::low_level::WgslFiles;
 use shade::gpu::Program;
 use shade::import::ImportOptions;
 use shade::scene::{
@@ -137,22 +137,17 @@ type Draw<'a> = &'a dyn Fn(&Scene) -> image::RgbaImage;
 /// `mesh.wgsl` and `maps.wgsl` that holds it once (a planted bug, as `shaders/mutations.txt`
 /// plants them).
 fn draw(scene: &Scene, program: Program, planted: Option<(&str, &str)>) -> image::RgbaImage {
-    let mut wgsl = WgslFiles::default();
-    if let Some((from, to)) = planted {
-        let (file, text) = ["mesh.wgsl", "maps.wgsl"]
-            .into_iter()
-            .map(|f| (f, common::wgsl_file(f)))
-            .find(|(_, t)| t.matches(from).count() == 1)
-            .unwrap_or_else(|| panic!("`{from}` once in mesh.wgsl or maps.wgsl"));
-        wgsl = wgsl.replace(file, text.replacen(from, to, 1)).unwrap();
-    }
-    let gpu = common::gpu();
-    let options = shade::RendererOptions::for_encoding(scene.image.encoding);
-    let renderer =
-        renderer_with_wgsl(&gpu.device, options, program, wgsl).unwrap_or_else(|e| panic!("{e}"));
-    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
-        .render(&gpu.device, &gpu.queue, scene)
-        .unwrap_or_else(|e| panic!("{e}"))
+    let wgsl = match planted {
+        Some((from, to)) => {
+            let file = ["mesh.wgsl", "maps.wgsl"]
+                .into_iter()
+                .find(|f| common::wgsl_file(f).matches(from).count() == 1)
+                .unwrap_or_else(|| panic!("`{from}` once in mesh.wgsl or maps.wgsl"));
+            common::planted(file, from, to)
+        }
+        None => WgslFiles::default(),
+    };
+    common::render_wgsl(scene, program, wgsl)
 }
 
 /// The glow of a black quad with emission k_e and no light, in every mode: k_e, as the oracle

@@ -11,7 +11,6 @@ use common::gltf_quads::{load, quads_doc, write};
 use common::{base64, temp_dir};
 use glam::{DVec2, DVec3};
 use serde_json::json;
-use shade::gpu::low_level::{renderer_with_wgsl, WgslFiles};
 use shade::gpu::Program;
 use shade::import::ImportOptions;
 use shade::lighting::{normal_mapped, shade_clamped, Model};
@@ -169,21 +168,6 @@ fn flat_and_gouraud_leave_the_map_out() {
     }
 }
 
-/// A renderer whose `file` has `from` replaced by `to`.
-fn planted(file: &str, from: &str, to: &str, s: &Scene) -> image::RgbaImage {
-    let text = common::wgsl_file(file);
-    assert_eq!(text.matches(from).count(), 1, "`{from}` once in {file}");
-    let wgsl = WgslFiles::default()
-        .replace(file, text.replacen(from, to, 1))
-        .unwrap();
-    let gpu = common::gpu();
-    let options = shade::RendererOptions::for_encoding(s.image.encoding);
-    let r = renderer_with_wgsl(&gpu.device, options, Program::Lit, wgsl).unwrap();
-    shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, r)
-        .render(&gpu.device, &gpu.queue, s)
-        .unwrap()
-}
-
 #[test]
 fn planted_bugs_in_the_tangent_frame_are_caught() {
     for (file, from, to) in [
@@ -209,7 +193,11 @@ fn planted_bugs_in_the_tangent_frame_are_caught() {
     ] {
         let caught = views().into_iter().find_map(|view| {
             let s = scene(view);
-            check(&s, &planted(file, from, to, &s)).err()
+            check(
+                &s,
+                &common::render_wgsl(&s, Program::Lit, common::planted(file, from, to)),
+            )
+            .err()
         });
         let why = caught.unwrap_or_else(|| panic!("`{from}` → `{to}` is not caught"));
         eprintln!("caught `{to}`: {why}");

@@ -17,6 +17,7 @@ mod headless;
 mod image_renderer;
 mod map_uploads;
 mod mesh_buffers;
+mod mesh_sources;
 mod pipeline_cache;
 mod prepared;
 mod readback;

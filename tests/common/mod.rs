@@ -29,13 +29,32 @@ pub fn render(scene: &Scene) -> image::RgbaImage {
 
 /// Renders `scene` headless with `program`, into the target its encoding asks for.
 pub fn render_program(scene: &Scene, program: shade::gpu::Program) -> image::RgbaImage {
+    render_wgsl(scene, program, shade::gpu::low_level::WgslFiles::default())
+}
+
+/// [`render_program`] with shaders composed from `wgsl` (planted bugs: [`planted`]).
+pub fn render_wgsl(
+    scene: &Scene,
+    program: shade::gpu::Program,
+    wgsl: shade::gpu::low_level::WgslFiles,
+) -> image::RgbaImage {
     let gpu = gpu();
     let options = shade::RendererOptions::for_encoding(scene.image.encoding);
-    let renderer = shade::Renderer::with_program(&gpu.device, options, program)
+    let renderer = shade::gpu::low_level::renderer_with_wgsl(&gpu.device, options, program, wgsl)
         .unwrap_or_else(|e| panic!("{e}"));
     shade::gpu::ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
         .render(&gpu.device, &gpu.queue, scene)
         .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Shade's WGSL files with `from` replaced by `to` in `file`, where it must occur exactly once
+/// (a planted bug, as `shaders/mutations.txt` plants them).
+pub fn planted(file: &str, from: &str, to: &str) -> shade::gpu::low_level::WgslFiles {
+    let text = wgsl_file(file);
+    assert_eq!(text.matches(from).count(), 1, "`{from}` once in {file}");
+    shade::gpu::low_level::WgslFiles::default()
+        .replace(file, text.replacen(from, to, 1))
+        .unwrap()
 }
 
 /// Renders `scene` headless into a target of `options` (8-bit, BGRA, half float; MSAA), read
