@@ -11,13 +11,19 @@ pub enum BlessSelection {
     All,
     /// Exactly these names.
     Names(Vec<String>),
+    /// Every name that has no reference yet (`SHADE_BLESS=missing`, `--bless=missing`).
+    Missing,
+    /// Every name that has no reference or fails its comparison (`SHADE_BLESS=changed`,
+    /// `--bless=changed`); references within the tolerance are left as they are.
+    Changed,
 }
 
 /// Whether, and for which names, a [`Checker`](super::Checker) writes references.
 ///
 /// Read from the environment by default ([`BlessPolicy::from_env`]):
-/// `SHADE_BLESS=1` (or `all`, `true`) blesses every name, `SHADE_BLESS=a,b` blesses `a` and `b`;
-/// unset, empty, `0` or `false` blesses none. When `CI` is set (non-empty and neither `0` nor
+/// `SHADE_BLESS=1` (or `all`, `true`) blesses every name, `SHADE_BLESS=a,b` blesses `a` and `b`,
+/// `SHADE_BLESS=missing` only the names without a reference, `SHADE_BLESS=changed` those and
+/// the ones that fail; unset, empty, `0` or `false` blesses none. When `CI` is set (non-empty and neither `0` nor
 /// `false`), blessing is refused with [`GoldenError::BlessInCi`](super::GoldenError::BlessInCi).
 ///
 /// ```
@@ -89,6 +95,8 @@ impl BlessPolicy {
             {
                 BlessSelection::All
             }
+            Some(v) if v.eq_ignore_ascii_case("missing") => BlessSelection::Missing,
+            Some(v) if v.eq_ignore_ascii_case("changed") => BlessSelection::Changed,
             Some(v) => BlessSelection::Names(
                 v.split(',')
                     .map(str::trim)
@@ -103,12 +111,25 @@ impl BlessPolicy {
         BlessPolicy { selection, ci }
     }
 
-    /// Whether `name` is selected for blessing (regardless of [`ci`](Self::ci)).
+    /// Whether `name`'s reference is to be written whatever it holds (regardless of
+    /// [`ci`](Self::ci)): every name for `All`, the listed ones for `Names`. `Missing` and
+    /// `Changed` depend on the comparison: [`writes`](Self::writes).
     pub fn applies_to(&self, name: &str) -> bool {
         match &self.selection {
-            BlessSelection::None => false,
             BlessSelection::All => true,
             BlessSelection::Names(names) => names.iter().any(|n| n == name),
+            _ => false,
+        }
+    }
+
+    /// Whether `name`'s reference is to be written, given whether it exists and whether the
+    /// image fails it (`failing` is not looked at for a missing reference).
+    #[must_use]
+    pub fn writes(&self, name: &str, exists: bool, failing: bool) -> bool {
+        match &self.selection {
+            BlessSelection::Missing => !exists,
+            BlessSelection::Changed => !exists || failing,
+            _ => self.applies_to(name),
         }
     }
 }
@@ -140,6 +161,12 @@ mod tests {
         );
         assert!(p.applies_to("b.c") && !p.applies_to("b"));
         assert!(!BlessPolicy::NEVER.applies_to("a"));
+        let missing = BlessPolicy::from_vars(Some("missing"), None);
+        assert_eq!(missing.selection, BlessSelection::Missing);
+        assert!(missing.writes("a", false, false) && !missing.writes("a", true, true));
+        let changed = BlessPolicy::from_vars(Some("Changed"), None);
+        assert!(changed.writes("a", true, true) && !changed.writes("a", true, false));
+        assert!(changed.writes("a", false, false));
         assert!(BlessPolicy::ALL.applies_to("anything"));
     }
 

@@ -6,24 +6,33 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ImageEncoder as _, RgbaImage};
 use serde::Serialize;
 
-use super::bless::{BlessPolicy, BLESS_ENV};
+use super::bless::BlessPolicy;
 use super::compare::compare;
-use super::defaults::{bless_hint, default_output_dir};
+use super::defaults::default_output_dir;
 use super::error::GoldenError;
 use super::heatmap::diff_image;
+use super::references::{Provenance, References};
 use super::report::Report;
 use super::tolerance::Tolerance;
 
 /// Compares images with references stored as `<reference_dir>/<name>.png`.
 ///
+/// - A run on a known backend ([`backend`](Self::backend)) compares with the variant
+///   `<reference_dir>/<name>@<backend>.png` where it exists (`cube@gl.png`), else with the base.
 /// - A missing reference is an error ([`GoldenError::MissingReference`]); the actual image
 ///   goes to `<output_dir>/<name>.actual.png`. References are never created silently.
 /// - When the [`BlessPolicy`] selects `name` (by default from `SHADE_BLESS`, see
 ///   [`BlessPolicy::from_env`]), the reference is written (atomically, as best-compressed
-///   lossless PNG) and the comparison with the old reference, if any, is returned. Under CI
-///   this is refused ([`GoldenError::BlessInCi`]).
+///   lossless PNG) with its sidecar `<reference>.json` ([`Provenance`]), and the comparison with
+///   the old reference, if any, is returned. A base reference rendered on another backend is
+///   not overwritten: the run's own variant is written instead. Under CI this is refused
+///   ([`GoldenError::BlessInCi`]). Each write is named on stderr, past the test harness's
+///   capture.
 /// - On a mismatch, `<name>.actual.png`, `<name>.diff.png` and `<name>.report.json` are
 ///   written to `output_dir` ([`GoldenError::Mismatch`]); on a pass, stale ones are removed.
+/// - Every check is recorded in `<output_dir>/results.json` (as `shade check` writes it), so
+///   `shade check --merge`, `--accept` and `--review` read `cargo test` goldens too; see
+///   [`record`](Self::record).
 ///
 /// See the [module docs](super) for an example.
 #[derive(Debug, Clone)]
@@ -32,7 +41,9 @@ pub struct Checker {
     output_dir: PathBuf,
     tolerance: Tolerance,
     adapter_info: Option<String>,
+    backend: Option<String>,
     bless: BlessPolicy,
+    record: bool,
 }
 
 /// What `<name>.report.json` holds.
@@ -40,6 +51,7 @@ pub struct Checker {
 struct ReportFile<'a> {
     name: &'a str,
     adapter_info: Option<String>,
+    backend: Option<&'a str>,
     reference: String,
     actual: String,
     diff: String,
@@ -58,7 +70,9 @@ impl Checker {
             output_dir: default_output_dir(),
             tolerance: Tolerance::DEFAULT,
             adapter_info: None,
+            backend: None,
             bless: BlessPolicy::from_env(),
+            record: true,
         }
     }
 
@@ -75,16 +89,31 @@ impl Checker {
     }
 
     /// Records `info` (e.g. the GPU adapter's name and driver: `HeadlessGpu::describe`) in
-    /// every JSON report. Without it, reports hold `"adapter_info": null`: the checker knows
-    /// nothing of devices.
+    /// every JSON report and reference sidecar. Without it, reports hold
+    /// `"adapter_info": null`: the checker knows nothing of devices.
     pub fn adapter_info(mut self, info: impl Into<String>) -> Checker {
         self.adapter_info = Some(info.into());
+        self
+    }
+
+    /// Names the wgpu backend the images come from, in lower case (`HeadlessGpu::backend`:
+    /// `vulkan`, `gl`, …): references `<name>@<backend>.png` are then preferred, and blessing
+    /// over a base reference from another backend writes that variant.
+    pub fn backend(mut self, backend: impl Into<String>) -> Checker {
+        self.backend = Some(backend.into());
         self
     }
 
     /// Uses `policy` instead of the one read from the environment.
     pub fn bless(mut self, policy: BlessPolicy) -> Checker {
         self.bless = policy;
+        self
+    }
+
+    /// Whether each check is recorded in `<output_dir>/<name>.case.json` and the folder's
+    /// `results.json` (on by default; `shade check` keeps its own).
+    pub fn record(mut self, record: bool) -> Checker {
+        self.record = record;
         self
     }
 
@@ -98,9 +127,31 @@ impl Checker {
         &self.output_dir
     }
 
-    /// Where the reference for `name` lives (`name` unchecked).
+    /// The bless policy in force.
+    pub fn bless_policy(&self) -> &BlessPolicy {
+        &self.bless
+    }
+
+    fn references(&self) -> References<'_> {
+        References {
+            dir: &self.reference_dir,
+            backend: self.backend.as_deref(),
+        }
+    }
+
+    /// The reference `name` is compared with (`name` unchecked): the run's backend variant
+    /// `<name>@<backend>.png` where it exists, else `<name>.png`.
     pub fn reference_path(&self, name: &str) -> PathBuf {
-        self.reference_dir.join(format!("{name}.png"))
+        self.references().used(name)
+    }
+
+    /// Where blessing or accepting `name` writes; see [`Checker`].
+    ///
+    /// # Errors
+    ///
+    /// When the base reference's sidecar cannot be read.
+    pub fn bless_path(&self, name: &str) -> Result<PathBuf, GoldenError> {
+        self.references().target(name)
     }
 
     fn artefact(&self, name: &str, suffix: &str) -> PathBuf {
@@ -113,40 +164,25 @@ impl Checker {
     /// When blessing, the returned report compares with the old reference (with the image
     /// itself when there was none), so its `passed` says whether blessing changed anything.
     pub fn check(&self, name: &str, image: &RgbaImage) -> Result<Report, GoldenError> {
+        let start = std::time::Instant::now();
+        let outcome = self.check_unrecorded(name, image);
+        if self.record && validate_name(name).is_ok() {
+            super::record::record(self, name, &outcome, start.elapsed().as_secs_f64());
+        }
+        outcome.map(|(report, _)| report)
+    }
+
+    /// [`check`](Self::check) without the record; `Ok` says whether it blessed.
+    fn check_unrecorded(
+        &self,
+        name: &str,
+        image: &RgbaImage,
+    ) -> Result<(Report, bool), GoldenError> {
         validate_name(name)?;
         let reference_path = self.reference_path(name);
-
-        if self.bless.applies_to(name) {
-            if self.bless.ci {
-                return Err(GoldenError::BlessInCi {
-                    name: name.to_owned(),
-                });
-            }
-            let old = match load_png(&reference_path) {
-                Ok(old) => Some(old),
-                Err(GoldenError::Io { source, .. })
-                    if source.kind() == std::io::ErrorKind::NotFound =>
-                {
-                    None
-                }
-                Err(e) => {
-                    log::warn!("golden `{name}`: replacing an unreadable reference: {e}");
-                    None
-                }
-            };
-            let report = compare(old.as_ref().unwrap_or(image), image, &self.tolerance);
-            write_atomic(
-                &reference_path,
-                &encode_png(image, CompressionType::Best, &reference_path)?,
-            )?;
-            let what = match &old {
-                None => "new reference",
-                Some(_) if report.passed && report.max_delta == 0 => "unchanged reference",
-                Some(_) => "changed reference",
-            };
-            eprintln!("blessed `{name}`: {what} {}", reference_path.display());
-            self.remove_artefacts(name, &["actual.png", "diff.png", "report.json"]);
-            return Ok(report);
+        let exists = reference_path.is_file();
+        if self.bless.applies_to(name) || (!exists && self.bless.writes(name, false, true)) {
+            return self.bless_one(name, image).map(|r| (r, true));
         }
 
         let reference = match load_png(&reference_path) {
@@ -156,12 +192,12 @@ impl Checker {
             {
                 let actual = self.artefact(name, "actual.png");
                 write_atomic(&actual, &encode_png(image, CompressionType::Fast, &actual)?)?;
-                self.remove_artefacts(name, &["diff.png", "report.json"]);
+                self.remove_artefacts(name, &["diff.png", "report.json", "reference.png"]);
                 let hint = format!(
                     "the rendered image was written to {} for inspection; if it is right, \
-                     create the reference: {} ({BLESS_ENV}=1 blesses every image)",
+                     create the reference: {}",
                     actual.display(),
-                    bless_hint(name)
+                    self.fix(name, true)
                 );
                 return Err(GoldenError::MissingReference {
                     name: name.to_owned(),
@@ -174,8 +210,11 @@ impl Checker {
 
         let report = compare(&reference, image, &self.tolerance);
         if report.passed {
-            self.remove_artefacts(name, &["actual.png", "diff.png", "report.json"]);
-            return Ok(report);
+            self.remove_artefacts(name, &["actual.png", "diff.png", "report.json", "reference.png"]);
+            return Ok((report, false));
+        }
+        if self.bless.writes(name, true, true) {
+            return self.bless_one(name, image).map(|r| (r, true));
         }
 
         let actual = self.artefact(name, "actual.png");
@@ -193,6 +232,7 @@ impl Checker {
         let file = ReportFile {
             name,
             adapter_info: self.adapter_info.clone(),
+            backend: self.backend.as_deref(),
             reference: reference_path.display().to_string(),
             actual: actual.display().to_string(),
             diff: diff.display().to_string(),
@@ -206,10 +246,100 @@ impl Checker {
         Err(GoldenError::Mismatch {
             name: name.to_owned(),
             report: Box::new(report),
+            reference: reference_path,
             actual,
             diff,
             report_json,
+            fix: self.fix(name, false),
         })
+    }
+
+    /// Writes `image` as `name`'s reference (where [`bless_path`](Self::bless_path) says), with
+    /// its sidecar, naming it on stderr; the report compares with the old one.
+    fn bless_one(&self, name: &str, image: &RgbaImage) -> Result<Report, GoldenError> {
+        if self.bless.ci {
+            return Err(GoldenError::BlessInCi {
+                name: name.to_owned(),
+            });
+        }
+        let target = self.bless_path(name)?;
+        let old = match load_png(&target) {
+            Ok(old) => Some(old),
+            Err(GoldenError::Io { source, .. })
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                None
+            }
+            Err(e) => {
+                log::warn!("golden `{name}`: replacing an unreadable reference: {e}");
+                None
+            }
+        };
+        let report = compare(old.as_ref().unwrap_or(image), image, &self.tolerance);
+        self.write_reference(&target, image, "bless")?;
+        let what = match &old {
+            None => "new reference",
+            Some(_) if report.passed && report.max_delta == 0 => "unchanged reference",
+            Some(_) => "changed reference",
+        };
+        tell(&format!("blessed `{name}`: {what} {}", target.display()));
+        self.remove_artefacts(name, &["actual.png", "diff.png", "report.json", "reference.png"]);
+        Ok(report)
+    }
+
+    /// Takes `image` (the actual image of an earlier run, rendered by this checker's adapter and
+    /// backend) as `name`'s reference, written where [`bless_path`](Self::bless_path) says, with
+    /// its sidecar; returns the file written. This is what `shade check --accept` does.
+    ///
+    /// # Errors
+    ///
+    /// [`GoldenError::OtherAdapter`] when that file exists and its sidecar names another
+    /// adapter, or it has none (unless `force`); I/O errors.
+    pub fn accept(&self, name: &str, image: &RgbaImage, force: bool) -> Result<PathBuf, GoldenError> {
+        validate_name(name)?;
+        let target = self.bless_path(name)?;
+        if target.is_file() && !force {
+            let theirs = Provenance::read(&target)?.and_then(|p| p.adapter);
+            let ours = self.adapter_info.as_deref();
+            if theirs.as_deref() != ours || ours.is_none() {
+                return Err(GoldenError::OtherAdapter {
+                    reference: target,
+                    theirs: theirs.unwrap_or_else(|| "an unknown adapter (no sidecar)".to_owned()),
+                    ours: ours.unwrap_or("an unknown adapter").to_owned(),
+                });
+            }
+        }
+        self.write_reference(&target, image, "accept")?;
+        Ok(target)
+    }
+
+    /// Writes `image` to `target` with the sidecar of this checker's adapter and backend.
+    pub(crate) fn write_reference(
+        &self,
+        target: &Path,
+        image: &RgbaImage,
+        written_by: &str,
+    ) -> Result<(), GoldenError> {
+        write_atomic(target, &encode_png(image, CompressionType::Best, target)?)?;
+        Provenance::new(self.adapter_info.clone(), self.backend.clone(), written_by).write(target)
+    }
+
+    /// How to act on `name`'s failure, where this runs: bless (locally), or accept the
+    /// actual image of this run (locally, or from CI's uploaded output folder).
+    pub(crate) fn fix(&self, name: &str, missing: bool) -> String {
+        super::defaults::fix_hint(name, &self.output_dir, self.bless.ci, missing)
+    }
+
+    pub(crate) fn adapter(&self) -> Option<&str> {
+        self.adapter_info.as_deref()
+    }
+
+    pub(crate) fn backend_name(&self) -> Option<&str> {
+        self.backend.as_deref()
+    }
+
+    pub(crate) fn tolerance_ref(&self) -> &Tolerance {
+        &self.tolerance
     }
 
     fn remove_artefacts(&self, name: &str, suffixes: &[&str]) {
@@ -224,7 +354,14 @@ impl Checker {
     }
 }
 
-fn validate_name(name: &str) -> Result<(), GoldenError> {
+/// Writes `line` to the process's standard error directly, so that a test harness capturing
+/// `eprintln!` still shows it.
+fn tell(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+pub(crate) fn validate_name(name: &str) -> Result<(), GoldenError> {
     let reason = if name.is_empty() {
         Some("it is empty".to_owned())
     } else if name.starts_with('.') {
@@ -244,7 +381,7 @@ fn validate_name(name: &str) -> Result<(), GoldenError> {
 }
 
 /// Reads a PNG as RGBA8.
-fn load_png(path: &Path) -> Result<RgbaImage, GoldenError> {
+pub(crate) fn load_png(path: &Path) -> Result<RgbaImage, GoldenError> {
     let bytes = std::fs::read(path).map_err(|e| GoldenError::io(path, e))?;
     image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
         .map(|img| img.into_rgba8())

@@ -1,6 +1,7 @@
 use super::*;
 use crate::golden::test_util::{pattern, TempDir};
-use crate::golden::GoldenError;
+use crate::golden::results::{Results, Status};
+use crate::golden::{GoldenError, Provenance};
 use image::Rgba;
 
 fn setup(tag: &str) -> (TempDir, Checker) {
@@ -16,6 +17,8 @@ fn files_in(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = match std::fs::read_dir(dir) {
         Ok(rd) => rd
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            // The check's record (record.rs) and the references' sidecars are tested apart.
+            .filter(|n| !n.ends_with(".case.json") && n != "results.json" && !n.ends_with(".png.json"))
             .collect(),
         Err(_) => Vec::new(),
     };
@@ -141,15 +144,21 @@ fn mismatch_writes_three_artefacts_named_in_the_message() {
     let GoldenError::Mismatch {
         name,
         report,
+        reference,
         actual,
         diff,
         report_json,
+        fix,
     } = err
     else {
         panic!("expected Mismatch, got {msg}");
     };
     assert_eq!(name, "cube");
     assert!(!report.passed);
+    assert_eq!(reference, tmp.0.join("refs").join("cube.png"));
+    assert!(msg.contains(&reference.display().to_string()), "{msg}");
+    assert!(fix.contains("SHADE_BLESS=cube") && fix.contains("shade check --accept"), "{fix}");
+    assert!(msg.contains(&fix), "{msg}");
     let out = tmp.0.join("out");
     assert_eq!(actual, out.join("cube.actual.png"));
     assert_eq!(diff, out.join("cube.diff.png"));
@@ -194,7 +203,13 @@ fn pass_removes_stale_artefacts() {
     std::fs::write(tmp.0.join("out").join("keep.txt"), "x").unwrap();
     assert_eq!(
         files_in(&tmp.0.join("out")),
-        vec!["keep.txt", "t.actual.png", "t.diff.png", "t.report.json"]
+        vec![
+            "keep.txt",
+            "t.actual.png",
+            "t.diff.png",
+            "t.reference.png",
+            "t.report.json"
+        ]
     );
     assert!(checker.check("t", &img).unwrap().passed);
     assert_eq!(files_in(&tmp.0.join("out")), vec!["keep.txt"]);
@@ -264,4 +279,138 @@ fn macro_panics_with_the_message() {
     let (_tmp, checker) = setup("macro-fail");
     bless(&checker, "m", &pattern(5, 5));
     let _ = crate::assert_golden!(checker, "m", pattern(5, 6));
+}
+
+#[test]
+fn every_check_is_recorded_in_results_json() {
+    let (tmp, checker) = setup("record");
+    let out = tmp.0.join("out");
+    let img = pattern(8, 8);
+    bless(&checker, "kept", &img);
+    checker.check("kept", &img).unwrap();
+    checker.check("new", &img).unwrap_err();
+    let mut changed = img.clone();
+    changed.put_pixel(1, 1, Rgba([255, 0, 0, 255]));
+    bless(&checker, "broken", &img);
+    checker.check("broken", &changed).unwrap_err();
+    let results = Results::read(&out).unwrap();
+    let status: Vec<(&str, Status)> = results
+        .cases
+        .iter()
+        .map(|c| (c.name.as_str(), c.status))
+        .collect();
+    assert_eq!(
+        status,
+        [
+            ("broken", Status::Fail),
+            ("kept", Status::Pass),
+            ("new", Status::Missing)
+        ]
+    );
+    assert_eq!(results.adapter, "test adapter");
+    let broken = &results.cases[0];
+    assert_eq!(broken.images.actual.as_deref(), Some("broken.actual.png"));
+    assert_eq!(broken.images.reference.as_deref(), Some("broken.reference.png"));
+    assert!(out.join("broken.reference.png").is_file());
+    assert!(broken.fix.as_deref().unwrap().contains("--accept"));
+    assert_eq!(
+        results.refs.as_deref(),
+        Some(tmp.0.join("refs").canonicalize().unwrap().to_str().unwrap())
+    );
+    // Recording off: nothing new.
+    checker.clone().record(false).check("quiet", &img).unwrap_err();
+    assert!(Results::read(&out).unwrap().cases.iter().all(|c| c.name != "quiet"));
+}
+
+#[test]
+fn a_backend_prefers_its_variant_and_blesses_beside_another_backends_base() {
+    let (tmp, checker) = setup("variants");
+    let refs = tmp.0.join("refs");
+    let vulkan = checker.clone().backend("vulkan");
+    let gl = checker.clone().backend("gl");
+    let img = pattern(8, 8);
+    bless(&vulkan, "cube", &img);
+    assert_eq!(files_in(&refs), ["cube.png"]);
+    let side = Provenance::read(&refs.join("cube.png")).unwrap().unwrap();
+    assert_eq!(side.backend.as_deref(), Some("vulkan"));
+    assert_eq!(side.adapter.as_deref(), Some("test adapter"));
+    let mut other = img.clone();
+    other.put_pixel(2, 2, Rgba([255, 255, 0, 255]));
+    // GL differs; blessing on GL writes its own variant and keeps Vulkan's.
+    gl.check("cube", &other).unwrap_err();
+    bless(&gl, "cube", &other);
+    assert_eq!(files_in(&refs), ["cube.png", "cube@gl.png"]);
+    assert_eq!(gl.reference_path("cube"), refs.join("cube@gl.png"));
+    assert!(gl.check("cube", &other).unwrap().passed);
+    assert!(vulkan.check("cube", &img).unwrap().passed);
+    assert!(vulkan.check("cube", &other).is_err());
+}
+
+#[test]
+fn accept_refuses_another_adapters_reference_unless_forced() {
+    let (tmp, checker) = setup("accept");
+    let img = pattern(8, 8);
+    let laptop = checker.clone().adapter_info("laptop GPU").backend("vulkan");
+    let ci = checker.clone().adapter_info("lavapipe").backend("vulkan");
+    bless(&laptop, "cube", &img);
+    let mut from_ci = img.clone();
+    from_ci.put_pixel(0, 0, Rgba([1, 2, 3, 255]));
+    let err = ci.accept("cube", &from_ci, false).unwrap_err();
+    assert!(matches!(err, GoldenError::OtherAdapter { .. }), "{err}");
+    assert!(err.to_string().contains("laptop GPU") && err.to_string().contains("--force"));
+    assert_eq!(load_png(&tmp.0.join("refs/cube.png")).unwrap(), img);
+    let written = ci.accept("cube", &from_ci, true).unwrap();
+    assert_eq!(load_png(&written).unwrap(), from_ci);
+    // Now the reference is lavapipe's: accepting again needs no force.
+    ci.accept("cube", &img, false).unwrap();
+    // A new name is simply written.
+    assert_eq!(
+        ci.accept("sphere", &img, false).unwrap(),
+        tmp.0.join("refs/sphere.png")
+    );
+}
+
+#[test]
+fn bless_missing_writes_only_new_references_and_changed_only_failing_ones() {
+    let (tmp, checker) = setup("modes");
+    let img = pattern(8, 8);
+    bless(&checker, "old", &img);
+    let mut changed = img.clone();
+    changed.put_pixel(0, 0, Rgba([255, 0, 0, 255]));
+    let missing = checker.clone().bless(BlessPolicy::from_vars(Some("missing"), None));
+    assert!(missing.check("old", &changed).is_err(), "a failing reference is kept");
+    missing.check("new", &img).unwrap();
+    assert!(tmp.0.join("refs/new.png").is_file());
+    let changed_only = checker.clone().bless(BlessPolicy::from_vars(Some("changed"), None));
+    let before = std::fs::metadata(tmp.0.join("refs/new.png")).unwrap().modified().unwrap();
+    changed_only.check("new", &img).unwrap();
+    let after = std::fs::metadata(tmp.0.join("refs/new.png")).unwrap().modified().unwrap();
+    assert_eq!(before, after, "a passing reference is not rewritten");
+    changed_only.check("old", &changed).unwrap();
+    assert_eq!(load_png(&tmp.0.join("refs/old.png")).unwrap(), changed);
+    // Under CI, a mode that would write is refused; one that would not is a plain check.
+    let ci = checker.clone().bless(BlessPolicy::from_vars(Some("missing"), Some("1")));
+    assert!(matches!(ci.check("newer", &img), Err(GoldenError::BlessInCi { .. })));
+    ci.check("old", &changed).unwrap();
+}
+
+#[test]
+fn a_collector_reports_every_failure_at_once() {
+    let (_tmp, checker) = setup("collect");
+    let img = pattern(8, 8);
+    bless(&checker, "a", &img);
+    let mut all = checker.collect();
+    assert!(all.check("a", &img).is_some());
+    assert!(all.check("b", &img).is_none());
+    assert!(all.check("c", &img).is_none());
+    assert_eq!(all.failures(), 2);
+    let err = all.finish().unwrap_err();
+    let text = err.to_string();
+    assert!(text.starts_with("2 golden checks failed"), "{text}");
+    assert!(text.contains("`b`") && text.contains("`c`"), "{text}");
+    let dropped = std::panic::catch_unwind(|| {
+        let mut all = checker.collect();
+        all.check("d", &img);
+    });
+    assert!(dropped.is_err(), "dropping unfinished failures panics");
 }

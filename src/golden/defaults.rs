@@ -50,6 +50,33 @@ pub(crate) fn bless_hint(name: &str) -> String {
     }
 }
 
+/// How to act on the failure of `name` whose actual image is in `run_dir`: locally, bless it
+/// (`SHADE_BLESS=name …`) or accept this run's image (`shade check --accept`); under CI, where
+/// blessing is refused, download the run's folder and accept it where the references live.
+/// `missing`: the reference does not exist yet.
+pub(crate) fn fix_hint(name: &str, run_dir: &Path, ci: bool, missing: bool) -> String {
+    if ci {
+        format!(
+            "download this run's folder {} (upload it as a CI artefact) and accept its image \
+             where the references live: `shade check --accept <downloaded folder> {name}`",
+            run_dir.display()
+        )
+    } else {
+        let bless = if missing {
+            format!(
+                "{} ({BLESS_ENV}=1 blesses every image, {BLESS_ENV}=missing only the missing ones)",
+                bless_hint(name)
+            )
+        } else {
+            bless_hint(name)
+        };
+        format!(
+            "{bless}; or accept this run's image: `shade check --accept {} {name}`",
+            run_dir.display()
+        )
+    }
+}
+
 /// `cargo test [--release | --profile P] [--test T]` for a test binary at `exe`
 /// (`<target>/<profile dir>/deps/<T>-<hash>`), or `None` if `exe` is not one.
 fn cargo_test_command(exe: &Path) -> Option<String> {

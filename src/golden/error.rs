@@ -37,19 +37,41 @@ pub enum GoldenError {
         name: String,
     },
     /// The image differs from its reference beyond the tolerance; artefacts were written.
-    #[error("{}", mismatch_message(.name, .report, .actual, .diff, .report_json))]
+    #[error("{}", mismatch_message(.name, .report, .reference, .actual, .diff, .report_json, .fix))]
     Mismatch {
         /// The check's name.
         name: String,
         /// The comparison's figures.
         report: Box<Report>,
+        /// The reference compared with.
+        reference: PathBuf,
         /// Where the actual image was written.
         actual: PathBuf,
         /// Where the heat map ([`diff_image`](super::diff_image)) was written.
         diff: PathBuf,
         /// Where the JSON report was written.
         report_json: PathBuf,
+        /// How to bless or accept the new image, where this ran.
+        fix: String,
     },
+    /// An accept (or a bless) would overwrite a reference that another adapter rendered.
+    #[error(
+        "refusing to replace {}: it was rendered by {theirs}, this run by {ours}; a reference \
+         belongs to one adapter (pass --force to replace it anyway, or keep a variant per backend: \
+         NAME@BACKEND.png)",
+        reference.display()
+    )]
+    OtherAdapter {
+        /// The reference.
+        reference: PathBuf,
+        /// What its sidecar says rendered it (`unknown` without one).
+        theirs: String,
+        /// What rendered the image offered in its place.
+        ours: String,
+    },
+    /// Several checks failed ([`Collector`](super::Collector)): each error, in order.
+    #[error("{} golden checks failed:\n\n{}", .0.len(), several(.0))]
+    Several(Vec<GoldenError>),
     /// Reading or writing a file failed.
     #[error("I/O error on {}: {source}", path.display())]
     Io {
@@ -77,14 +99,28 @@ impl GoldenError {
     }
 }
 
+fn several(errors: &[GoldenError]) -> String {
+    errors
+        .iter()
+        .enumerate()
+        .map(|(i, e)| format!("{}. {e}", i + 1))
+        .collect::<Vec<_>>()
+        .join("\n\n")
+}
+
 fn mismatch_message(
     name: &str,
     report: &Report,
+    reference: &Path,
     actual: &Path,
     diff: &Path,
     report_json: &Path,
+    fix: &str,
 ) -> String {
-    let mut s = format!("golden image `{name}` does not match its reference");
+    let mut s = format!(
+        "golden image `{name}` does not match its reference {}",
+        reference.display()
+    );
     s.push_str("\nbroken rules:");
     for f in report.failures() {
         let _ = write!(s, "\n  - {f}");
@@ -95,11 +131,10 @@ fn mismatch_message(
     let _ = write!(
         s,
         "\nactual: {}\ndiff:   {} (dark grey: equal; light grey: within the tolerance; red to \
-         yellow: beyond it)\nreport: {}\nif the change is intended, bless it: {}",
+         yellow: beyond it, scaled to the worst)\nreport: {}\nif the change is intended: {fix}",
         actual.display(),
         diff.display(),
         report_json.display(),
-        super::defaults::bless_hint(name)
     );
     s
 }

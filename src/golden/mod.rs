@@ -54,24 +54,31 @@
 
 mod bless;
 mod checker;
+mod collector;
 mod compare;
 mod defaults;
 mod error;
 #[cfg(feature = "flip")]
 mod flip;
 mod heatmap;
+mod record;
+pub mod references;
 mod report;
+pub mod results;
 mod tolerance;
 
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
 pub use checker::Checker;
+pub use collector::Collector;
 pub use compare::compare;
 pub use defaults::default_output_dir;
 pub use error::GoldenError;
 #[cfg(feature = "flip")]
 pub use flip::flip_score;
 pub use heatmap::diff_image;
+pub use references::Provenance;
 pub use report::{FlipScore, PixelDiff, Report, WORST_PIXELS};
+pub use results::{Case, Figures, Images, Results, Status, RESULTS_FILE};
 pub use tolerance::{FlipThresholds, Tolerance};
 
 /// Checks an image with a [`golden::Checker`](crate::golden::Checker); panics on failure.

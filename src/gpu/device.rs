@@ -108,6 +108,13 @@ impl HeadlessGpu {
         })
     }
 
+    /// The wgpu backend in lower case (`vulkan`, `gl`, `metal`, `dx12`): the tag of per-backend
+    /// golden references (`NAME@gl.png`, [`Checker::backend`](crate::golden::Checker::backend)).
+    #[must_use]
+    pub fn backend(&self) -> &'static str {
+        self.adapter.get_info().backend.to_str()
+    }
+
     /// One line naming the adapter, backend and driver.
     #[must_use]
     pub fn describe(&self) -> String {

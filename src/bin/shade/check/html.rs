@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use super::junit::escape;
-use super::results::{Case, Results, Status};
+use shade::golden::results::{Case, Results, Status};
 
 /// How many times the zoom magnifies, and the side of the region it shows, in image pixels.
 const ZOOM: u32 = 8;
@@ -251,5 +251,6 @@ fn status_word(status: Status) -> &'static str {
         Status::Missing => "missing",
         Status::Blessed => "blessed",
         Status::Error => "error",
+        _ => "skipped",
     }
 }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::results::{Results, Status};
+use shade::golden::results::{Results, Status};
 
 /// The JUnit XML of `results`.
 pub fn junit(results: &Results) -> String {
@@ -57,6 +57,13 @@ pub fn junit(results: &Results) -> String {
             Status::Fail => x.push_str(&body("mismatch", "failure")),
             Status::Missing => x.push_str(&body("missing-reference", "failure")),
             Status::Error => x.push_str(&body("error", "error")),
+            _ => {
+                let _ = write!(
+                    x,
+                    ">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
+                    escape(&case.message)
+                );
+            }
         }
     }
     x.push_str("  </testsuite>\n</testsuites>\n");

@@ -4,7 +4,6 @@
 
 mod html;
 mod junit;
-mod results;
 mod shard;
 
 use std::collections::HashMap;
@@ -19,7 +18,7 @@ use shade::{Renderer, RendererOptions};
 
 use crate::exit::BadInput;
 use crate::render;
-use results::{to_url, Case, Figures, Images, Results, Status};
+use shade::golden::results::{to_url, Case, Figures, Images, Results, Status};
 use shard::Shard;
 
 #[derive(Parser)]
@@ -218,6 +217,8 @@ fn check(args: &CheckArgs) -> Result<Results> {
     }
     Ok(Results {
         adapter: gpu.describe(),
+        backend: Some(gpu.backend().to_owned()),
+        refs: Some(refs.canonicalize().unwrap_or(refs.clone()).display().to_string()),
         tolerance,
         shard: args.shard.map(|s| (s.index, s.count)),
         cases,
@@ -236,6 +237,8 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool)
         figures: None,
         images: Images::default(),
         seconds: 0.0,
+        reference: None,
+        fix: None,
     };
     let outcome = checker.check(name, image);
     if bless
@@ -281,6 +284,7 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool)
                 reference: Some(copy_reference(checker, name, out, "reference.png")?),
                 actual: Some(file("actual.png")),
                 diff: Some(file("diff.png")),
+                flip: None,
             };
         }
         Err(e) => {
@@ -307,7 +311,12 @@ fn merge(args: &CheckArgs) -> Result<Results> {
     let mut all: Option<Results> = None;
     let mut names = HashMap::new();
     for dir in &args.merge {
-        let part = Results::read_relative_to(dir, &args.out)?;
+        let part = Results::read_relative_to(dir, &args.out).map_err(|e| {
+            BadInput(format!(
+                "{e}; run `shade check --out {}` there first",
+                dir.display()
+            ))
+        })?;
         for case in &part.cases {
             if let Some(other) = names.insert(case.name.clone(), dir.clone()) {
                 bail!(BadInput(format!(

@@ -1,15 +1,19 @@
-//! What a `shade check` run found, as written to `<out>/results.json` and read back by `--merge`.
+//! What a run of golden checks found, as `<out>/results.json`: written by `shade check` and by a
+//! [`Checker`](super::Checker) in Rust tests, read back by `shade check --merge`, `--accept` and
+//! `--review`, and turned into the HTML report, JUnit XML and CI annotations.
 
 use std::path::{Component, Path, PathBuf};
 
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
-use shade::golden::Tolerance;
+
+use super::error::GoldenError;
+use super::tolerance::Tolerance;
 
 /// The file each run writes into its output folder.
 pub const RESULTS_FILE: &str = "results.json";
 
-/// How one scene fared.
+/// How one case fared.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
@@ -23,15 +27,19 @@ pub enum Status {
     Blessed,
     /// The reference could not be read, or an artefact not written.
     Error,
+    /// Not run here: its rules name other backends (`backends = [...]`).
+    Skipped,
 }
 
 impl Status {
     /// Whether the run fails because of this case.
+    #[must_use]
     pub fn is_failure(self) -> bool {
         matches!(self, Status::Fail | Status::Missing | Status::Error)
     }
 
     /// A word for people.
+    #[must_use]
     pub fn label(self) -> &'static str {
         match self {
             Status::Pass => "passed",
@@ -39,6 +47,7 @@ impl Status {
             Status::Missing => "missing reference",
             Status::Blessed => "blessed",
             Status::Error => "error",
+            Status::Skipped => "skipped",
         }
     }
 }
@@ -63,7 +72,9 @@ pub struct Figures {
 }
 
 impl Figures {
-    pub fn of(report: &shade::golden::Report) -> Figures {
+    /// The figures of `report`.
+    #[must_use]
+    pub fn of(report: &super::Report) -> Figures {
         Figures {
             size: (report.width, report.height),
             size_mismatch: report.size_mismatch,
@@ -76,6 +87,7 @@ impl Figures {
     }
 
     /// One line of figures.
+    #[must_use]
     pub fn summary(&self) -> String {
         format!(
             "max delta {}, {} bad pixels ({:.4} %)",
@@ -89,26 +101,57 @@ impl Figures {
 /// The images shown for a case, as paths relative to the folder of the results file.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Images {
+    /// A copy of the reference compared with.
     pub reference: Option<String>,
+    /// The rendered image.
     pub actual: Option<String>,
+    /// The heat map ([`diff_image`](super::diff_image)).
     pub diff: Option<String>,
+    /// The FLIP error map (crate feature `flip`).
+    #[serde(default)]
+    pub flip: Option<String>,
 }
 
-/// One scene's outcome.
+impl Images {
+    /// Each image that is set, mutably.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = &mut String> {
+        [
+            &mut self.reference,
+            &mut self.actual,
+            &mut self.diff,
+            &mut self.flip,
+        ]
+        .into_iter()
+        .flatten()
+    }
+}
+
+/// One case's outcome (a scene of `shade check`, or a name given to [`Checker::check`]).
+///
+/// [`Checker::check`]: super::Checker::check
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Case {
-    /// The scene's name (its file stem): its reference is `<refs>/<name>.png`.
+    /// The case's name (a scene's file stem): its reference is `<refs>/<name>.png`, or a
+    /// variant `<refs>/<name>@<backend>.png`.
     pub name: String,
-    /// The scene file as given.
+    /// The scene file as given (empty for a Rust test's image).
     pub scene: String,
+    /// How it fared.
     pub status: Status,
     /// Why it failed (the broken rules), or what was written; empty for a pass.
     pub message: String,
     /// The comparison's figures, where one was made.
     pub figures: Option<Figures>,
+    /// Its images, as paths relative to the folder of the results file.
     pub images: Images,
     /// Seconds spent rendering and comparing.
     pub seconds: f64,
+    /// The reference file compared with, or the one a bless or accept would write.
+    #[serde(default)]
+    pub reference: Option<String>,
+    /// How to act on a failure: the accept or bless command that fits where it ran.
+    #[serde(default)]
+    pub fix: Option<String>,
 }
 
 /// A whole run (or a merge of runs).
@@ -116,6 +159,13 @@ pub struct Case {
 pub struct Results {
     /// The adapter that rendered (each shard's, joined, after a merge).
     pub adapter: String,
+    /// The wgpu backend that rendered, lower case (`vulkan`, `gl`, …), where known.
+    #[serde(default)]
+    pub backend: Option<String>,
+    /// The folder of references, absolute, where known: where `--accept` writes by default.
+    #[serde(default)]
+    pub refs: Option<String>,
+    /// The run's tolerance (cases may have their own rules).
     pub tolerance: Tolerance,
     /// `Some((k, n))` for one shard of n.
     pub shard: Option<(u32, u32)>,
@@ -125,16 +175,19 @@ pub struct Results {
 
 impl Results {
     /// Cases of `status`.
+    #[must_use]
     pub fn count(&self, status: Status) -> usize {
         self.cases.iter().filter(|c| c.status == status).count()
     }
 
     /// Whether any case fails the run.
+    #[must_use]
     pub fn failed(&self) -> bool {
         self.cases.iter().any(|c| c.status.is_failure())
     }
 
     /// "3 scenes: 1 passed, 1 failed, 1 missing reference".
+    #[must_use]
     pub fn summary(&self) -> String {
         let parts: Vec<String> = [
             Status::Pass,
@@ -142,6 +195,7 @@ impl Results {
             Status::Missing,
             Status::Blessed,
             Status::Error,
+            Status::Skipped,
         ]
         .iter()
         .filter(|s| self.count(**s) > 0)
@@ -159,40 +213,45 @@ impl Results {
         )
     }
 
-    /// Writes `dir/results.json`.
-    pub fn write(&self, dir: &Path) -> Result<()> {
+    /// Writes `dir/results.json` (atomically).
+    ///
+    /// # Errors
+    ///
+    /// When the file cannot be written.
+    pub fn write(&self, dir: &Path) -> Result<(), GoldenError> {
         let path = dir.join(RESULTS_FILE);
-        let json = serde_json::to_vec_pretty(self)?;
-        shade::output::write_atomically(&path, &json)
-            .with_context(|| format!("cannot write {}", path.display()))
+        let json = serde_json::to_vec_pretty(self)
+            .map_err(|e| GoldenError::io(&path, std::io::Error::other(e.to_string())))?;
+        std::fs::create_dir_all(dir).map_err(|e| GoldenError::io(dir, e))?;
+        crate::output::write_atomically(&path, &json)
+            .map_err(|e| GoldenError::io(&path, std::io::Error::other(e.to_string())))
+    }
+
+    /// Reads `dir/results.json` as it is.
+    ///
+    /// # Errors
+    ///
+    /// [`GoldenError::Io`] when it cannot be read, [`GoldenError::Decode`] when it is not a
+    /// results file.
+    pub fn read(dir: &Path) -> Result<Results, GoldenError> {
+        let path = dir.join(RESULTS_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| GoldenError::io(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| GoldenError::Decode {
+            path: path.clone(),
+            message: format!("not a shade results file: {e}"),
+        })
     }
 
     /// Reads `dir/results.json`, with its image paths made relative to `to` instead of `dir`.
-    pub fn read_relative_to(dir: &Path, to: &Path) -> Result<Results> {
-        let path = dir.join(RESULTS_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            crate::exit::BadInput(format!(
-                "{}: cannot read the results of a shard ({e}); run `shade check --out {}` there first",
-                path.display(),
-                dir.display()
-            ))
-        })?;
-        let mut results: Results = serde_json::from_str(&text).map_err(|e| {
-            crate::exit::BadInput(format!(
-                "{}: not a shade check results file: {e}",
-                path.display()
-            ))
-        })?;
+    ///
+    /// # Errors
+    ///
+    /// As [`read`](Self::read), and when either folder cannot be resolved.
+    pub fn read_relative_to(dir: &Path, to: &Path) -> Result<Results, GoldenError> {
+        let mut results = Self::read(dir)?;
         let prefix = relative_path(to, dir)?;
         for case in &mut results.cases {
-            for image in [
-                &mut case.images.reference,
-                &mut case.images.actual,
-                &mut case.images.diff,
-            ]
-            .into_iter()
-            .flatten()
-            {
+            for image in case.images.iter_mut() {
                 *image = to_url(&prefix.join(&*image));
             }
         }
@@ -200,12 +259,16 @@ impl Results {
     }
 }
 
-/// `target` as a path relative to the folder `from` (both made absolute first).
-pub fn relative_path(from: &Path, target: &Path) -> Result<PathBuf> {
-    let absolute = |p: &Path| -> Result<PathBuf> {
-        std::fs::create_dir_all(p).with_context(|| format!("cannot create {}", p.display()))?;
-        p.canonicalize()
-            .with_context(|| format!("cannot resolve {}", p.display()))
+/// `target` as a path relative to the folder `from` (both created if missing, and made absolute
+/// first).
+///
+/// # Errors
+///
+/// When either cannot be created or resolved.
+pub fn relative_path(from: &Path, target: &Path) -> Result<PathBuf, GoldenError> {
+    let absolute = |p: &Path| -> Result<PathBuf, GoldenError> {
+        std::fs::create_dir_all(p).map_err(|e| GoldenError::io(p, e))?;
+        p.canonicalize().map_err(|e| GoldenError::io(p, e))
     };
     let (from, target) = (absolute(from)?, absolute(target)?);
     let from: Vec<Component> = from.components().collect();
@@ -222,6 +285,7 @@ pub fn relative_path(from: &Path, target: &Path) -> Result<PathBuf> {
 }
 
 /// A relative path written with `/`, as a URL in the report wants it.
+#[must_use]
 pub fn to_url(path: &Path) -> String {
     path.components()
         .map(|c| c.as_os_str().to_string_lossy().into_owned())
