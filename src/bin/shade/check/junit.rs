@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use shade::golden::results::{Results, Status};
 
 /// The JUnit XML of `results`.
-pub fn junit(results: &Results) -> String {
+pub fn junit(results: &Results, _out: &std::path::Path) -> String {
     let failures = results
         .cases
         .iter()

@@ -2,6 +2,7 @@
 //! PNG, writing artefacts, `results.json`, an HTML report and optionally JUnit XML; or merge the
 //! results of several shards into one report.
 
+mod github;
 mod html;
 mod junit;
 mod shard;
@@ -88,7 +89,7 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     shade::output::write_atomically(&index, html::html(&results).as_bytes())
         .with_context(|| format!("cannot write {}", index.display()))?;
     if let Some(path) = &args.junit {
-        shade::output::write_atomically(path, junit::junit(&results).as_bytes())
+        shade::output::write_atomically(path, junit::junit(&results, &args.out).as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     for case in results.cases.iter().filter(|c| c.status.is_failure()) {
@@ -100,6 +101,7 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         );
     }
     println!("{}; report: {}", results.summary(), index.display());
+    github::report(&results, &args.out)?;
     Ok(!results.failed())
 }
 
