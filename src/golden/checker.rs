@@ -46,6 +46,16 @@ pub struct Checker {
     record: bool,
 }
 
+/// What [`Checker::check_detailed`] found.
+#[non_exhaustive]
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The comparison (when blessing: with the old reference, or with the image itself).
+    pub report: Report,
+    /// The reference written, when the check blessed.
+    pub blessed: Option<PathBuf>,
+}
+
 /// What `<name>.report.json` holds.
 #[derive(Serialize)]
 struct ReportFile<'a> {
@@ -164,12 +174,27 @@ impl Checker {
     /// When blessing, the returned report compares with the old reference (with the image
     /// itself when there was none), so its `passed` says whether blessing changed anything.
     pub fn check(&self, name: &str, image: &RgbaImage) -> Result<Report, GoldenError> {
+        self.check_detailed(name, image).map(|o| o.report)
+    }
+
+    /// [`check`](Self::check), saying also whether, and where, it blessed.
+    ///
+    /// # Errors
+    ///
+    /// As [`check`](Self::check).
+    pub fn check_detailed(&self, name: &str, image: &RgbaImage) -> Result<Outcome, GoldenError> {
         let start = std::time::Instant::now();
         let outcome = self.check_unrecorded(name, image);
         if self.record && validate_name(name).is_ok() {
             super::record::record(self, name, &outcome, start.elapsed().as_secs_f64());
         }
-        outcome.map(|(report, _)| report)
+        let (report, blessed) = outcome?;
+        let blessed = if blessed {
+            Some(self.bless_path(name)?)
+        } else {
+            None
+        };
+        Ok(Outcome { report, blessed })
     }
 
     /// [`check`](Self::check) without the record; `Ok` says whether it blessed.
@@ -210,7 +235,10 @@ impl Checker {
 
         let report = compare(&reference, image, &self.tolerance);
         if report.passed {
-            self.remove_artefacts(name, &["actual.png", "diff.png", "report.json", "reference.png"]);
+            self.remove_artefacts(
+                name,
+                &["actual.png", "diff.png", "report.json", "reference.png"],
+            );
             return Ok((report, false));
         }
         if self.bless.writes(name, true, true) {
@@ -283,7 +311,10 @@ impl Checker {
             Some(_) => "changed reference",
         };
         tell(&format!("blessed `{name}`: {what} {}", target.display()));
-        self.remove_artefacts(name, &["actual.png", "diff.png", "report.json", "reference.png"]);
+        self.remove_artefacts(
+            name,
+            &["actual.png", "diff.png", "report.json", "reference.png"],
+        );
         Ok(report)
     }
 
@@ -295,7 +326,24 @@ impl Checker {
     ///
     /// [`GoldenError::OtherAdapter`] when that file exists and its sidecar names another
     /// adapter, or it has none (unless `force`); I/O errors.
-    pub fn accept(&self, name: &str, image: &RgbaImage, force: bool) -> Result<PathBuf, GoldenError> {
+    pub fn accept(
+        &self,
+        name: &str,
+        image: &RgbaImage,
+        force: bool,
+    ) -> Result<PathBuf, GoldenError> {
+        let target = self.accept_target(name, force)?;
+        self.write_reference(&target, image, "accept")?;
+        Ok(target)
+    }
+
+    /// Where [`accept`](Self::accept) would write `name`'s reference, after its checks; writes
+    /// nothing (to vet a whole run before accepting any of it).
+    ///
+    /// # Errors
+    ///
+    /// As [`accept`](Self::accept).
+    pub fn accept_target(&self, name: &str, force: bool) -> Result<PathBuf, GoldenError> {
         validate_name(name)?;
         let target = self.bless_path(name)?;
         if target.is_file() && !force {
@@ -309,7 +357,6 @@ impl Checker {
                 });
             }
         }
-        self.write_reference(&target, image, "accept")?;
         Ok(target)
     }
 

@@ -1,6 +1,6 @@
 use super::*;
-use crate::golden::test_util::{pattern, TempDir};
 use crate::golden::results::{Results, Status};
+use crate::golden::test_util::{pattern, TempDir};
 use crate::golden::{GoldenError, Provenance};
 use image::Rgba;
 
@@ -18,7 +18,9 @@ fn files_in(dir: &Path) -> Vec<String> {
         Ok(rd) => rd
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             // The check's record (record.rs) and the references' sidecars are tested apart.
-            .filter(|n| !n.ends_with(".case.json") && n != "results.json" && !n.ends_with(".png.json"))
+            .filter(|n| {
+                !n.ends_with(".case.json") && n != "results.json" && !n.ends_with(".png.json")
+            })
             .collect(),
         Err(_) => Vec::new(),
     };
@@ -157,7 +159,10 @@ fn mismatch_writes_three_artefacts_named_in_the_message() {
     assert!(!report.passed);
     assert_eq!(reference, tmp.0.join("refs").join("cube.png"));
     assert!(msg.contains(&reference.display().to_string()), "{msg}");
-    assert!(fix.contains("SHADE_BLESS=cube") && fix.contains("shade check --accept"), "{fix}");
+    assert!(
+        fix.contains("SHADE_BLESS=cube") && fix.contains("shade check --accept"),
+        "{fix}"
+    );
     assert!(msg.contains(&fix), "{msg}");
     let out = tmp.0.join("out");
     assert_eq!(actual, out.join("cube.actual.png"));
@@ -310,7 +315,10 @@ fn every_check_is_recorded_in_results_json() {
     assert_eq!(results.adapter, "test adapter");
     let broken = &results.cases[0];
     assert_eq!(broken.images.actual.as_deref(), Some("broken.actual.png"));
-    assert_eq!(broken.images.reference.as_deref(), Some("broken.reference.png"));
+    assert_eq!(
+        broken.images.reference.as_deref(),
+        Some("broken.reference.png")
+    );
     assert!(out.join("broken.reference.png").is_file());
     assert!(broken.fix.as_deref().unwrap().contains("--accept"));
     assert_eq!(
@@ -318,8 +326,16 @@ fn every_check_is_recorded_in_results_json() {
         Some(tmp.0.join("refs").canonicalize().unwrap().to_str().unwrap())
     );
     // Recording off: nothing new.
-    checker.clone().record(false).check("quiet", &img).unwrap_err();
-    assert!(Results::read(&out).unwrap().cases.iter().all(|c| c.name != "quiet"));
+    checker
+        .clone()
+        .record(false)
+        .check("quiet", &img)
+        .unwrap_err();
+    assert!(Results::read(&out)
+        .unwrap()
+        .cases
+        .iter()
+        .all(|c| c.name != "quiet"));
 }
 
 #[test]
@@ -377,20 +393,38 @@ fn bless_missing_writes_only_new_references_and_changed_only_failing_ones() {
     bless(&checker, "old", &img);
     let mut changed = img.clone();
     changed.put_pixel(0, 0, Rgba([255, 0, 0, 255]));
-    let missing = checker.clone().bless(BlessPolicy::from_vars(Some("missing"), None));
-    assert!(missing.check("old", &changed).is_err(), "a failing reference is kept");
+    let missing = checker
+        .clone()
+        .bless(BlessPolicy::from_vars(Some("missing"), None));
+    assert!(
+        missing.check("old", &changed).is_err(),
+        "a failing reference is kept"
+    );
     missing.check("new", &img).unwrap();
     assert!(tmp.0.join("refs/new.png").is_file());
-    let changed_only = checker.clone().bless(BlessPolicy::from_vars(Some("changed"), None));
-    let before = std::fs::metadata(tmp.0.join("refs/new.png")).unwrap().modified().unwrap();
+    let changed_only = checker
+        .clone()
+        .bless(BlessPolicy::from_vars(Some("changed"), None));
+    let before = std::fs::metadata(tmp.0.join("refs/new.png"))
+        .unwrap()
+        .modified()
+        .unwrap();
     changed_only.check("new", &img).unwrap();
-    let after = std::fs::metadata(tmp.0.join("refs/new.png")).unwrap().modified().unwrap();
+    let after = std::fs::metadata(tmp.0.join("refs/new.png"))
+        .unwrap()
+        .modified()
+        .unwrap();
     assert_eq!(before, after, "a passing reference is not rewritten");
     changed_only.check("old", &changed).unwrap();
     assert_eq!(load_png(&tmp.0.join("refs/old.png")).unwrap(), changed);
     // Under CI, a mode that would write is refused; one that would not is a plain check.
-    let ci = checker.clone().bless(BlessPolicy::from_vars(Some("missing"), Some("1")));
-    assert!(matches!(ci.check("newer", &img), Err(GoldenError::BlessInCi { .. })));
+    let ci = checker
+        .clone()
+        .bless(BlessPolicy::from_vars(Some("missing"), Some("1")));
+    assert!(matches!(
+        ci.check("newer", &img),
+        Err(GoldenError::BlessInCi { .. })
+    ));
     ci.check("old", &changed).unwrap();
 }
 

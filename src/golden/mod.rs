@@ -68,7 +68,7 @@ pub mod results;
 mod tolerance;
 
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
-pub use checker::Checker;
+pub use checker::{Checker, Outcome};
 pub use collector::Collector;
 pub use compare::compare;
 pub use defaults::default_output_dir;

@@ -2,10 +2,12 @@
 //! PNG, writing artefacts, `results.json`, an HTML report and optionally JUnit XML; or merge the
 //! results of several shards into one report.
 
+mod accept;
 mod github;
 mod html;
 mod junit;
 mod shard;
+mod unreferenced;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -25,10 +27,12 @@ use shard::Shard;
 #[derive(Parser)]
 pub struct CheckArgs {
     /// Scene files (TOML), model files or folders of them; each scene `NAME.toml` is compared
-    /// with `<refs>/NAME.png`.
+    /// with `<refs>/NAME.png` (or `<refs>/NAME@BACKEND.png` where the run's backend has its own).
+    /// With --accept: the names of the cases to accept.
     scenes: Vec<PathBuf>,
-    /// The folder of reference PNGs.
-    #[arg(long, value_name = "DIR", required_unless_present = "merge")]
+    /// The folder of reference PNGs (with --accept or --review: by default the one the run
+    /// used, from its results.json).
+    #[arg(long, value_name = "DIR", required_unless_present_any = ["merge", "accept", "review"])]
     refs: Option<PathBuf>,
     /// Where artefacts (`NAME.actual.png`, `NAME.diff.png`, `NAME.report.json`,
     /// `NAME.reference.png`), `results.json` and `index.html` go.
@@ -47,13 +51,27 @@ pub struct CheckArgs {
     /// Overrides the preset: no pixel may differ by more than this (0-255).
     #[arg(long, value_name = "DELTA")]
     hard_max: Option<u8>,
-    /// Write the references that are missing or differ, naming each; refused when CI is set,
-    /// unless --force.
+    /// Write references, naming each: `--bless` or `--bless=changed` those missing or failing,
+    /// `--bless=missing` only the missing ones, `--bless=all` every one. A reference another
+    /// backend rendered is kept and the run's own variant `NAME@BACKEND.png` written beside it.
+    /// Refused when CI is set, unless --force.
+    #[arg(long, value_enum, value_name = "WHICH", num_args = 0..=1, require_equals = true, default_missing_value = "changed")]
+    bless: Option<BlessMode>,
+    /// Bless even when CI is set; accept over a reference another adapter rendered.
     #[arg(long)]
-    bless: bool,
-    /// Bless even when CI is set.
-    #[arg(long, requires = "bless")]
     force: bool,
+    /// Take the actual images of an earlier run (its --out folder, e.g. downloaded from CI) as
+    /// references: its failed and missing cases, or the NAMEs given. Names each file written.
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["merge", "review", "bless", "shard"])]
+    accept: Option<PathBuf>,
+    /// Step through the failures of an earlier run (its --out folder) in the terminal: accept,
+    /// reject or skip each.
+    #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["merge", "accept", "bless", "shard"])]
+    review: Option<PathBuf>,
+    /// References in --refs whose scene is not in this run: `report` names them, `fail` also
+    /// fails the run, `delete` removes them (naming each). Not with --shard.
+    #[arg(long, value_enum, value_name = "WHAT", conflicts_with = "shard")]
+    unreferenced: Option<unreferenced::Unreferenced>,
     /// Also write JUnit XML (one testcase per scene) to FILE.
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
@@ -70,6 +88,16 @@ pub struct CheckArgs {
     root: Option<PathBuf>,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum BlessMode {
+    /// References that are missing.
+    Missing,
+    /// References that are missing or fail.
+    Changed,
+    /// Every reference.
+    All,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum Preset {
     Exact,
@@ -79,6 +107,12 @@ enum Preset {
 
 /// Runs `shade check`; `Ok(false)` when a scene failed or lacks its reference.
 pub fn run(args: &CheckArgs) -> Result<bool> {
+    if let Some(run_dir) = &args.accept {
+        return accept::accept(args, run_dir);
+    }
+    if let Some(run_dir) = &args.review {
+        return accept::review(args, run_dir);
+    }
     let results = if args.merge.is_empty() {
         check(args)?
     } else {
@@ -102,7 +136,11 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     }
     println!("{}; report: {}", results.summary(), index.display());
     github::report(&results, &args.out)?;
-    Ok(!results.failed())
+    let orphans_fail = match (args.unreferenced, &args.refs) {
+        (Some(what), Some(refs)) => unreferenced::handle(what, refs, &results)?,
+        _ => false,
+    };
+    Ok(!results.failed() && !orphans_fail)
 }
 
 fn tolerance(args: &CheckArgs) -> Result<Tolerance> {
@@ -171,7 +209,7 @@ fn check(args: &CheckArgs) -> Result<Results> {
         .expect("clap requires --refs without --merge");
     let tolerance = tolerance(args)?;
     let ci = BlessPolicy::from_env().ci;
-    if args.bless && ci && !args.force {
+    if args.bless.is_some() && ci && !args.force {
         bail!(BadInput(
             "refusing to bless: CI is set (references are blessed locally; --force overrides)"
                 .to_owned()
@@ -190,11 +228,19 @@ fn check(args: &CheckArgs) -> Result<Results> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let gpu = crate::exit::device()?;
+    let bless = match args.bless {
+        None => BlessPolicy::NEVER,
+        Some(BlessMode::Missing) => BlessPolicy::from_vars(Some("missing"), None),
+        Some(BlessMode::Changed) => BlessPolicy::from_vars(Some("changed"), None),
+        Some(BlessMode::All) => BlessPolicy::ALL,
+    };
     let checker = Checker::new(&refs)
         .output(&args.out)
         .tolerance(tolerance)
         .adapter_info(gpu.describe())
-        .bless(BlessPolicy::NEVER);
+        .backend(gpu.backend())
+        .bless(bless.in_ci(ci && !args.force))
+        .record(false);
     let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
     let mut cases = Vec::with_capacity(scenes.len());
     for (name, path) in &scenes {
@@ -212,7 +258,7 @@ fn check(args: &CheckArgs) -> Result<Results> {
         let image = images
             .render(&gpu.device, &gpu.queue, &scene)
             .with_context(|| format!("{}: cannot render the scene", path.display()))?;
-        let mut case = compare(&checker, name, &image, args.bless)?;
+        let mut case = compare(&checker, name, &image, ci)?;
         case.scene = path.display().to_string();
         case.seconds = start.elapsed().as_secs_f64();
         cases.push(case);
@@ -220,15 +266,20 @@ fn check(args: &CheckArgs) -> Result<Results> {
     Ok(Results {
         adapter: gpu.describe(),
         backend: Some(gpu.backend().to_owned()),
-        refs: Some(refs.canonicalize().unwrap_or(refs.clone()).display().to_string()),
+        refs: Some(
+            refs.canonicalize()
+                .unwrap_or(refs.clone())
+                .display()
+                .to_string(),
+        ),
         tolerance,
         shard: args.shard.map(|s| (s.index, s.count)),
         cases,
     })
 }
 
-/// Checks one image; with `bless`, writes a missing or differing reference.
-fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool) -> Result<Case> {
+/// Checks one image (blessing as the checker's policy says).
+fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, ci: bool) -> Result<Case> {
     let out = checker.output_dir();
     let file = |suffix: &str| format!("{name}.{suffix}");
     let mut case = Case {
@@ -239,44 +290,39 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool)
         figures: None,
         images: Images::default(),
         seconds: 0.0,
-        reference: None,
+        reference: Some(checker.reference_path(name).display().to_string()),
         fix: None,
     };
-    let outcome = checker.check(name, image);
-    if bless
-        && matches!(
-            outcome,
-            Err(GoldenError::MissingReference { .. } | GoldenError::Mismatch { .. })
-        )
-    {
-        let report = checker
-            .clone()
-            .bless(BlessPolicy::names([name]))
-            .check(name, image)?;
-        case.status = Status::Blessed;
-        case.message = match outcome {
-            Err(GoldenError::MissingReference { .. }) => {
-                format!("new reference {}", checker.reference_path(name).display())
+    let existed = checker.bless_path(name)?.is_file();
+    match checker.check_detailed(name, image) {
+        Ok(outcome) => {
+            let report = outcome.report;
+            case.figures = Some(Figures::of(&report));
+            if let Some(written) = outcome.blessed {
+                case.status = Status::Blessed;
+                case.message = if !existed {
+                    format!("new reference {}", written.display())
+                } else if report.passed {
+                    format!(
+                        "rewritten reference {} (it was within the tolerance)",
+                        written.display()
+                    )
+                } else {
+                    format!(
+                        "changed reference {} (it differed: {})",
+                        written.display(),
+                        Figures::of(&report).summary()
+                    )
+                };
+                case.reference = Some(written.display().to_string());
+                case.images.actual = Some(copy_reference(checker, name, out, "actual.png")?);
             }
-            _ => format!(
-                "changed reference {} (it differed: {})",
-                checker.reference_path(name).display(),
-                Figures::of(&report).summary()
-            ),
-        };
-        case.figures = Some(Figures::of(&report));
-        case.images.actual = Some(copy_reference(checker, name, out, "actual.png")?);
-        return Ok(case);
-    }
-    match outcome {
-        Ok(report) => case.figures = Some(Figures::of(&report)),
-        Err(GoldenError::MissingReference { .. }) => {
+        }
+        Err(GoldenError::MissingReference { path, .. }) => {
             case.status = Status::Missing;
-            case.message = format!(
-                "no reference at {}; if the actual image is right, bless it with --bless",
-                checker.reference_path(name).display()
-            );
+            case.message = format!("no reference at {}", path.display());
             case.images.actual = Some(file("actual.png"));
+            case.fix = Some(fix(name, out, ci, true));
         }
         Err(GoldenError::Mismatch { report, .. }) => {
             case.status = Status::Fail;
@@ -288,6 +334,7 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool)
                 diff: Some(file("diff.png")),
                 flip: None,
             };
+            case.fix = Some(fix(name, out, ci, false));
         }
         Err(e) => {
             case.status = Status::Error;
@@ -295,6 +342,30 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, bless: bool)
         }
     }
     Ok(case)
+}
+
+/// How to act on the failure of `name`, whose actual image is in `out`: locally, accept it or
+/// bless; under CI, download `out` and accept it where the references live.
+fn fix(name: &str, out: &Path, ci: bool, missing: bool) -> String {
+    if ci {
+        format!(
+            "if the actual image is right: download this run's folder {} (upload it as a CI \
+             artefact) and accept it where the references live: \
+             `shade check --accept <downloaded folder> {name}`",
+            out.display()
+        )
+    } else {
+        format!(
+            "if the actual image is right, accept it: `shade check --accept {} {name}` \
+             (or rerun with {})",
+            out.display(),
+            if missing {
+                "--bless=missing"
+            } else {
+                "--bless"
+            }
+        )
+    }
 }
 
 /// Copies the reference of `name` beside the artefacts (so the output folder shows everything on

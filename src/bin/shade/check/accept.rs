@@ -1,0 +1,232 @@
+//! `shade check --accept RUN_DIR [NAME…]` and `--review RUN_DIR`: take the actual images of an
+//! earlier run (a `shade check --out` folder, or the output folder of `cargo test` goldens, for
+//! example downloaded from CI) as references.
+
+use std::io::{BufRead, Write as _};
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use shade::golden::{BlessPolicy, Case, Checker, Results, Status};
+
+use super::CheckArgs;
+use crate::exit::BadInput;
+
+/// A run's results, its reference folder, and a checker that writes there as the run's adapter.
+struct Run {
+    dir: PathBuf,
+    results: Results,
+    checker: Checker,
+}
+
+fn open(args: &CheckArgs, run_dir: &Path) -> Result<Run> {
+    let results = Results::read(run_dir).map_err(|e| {
+        BadInput(format!(
+            "{e}; --accept and --review take the --out folder of a `shade check` run, or the \
+             output folder of `cargo test` goldens"
+        ))
+    })?;
+    let refs = match (&args.refs, &results.refs) {
+        (Some(refs), _) => refs.clone(),
+        (None, Some(refs)) => PathBuf::from(refs),
+        (None, None) => bail!(BadInput(format!(
+            "{}: the run does not say where its references are; name them with --refs",
+            run_dir.display()
+        ))),
+    };
+    let mut checker = Checker::new(refs)
+        .adapter_info(results.adapter.clone())
+        .bless(BlessPolicy::NEVER)
+        .record(false);
+    if let Some(backend) = &results.backend {
+        checker = checker.backend(backend.clone());
+    }
+    Ok(Run {
+        dir: run_dir.to_path_buf(),
+        results,
+        checker,
+    })
+}
+
+impl Run {
+    fn actual(&self, case: &Case) -> Result<image::RgbaImage> {
+        let Some(actual) = &case.images.actual else {
+            bail!(BadInput(format!(
+                "`{}` {} in {}: the run kept no actual image of it; only failed and missing \
+                 cases can be accepted",
+                case.name,
+                case.status.label(),
+                self.dir.display()
+            )));
+        };
+        let path = self.dir.join(actual);
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        Ok(
+            image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+                .with_context(|| format!("{}: not a PNG", path.display()))?
+                .into_rgba8(),
+        )
+    }
+}
+
+/// Accepts the named cases of the run in `run_dir`, or its failed and missing ones.
+pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
+    let run = open(args, run_dir)?;
+    let names: Vec<String> = args
+        .scenes
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    let cases: Vec<&Case> = if names.is_empty() {
+        run.results
+            .cases
+            .iter()
+            .filter(|c| matches!(c.status, Status::Fail | Status::Missing))
+            .collect()
+    } else {
+        let mut chosen = Vec::new();
+        for name in &names {
+            let Some(case) = run.results.cases.iter().find(|c| &c.name == name) else {
+                let known: Vec<&str> = run.results.cases.iter().map(|c| c.name.as_str()).collect();
+                bail!(BadInput(format!(
+                    "no case `{name}` in the run in {} (it has: {})",
+                    run_dir.display(),
+                    known.join(", ")
+                )));
+            };
+            chosen.push(case);
+        }
+        chosen
+    };
+    if cases.is_empty() {
+        println!(
+            "nothing to accept: the run in {} has no failed or missing case",
+            run_dir.display()
+        );
+        return Ok(true);
+    }
+    // Every case is vetted (image readable, reference replaceable) before any is written.
+    let mut planned = Vec::new();
+    for case in &cases {
+        let image = run.actual(case)?;
+        let target = run
+            .checker
+            .accept_target(&case.name, args.force)
+            .map_err(|e| BadInput(format!("`{}`: {e}", case.name)))?;
+        planned.push((case, image, target));
+    }
+    for (case, image, _) in &planned {
+        let written = run.checker.accept(&case.name, image, args.force)?;
+        println!("accepted `{}`: wrote {}", case.name, written.display());
+    }
+    Ok(true)
+}
+
+/// Steps through the failures of the run in `run_dir`: accept, reject or skip each. `Ok(true)`
+/// when every failure was accepted.
+pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
+    let run = open(args, run_dir)?;
+    let failing: Vec<&Case> = run
+        .results
+        .cases
+        .iter()
+        .filter(|c| matches!(c.status, Status::Fail | Status::Missing))
+        .collect();
+    if failing.is_empty() {
+        println!(
+            "nothing to review: the run in {} has no failed or missing case",
+            run_dir.display()
+        );
+        return Ok(true);
+    }
+    let absolute = |rel: &Option<String>| {
+        rel.as_ref().map(|r| {
+            let p = run.dir.join(r);
+            p.canonicalize().unwrap_or(p).display().to_string()
+        })
+    };
+    let stdin = std::io::stdin();
+    let mut lines = stdin.lock().lines();
+    let (mut accepted, mut rejected, mut skipped) = (0, 0, 0);
+    'cases: for (i, case) in failing.iter().enumerate() {
+        let mut out = std::io::stdout().lock();
+        writeln!(
+            out,
+            "\n[{}/{}] {}: {}",
+            i + 1,
+            failing.len(),
+            case.name,
+            case.status.label()
+        )?;
+        if let Some(f) = &case.figures {
+            writeln!(out, "  {}", f.summary())?;
+        }
+        for line in case.message.lines() {
+            writeln!(out, "  {line}")?;
+        }
+        if let Some(reference) = &case.reference {
+            writeln!(out, "  reference: {reference}")?;
+        }
+        for (label, image) in [
+            ("actual:   ", &case.images.actual),
+            ("heat map: ", &case.images.diff),
+        ] {
+            if let Some(path) = absolute(image) {
+                writeln!(out, "  {label}{path}")?;
+            }
+        }
+        drop(out);
+        loop {
+            print!("accept, reject, skip or quit? [a/r/s/q] ");
+            std::io::stdout().flush()?;
+            let Some(line) = lines.next().transpose()? else {
+                println!();
+                break 'cases;
+            };
+            match line.trim().to_ascii_lowercase().as_str() {
+                "a" | "accept" => {
+                    let written = run.actual(case).and_then(|image| {
+                        Ok(run.checker.accept(&case.name, &image, args.force)?)
+                    });
+                    match written {
+                        Ok(path) => {
+                            println!("accepted `{}`: wrote {}", case.name, path.display());
+                            accepted += 1;
+                        }
+                        Err(e) => {
+                            println!("not accepted: {e}");
+                            skipped += 1;
+                        }
+                    }
+                    break;
+                }
+                "r" | "reject" => {
+                    println!(
+                        "rejected `{}`: its reference stays; the render is wrong",
+                        case.name
+                    );
+                    rejected += 1;
+                    break;
+                }
+                "s" | "skip" | "" => {
+                    skipped += 1;
+                    break;
+                }
+                "q" | "quit" => break 'cases,
+                other => println!("`{other}`: answer a, r, s or q"),
+            }
+        }
+    }
+    let left = failing.len() - accepted - rejected - skipped;
+    println!(
+        "reviewed {} of {}: {accepted} accepted, {rejected} rejected, {skipped} skipped{}",
+        accepted + rejected + skipped,
+        failing.len(),
+        if left > 0 {
+            format!(", {left} left")
+        } else {
+            String::new()
+        }
+    );
+    Ok(accepted == failing.len())
+}
