@@ -1,6 +1,6 @@
 // custom.wgsl — entry points that call a user's WGSL function, so users can golden-test their own
 // shading with shade's meshes, camera and lights. Composed after lighting.wgsl and mesh.wgsl; the
-// user's source follows it and must define
+// user's source precedes them all (so naga's errors keep the user's line numbers) and must define
 //     fn user_shade(s: Surface) -> vec3<f32>
 // returning linear RGB (clamped to [0, 1] here). It may use `frame`, `light_at(i)` (light i,
 // sorted directional, point, spot), `object` (material), `illuminate(p, n, tint)`, the

@@ -27,6 +27,11 @@ pub struct Library;
 #[doc = include_str!("../docs/golden.md")]
 pub struct Golden;
 
+/// `docs/wgsl.md`: a user's shader and its errors.
+#[cfg(feature = "gpu")]
+#[doc = include_str!("../docs/wgsl.md")]
+pub struct Wgsl;
+
 /// `docs/backends.md`: the environment a headless application sets.
 #[cfg(feature = "gpu")]
 #[doc = include_str!("../docs/backends.md")]
@@ -78,7 +83,3 @@ pub struct Stability;
 /// `docs/testing.md`.
 #[doc = include_str!("../docs/testing.md")]
 pub struct Testing;
-
-/// `docs/wgsl.md`.
-#[doc = include_str!("../docs/wgsl.md")]
-pub struct Wgsl;

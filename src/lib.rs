@@ -28,7 +28,9 @@
 //!     let image = shade::render_image(&gpu.device, &gpu.queue, &scene).unwrap();
 //!     shade::assert_golden!(checker, "my-scene", image);
 //!     let wgsl = "fn user_shade(s: Surface) -> vec3<f32> { return s.normal * 0.5 + 0.5; }";
-//!     let image = shade::gpu::render_custom_image(&gpu.device, &gpu.queue, &scene, wgsl).unwrap();
+//!     // `{e}`: a shader's error as readable lines (`.unwrap()` would print its Debug form).
+//!     let image = shade::gpu::render_custom_image(&gpu.device, &gpu.queue, &scene, wgsl)
+//!         .unwrap_or_else(|e| panic!("{e}"));
 //!     shade::assert_golden!(checker, "my-shader", image);
 //! }
 //! ```

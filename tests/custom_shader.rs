@@ -127,3 +127,148 @@ fn an_invalid_user_shader_is_an_error_not_a_panic() {
     let err = render_custom_image(&gpu().device, &gpu().queue, &scene, user).unwrap_err();
     assert!(err.to_string().contains("user shader:5:"), "{err}");
 }
+
+/// The error of `user`'s shader through the public path a user takes.
+fn user_error(user: &str) -> RenderError {
+    let scene = small(Scene::demo());
+    render_custom_image(&gpu().device, &gpu().queue, &scene, user).unwrap_err()
+}
+
+/// Every line number `text` names: in `user shader:LINE:COL` and in the gutter of a caret
+/// diagram (`LINE │ source`).
+fn named_lines(text: &str) -> Vec<usize> {
+    let located = text.match_indices("user shader:").filter_map(|(i, m)| {
+        let rest = &text[i + m.len()..];
+        let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+        digits.parse().ok()
+    });
+    let gutter = text.lines().filter_map(|l| {
+        let (n, _) = l.split_once(" │")?;
+        n.trim().parse().ok()
+    });
+    located.chain(gutter).collect()
+}
+
+#[test]
+fn a_misnamed_function_is_named_and_the_signature_shown() {
+    let user =
+        "// my toon shader\nfn toon_shade(s: Surface) -> vec3<f32> {\n    return s.normal;\n}\n";
+    let err = user_error(user);
+    assert!(matches!(err, RenderError::Shader { .. }), "{err}");
+    let text = err.to_string();
+    eprintln!("{text}");
+    assert!(
+        text.contains(
+            "the user shader defines no `user_shade`: define `fn user_shade(s: Surface) -> vec3<f32>`"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("found `toon_shade`"), "{text}");
+    assert!(text.contains("rename it"), "{text}");
+    let lines = named_lines(&text);
+    assert!(lines.iter().all(|&l| l <= 4), "{lines:?}: {text}");
+    // No function at all: the same plain message, with nothing found.
+    let text = user_error("// nothing yet\n").to_string();
+    assert!(text.contains("defines no `user_shade`"), "{text}");
+    assert!(!text.contains("found"), "{text}");
+}
+
+#[test]
+fn a_wrong_return_type_names_vec3_and_the_users_line() {
+    for (ret, declared) in [("f32", "-> f32"), ("vec4<f32>", "-> vec4<f32>")] {
+        let user = format!(
+            "fn helper() -> f32 {{ return 1.0; }}\n\nfn user_shade(s: Surface) -> {ret} {{\n    return {ret}(1.0);\n}}\n"
+        );
+        let text = user_error(&user).to_string();
+        eprintln!("{text}");
+        assert!(
+            text.contains(&format!(
+                "`user_shade` must return vec3<f32>; your line 3 declares `{declared}`"
+            )),
+            "{text}"
+        );
+        assert!(text.contains("user shader:3:"), "{text}");
+        assert!(named_lines(&text).iter().all(|&l| l <= 5), "{text}");
+    }
+    // No return type at all.
+    let text = user_error("fn user_shade(s: Surface) {\n}\n").to_string();
+    assert!(
+        text.contains("`user_shade` must return vec3<f32>; your line 1 declares no return type"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_wrong_parameter_names_surface_and_the_users_line() {
+    let text = user_error("// one\nfn user_shade(p: vec3<f32>) -> vec3<f32> {\n    return p;\n}\n")
+        .to_string();
+    eprintln!("{text}");
+    assert!(
+        text.contains(
+            "`user_shade` must take one `Surface`; your line 2 declares `(p: vec3<f32>)`"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("user shader:2:"), "{text}");
+    let text = user_error(
+        "fn user_shade(s: Surface, k: f32) -> vec3<f32> {\n    return s.normal * k;\n}\n",
+    )
+    .to_string();
+    assert!(
+        text.contains(
+            "`user_shade` must take one `Surface`; your line 1 declares `(s: Surface, k: f32)`"
+        ),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_type_error_names_the_users_line_and_column_with_its_diagram() {
+    let user = "// line 1\nfn user_shade(s: Surface) -> vec3<f32> {\n    let k: f32 = 2u;\n    return s.normal * k;\n}\n";
+    let err = user_error(user);
+    let text = format!("{err}");
+    eprintln!("{text}");
+    assert!(text.contains("user shader:3:"), "{text}");
+    assert!(text.contains("3 │     let k: f32 = 2u;"), "{text}");
+    assert!(named_lines(&text).iter().all(|&l| l <= 5), "{text}");
+    // `{e}` is readable text over several lines; `{e:?}` (what `.unwrap()` prints) is one line.
+    assert!(text.lines().count() >= 4, "{text}");
+    assert!(!text.contains("\\n"), "{text}");
+    assert!(!format!("{err:?}").contains('\n'), "{err:?}");
+    // An error naga finds validating (not parsing) is located at the offending expression on
+    // the user's line 4, not at the start of the function holding it.
+    let user = "// line 1\nfn user_shade(s: Surface) -> vec3<f32> {\n    let c = s.normal;\n    return c * frame.ambient;\n}\n";
+    let text = format!("{}", user_error(user));
+    eprintln!("{text}");
+    assert!(text.contains("user shader:4:12"), "{text}");
+    assert!(text.contains("4 │     return c * frame.ambient;"), "{text}");
+    assert!(
+        text.contains("(of type vec3<f32>) and [4] (of type vec4<f32>)"),
+        "{text}"
+    );
+    assert!(named_lines(&text).iter().all(|&l| l <= 5), "{text}");
+}
+
+#[test]
+fn redefining_a_name_of_shade_says_which_name_collides() {
+    for (user, name) in [
+        (
+            "struct Surface { x: f32 }\nfn user_shade(s: Surface) -> vec3<f32> {\n    return vec3<f32>(s.x);\n}\n",
+            "Surface",
+        ),
+        (
+            "fn user_shade(s: Surface) -> vec3<f32> {\n    return s.normal;\n}\nvar<private> frame: f32;\n",
+            "frame",
+        ),
+    ] {
+        let text = user_error(user).to_string();
+        eprintln!("{text}");
+        assert!(
+            text.contains(&format!(
+                "`{name}` is a name shade defines: rename yours"
+            )),
+            "{text}"
+        );
+        assert!(named_lines(&text).iter().all(|&l| l <= 4), "{text}");
+    }
+}

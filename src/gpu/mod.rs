@@ -77,8 +77,9 @@ pub mod low_level {
         pub use crate::gpu::uniforms::*;
     }
     pub use super::variants::{
-        custom_shader_source, mesh_shader_source, preprocess, scene_variants, user_variant_source,
-        validate_wgsl, variant_source, FeatureKey, LightBucket, PipelineKind, TargetWrite,
-        WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
+        check_user_wgsl, custom_shader_source, mesh_shader_source, preprocess, scene_variants,
+        user_variant_source, validate_wgsl, variant_source, FeatureKey, LightBucket, PipelineKind,
+        TargetWrite, WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL,
+        USER_SHADE_SIGNATURE, WGSL_FILES,
     };
 }

@@ -8,7 +8,7 @@ use super::attachments::{RendererOptions, DEPTH_FORMAT};
 use super::error::RenderError;
 use super::uniforms::{FacetVertex, SmoothVertex};
 use super::variants::{
-    validate_wgsl, Drawing, FeatureKey, PipelineKind, Program, TargetWrite, WgslFiles,
+    check_user_wgsl, Drawing, FeatureKey, PipelineKind, Program, TargetWrite, WgslFiles,
 };
 use crate::scene::ShadingMode;
 
@@ -92,8 +92,7 @@ impl PipelineCache {
         wgsl: WgslFiles,
     ) -> Result<Self, RenderError> {
         if let Program::Custom(user) = &program {
-            let source = wgsl.user_variant_source(&FeatureKey::general(PipelineKind::Custom), user);
-            validate_wgsl("user shader", &source).map_err(|message| RenderError::Shader {
+            check_user_wgsl(&wgsl, "user shader", user).map_err(|message| RenderError::Shader {
                 name: "user shader".into(),
                 message,
             })?;

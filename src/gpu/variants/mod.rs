@@ -7,6 +7,7 @@ mod drawing;
 mod key;
 pub mod preprocess;
 mod sources;
+mod user_shader;
 
 pub(crate) use drawing::{key_for, object_keys, Drawing, Drawn};
 pub(crate) use key::SceneFeatures;
@@ -15,6 +16,7 @@ pub use sources::{
     custom_shader_source, mesh_shader_source, user_variant_source, validate_wgsl, variant_source,
     WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL, WGSL_FILES,
 };
+pub use user_shader::{check_user_wgsl, USER_SHADE_SIGNATURE};
 
 use super::mesh_buffers::{load_mesh, MeshInfo};
 use crate::gpu::error::RenderError;
