@@ -162,7 +162,12 @@ fn mismatch_writes_three_artefacts_named_in_the_message() {
     assert!(msg.contains("max channel delta"), "{msg}");
     assert_eq!(load_png(&actual).unwrap(), changed);
     let heat = load_png(&diff).unwrap();
-    assert_eq!(heat.dimensions(), (20, 10));
+    // The 20 × 10 map at the top left, the legend below it (and widened for it).
+    assert!(
+        heat.width() >= 20 && heat.height() > 10,
+        "{:?}",
+        heat.dimensions()
+    );
     assert_ne!(
         heat.get_pixel(7, 3).0[0],
         heat.get_pixel(7, 3).0[2],

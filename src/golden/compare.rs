@@ -1,8 +1,9 @@
-//! The pure comparison of two images: [`compare`].
+//! The pure comparison of two images: [`compare`], and [`compare_with`] under [`Rules`].
 
 use image::RgbaImage;
 
 use super::report::{PixelDiff, Report, WORST_PIXELS};
+use super::rules::{Judge, RowSpans, Rules};
 use super::tolerance::Tolerance;
 
 /// The largest absolute difference over the four RGBA channels.
@@ -19,7 +20,7 @@ pub(crate) fn pixel_delta(a: [u8; 4], b: [u8; 4]) -> u8 {
 /// Differently sized images fail ([`Report::size_mismatch`]); their pixel figures cover the
 /// overlapping top-left area. FLIP figures are computed only when `tol.flip` is set, the
 /// sizes agree and the crate feature `flip` is on; with the feature off, `tol.flip` set makes
-/// the report fail and say why.
+/// the report fail and say why. This is [`compare_with`] with no masks.
 ///
 /// ```
 /// use image::{Rgba, RgbaImage};
@@ -32,6 +33,34 @@ pub(crate) fn pixel_delta(a: [u8; 4], b: [u8; 4]) -> u8 {
 /// assert!(compare(&reference, &actual, &Tolerance::DEFAULT).passed);
 /// ```
 pub fn compare(reference: &RgbaImage, actual: &RgbaImage, tol: &Tolerance) -> Report {
+    compare_with(reference, actual, &Rules::new(*tol))
+}
+
+/// Compares `actual` with `reference` under `rules`: as [`compare`] under
+/// [`Rules::tolerance`], but the pixels under a [`Mask`](super::Mask) without a tolerance of its
+/// own are skipped (counted in [`Report::masked_pixels`]), and those under a mask with one are
+/// judged by its `per_channel` and `hard_max`. Where masks overlap, the last one decides; the
+/// part of a mask outside the image is clipped off.
+///
+/// The bad-pixel fraction stays relative to the whole compared area, masked pixels included.
+/// FLIP, when the tolerance asks for it, scores the whole image: it ignores masks.
+/// [`Rules::backends`] is not read here (it says where a case runs, not how it is judged).
+///
+/// ```
+/// use image::{Rgba, RgbaImage};
+/// use shade::golden::{compare_with, Mask, Rules, Tolerance};
+///
+/// let reference = RgbaImage::from_pixel(8, 8, Rgba([128, 128, 128, 255]));
+/// let mut actual = reference.clone();
+/// actual.put_pixel(6, 1, Rgba([255, 0, 0, 255])); // a clock that always differs
+/// let rules = Rules::new(Tolerance::DEFAULT);
+/// assert!(!compare_with(&reference, &actual, &rules).passed);
+/// let report = compare_with(&reference, &actual, &rules.mask(Mask::ignore([4, 0, 4, 2])));
+/// assert!(report.passed);
+/// assert_eq!(report.masked_pixels, 8);
+/// ```
+pub fn compare_with(reference: &RgbaImage, actual: &RgbaImage, rules: &Rules) -> Report {
+    let tol = &rules.tolerance;
     let (rw, rh) = reference.dimensions();
     let (aw, ah) = actual.dimensions();
     let size_mismatch = ((rw, rh) != (aw, ah)).then_some(((rw, rh), (aw, ah)));
@@ -39,41 +68,60 @@ pub fn compare(reference: &RgbaImage, actual: &RgbaImage, tol: &Tolerance) -> Re
 
     let mut max_delta = 0u8;
     let mut bad_pixels = 0u64;
+    let mut hard_max_breaches = 0u64;
+    let mut masked_pixels = 0u64;
     let mut bbox: Option<[u32; 4]> = None;
     let mut worst: Vec<PixelDiff> = Vec::with_capacity(WORST_PIXELS + 1);
+    let mut spans = RowSpans::new(rules, width, height);
 
     for y in 0..height {
-        for x in 0..width {
-            let r = reference.get_pixel(x, y).0;
-            let a = actual.get_pixel(x, y).0;
-            let delta = pixel_delta(r, a);
-            if delta == 0 {
-                continue;
+        spans.for_row(y, |x0, x1, judge| {
+            let Judge::Limits {
+                per_channel,
+                hard_max,
+            } = judge
+            else {
+                masked_pixels += u64::from(x1 - x0);
+                return;
+            };
+            for x in x0..x1 {
+                let r = reference.get_pixel(x, y).0;
+                let a = actual.get_pixel(x, y).0;
+                let delta = pixel_delta(r, a);
+                if delta == 0 {
+                    continue;
+                }
+                max_delta = max_delta.max(delta);
+                if delta > hard_max {
+                    hard_max_breaches += 1;
+                }
+                if delta > per_channel {
+                    bad_pixels += 1;
+                    bbox = Some(match bbox {
+                        None => [x, y, x, y],
+                        Some([bx0, by0, bx1, by1]) => {
+                            [bx0.min(x), by0.min(y), bx1.max(x), by1.max(y)]
+                        }
+                    });
+                }
+                // Keep the WORST_PIXELS largest deltas; strict comparison keeps scan order on
+                // ties.
+                if worst.len() < WORST_PIXELS || delta > worst[worst.len() - 1].delta {
+                    let at = worst.partition_point(|p| p.delta >= delta);
+                    worst.insert(
+                        at,
+                        PixelDiff {
+                            x,
+                            y,
+                            reference: r,
+                            actual: a,
+                            delta,
+                        },
+                    );
+                    worst.truncate(WORST_PIXELS);
+                }
             }
-            max_delta = max_delta.max(delta);
-            if delta > tol.per_channel {
-                bad_pixels += 1;
-                bbox = Some(match bbox {
-                    None => [x, y, x, y],
-                    Some([x0, y0, x1, y1]) => [x0.min(x), y0.min(y), x1.max(x), y1.max(y)],
-                });
-            }
-            // Keep the WORST_PIXELS largest deltas; strict comparison keeps scan order on ties.
-            if worst.len() < WORST_PIXELS || delta > worst[worst.len() - 1].delta {
-                let at = worst.partition_point(|p| p.delta >= delta);
-                worst.insert(
-                    at,
-                    PixelDiff {
-                        x,
-                        y,
-                        reference: r,
-                        actual: a,
-                        delta,
-                    },
-                );
-                worst.truncate(WORST_PIXELS);
-            }
-        }
+        });
     }
 
     let total = u64::from(width) * u64::from(height);
@@ -96,6 +144,8 @@ pub fn compare(reference: &RgbaImage, actual: &RgbaImage, tol: &Tolerance) -> Re
         max_delta,
         bad_pixels,
         bad_fraction,
+        hard_max_breaches,
+        masked_pixels,
         bad_bbox: bbox,
         worst,
         flip,

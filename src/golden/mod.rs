@@ -3,6 +3,9 @@
 //!
 //! - [`compare`]: the pure comparison of two RGBA8 images under a [`Tolerance`], giving a
 //!   [`Report`] (figures, [`Report::passed`] and [`Report::failures`]).
+//! - [`Rules`]: per-case rules, a [`Tolerance`] with [`Mask`]s (ignored rectangles, or judged
+//!   with their own limits) and the backends a case runs on, read from TOML with the feature
+//!   `scene-files`; [`compare_with`] and [`diff_image_with`] honour them.
 //! - [`diff_image`]: a heat map of where and how much two images differ, equal pixels, pixels
 //!   within the tolerance and pixels beyond it each drawn apart.
 //! - [`Checker`]: references in a folder (`<reference_dir>/<name>.png`), artefacts
@@ -60,18 +63,25 @@ mod error;
 #[cfg(feature = "flip")]
 mod flip;
 mod heatmap;
+mod legend;
 mod report;
+mod rules;
+#[cfg(feature = "scene-files")]
+mod rules_file;
+#[cfg(test)]
+mod rules_tests;
 mod tolerance;
 
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
 pub use checker::Checker;
-pub use compare::compare;
+pub use compare::{compare, compare_with};
 pub use defaults::default_output_dir;
 pub use error::GoldenError;
 #[cfg(feature = "flip")]
-pub use flip::flip_score;
-pub use heatmap::diff_image;
+pub use flip::{flip_map, flip_score};
+pub use heatmap::{diff_image, diff_image_with};
 pub use report::{FlipScore, PixelDiff, Report, WORST_PIXELS};
+pub use rules::{Mask, MaskTolerance, Rules, RulesError, BACKEND_NAMES};
 pub use tolerance::{FlipThresholds, Tolerance};
 
 /// Checks an image with a [`golden::Checker`](crate::golden::Checker); panics on failure.

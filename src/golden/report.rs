@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::tolerance::Tolerance;
 
@@ -10,7 +10,7 @@ use super::tolerance::Tolerance;
 pub const WORST_PIXELS: usize = 8;
 
 /// One differing pixel, as listed in [`Report::worst`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PixelDiff {
     /// Column, from the left.
     pub x: u32,
@@ -25,7 +25,7 @@ pub struct PixelDiff {
 }
 
 /// FLIP figures over the whole image (per-pixel perceptual error in 0.0..=1.0).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlipScore {
     /// Mean FLIP error.
     pub mean: f32,
@@ -37,7 +37,12 @@ pub struct FlipScore {
     pub max: f32,
 }
 
-/// What [`compare`](super::compare) found, and whether it is within the [`Tolerance`].
+/// What [`compare`](super::compare) or [`compare_with`](super::compare_with) found, and whether
+/// it is within the [`Tolerance`] (and the [`Mask`](super::Mask)s' limits).
+///
+/// Pixels under an ignoring mask are left out of every figure but
+/// [`masked_pixels`](Self::masked_pixels); the bad-pixel fraction stays relative to the whole
+/// compared area, masked pixels included.
 ///
 /// ```
 /// use image::{Rgba, RgbaImage};
@@ -52,7 +57,7 @@ pub struct FlipScore {
 /// assert!(!report.passed);
 /// assert!(report.failures()[0].contains("fraction"));
 /// ```
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Report {
     /// Width of the compared area: the images' width, or on a size mismatch the width of
     /// their overlap (the pixel figures then cover only the overlap).
@@ -61,12 +66,22 @@ pub struct Report {
     pub height: u32,
     /// `Some(((reference width, height), (actual width, height)))` when the sizes differ.
     pub size_mismatch: Option<((u32, u32), (u32, u32))>,
-    /// The largest channel difference over all pixels and all four RGBA channels.
+    /// The largest channel difference over all pixels (but the ignored ones) and all four RGBA
+    /// channels.
     pub max_delta: u8,
-    /// How many pixels have a delta above [`Tolerance::per_channel`].
+    /// How many pixels have a delta above [`Tolerance::per_channel`] (above their mask's
+    /// `per_channel`, for pixels under a mask with a tolerance of its own).
     pub bad_pixels: u64,
-    /// `bad_pixels` over the compared pixel count (0.0 for an empty image).
+    /// `bad_pixels` over the compared pixel count, ignored pixels included (0.0 for an empty
+    /// image).
     pub bad_fraction: f64,
+    /// How many pixels have a delta above the `hard_max` that judges them (the tolerance's, or
+    /// their mask's); any fails the comparison.
+    #[serde(default)]
+    pub hard_max_breaches: u64,
+    /// How many pixels were ignored, under masks without a tolerance of their own.
+    #[serde(default)]
+    pub masked_pixels: u64,
     /// Bounding box `[x0, y0, x1, y1]` (inclusive) of the bad pixels.
     pub bad_bbox: Option<[u32; 4]>,
     /// Up to [`WORST_PIXELS`] differing pixels, largest delta first (ties in scan order).
@@ -89,10 +104,20 @@ impl Report {
                 "size mismatch: reference is {rw}x{rh}, actual is {aw}x{ah}"
             ));
         }
-        if self.max_delta > tol.hard_max {
+        let n = self.hard_max_breaches;
+        let pixels = |n: u64| format!("{n} pixel{}", if n == 1 { "" } else { "s" });
+        if n > 0 && self.max_delta > tol.hard_max {
             out.push(format!(
-                "max channel delta {} exceeds hard_max {}",
-                self.max_delta, tol.hard_max
+                "max channel delta {} exceeds hard_max {} ({} over the hard_max judging them)",
+                self.max_delta,
+                tol.hard_max,
+                pixels(n)
+            ));
+        } else if n > 0 {
+            out.push(format!(
+                "{} under masks exceed their mask's hard_max (max channel delta {})",
+                pixels(n),
+                self.max_delta
             ));
         }
         if !within(self.bad_fraction, tol.max_bad_fraction) {
@@ -102,6 +127,12 @@ impl Report {
                 self.bad_pixels,
                 tol.per_channel,
                 tol.max_bad_fraction * 100.0
+            ));
+        }
+        if let Some(limit) = tol.max_bad_pixels.filter(|&m| self.bad_pixels > m) {
+            out.push(format!(
+                "bad-pixel count {} (pixels with delta > {}) exceeds max_bad_pixels {limit}",
+                self.bad_pixels, tol.per_channel
             ));
         }
         if let Some(th) = tol.flip {
@@ -180,6 +211,12 @@ impl fmt::Display for Report {
             self.bad_fraction * 100.0,
             tol.max_bad_fraction * 100.0
         )?;
+        if let Some(limit) = tol.max_bad_pixels {
+            write!(f, " (max_bad_pixels {limit})")?;
+        }
+        if self.masked_pixels > 0 {
+            write!(f, "\nignored under masks: {} pixels", self.masked_pixels)?;
+        }
         if let Some([x0, y0, x1, y1]) = self.bad_bbox {
             write!(
                 f,
@@ -235,6 +272,8 @@ mod tests {
             bad_pixels: 0,
             bad_fraction: 0.0,
             bad_bbox: None,
+            hard_max_breaches: 0,
+            masked_pixels: 0,
             worst: Vec::new(),
             flip: None,
             tolerance: tol,
@@ -250,6 +289,7 @@ mod tests {
 
         r.size_mismatch = Some(((10, 10), (11, 10)));
         r.max_delta = 33;
+        r.hard_max_breaches = 1;
         r.bad_fraction = 0.5;
         r.bad_pixels = 50;
         r.judge();
@@ -259,6 +299,50 @@ mod tests {
         assert!(f[0].contains("size mismatch") && f[0].contains("11x10"));
         assert!(f[1].contains("hard_max 32"));
         assert!(f[2].contains("max_bad_fraction"));
+    }
+
+    #[test]
+    fn max_bad_pixels_and_mask_hard_max_are_named() {
+        let mut r = blank(Tolerance::DEFAULT.max_bad_pixels(3));
+        r.bad_pixels = 4;
+        r.bad_fraction = 0.0004;
+        r.judge();
+        let f = r.failures();
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert!(
+            f[0].contains("max_bad_pixels 3") && f[0].contains("count 4"),
+            "{f:?}"
+        );
+        r.bad_pixels = 3;
+        r.judge();
+        assert!(r.passed, "{:?}", r.failures());
+
+        // A breach of a mask's stricter hard_max, the delta within the tolerance's.
+        r.max_delta = 20;
+        r.hard_max_breaches = 2;
+        r.judge();
+        let f = r.failures();
+        assert_eq!(f.len(), 1, "{f:?}");
+        assert!(f[0].contains("2 pixels under masks"), "{f:?}");
+        // A delta over the tolerance's hard_max under a lenient mask breaks no rule.
+        r.max_delta = 200;
+        r.hard_max_breaches = 0;
+        r.judge();
+        assert!(r.passed, "{:?}", r.failures());
+    }
+
+    #[test]
+    fn reads_back_from_json_without_the_new_figures() {
+        let mut r = blank(Tolerance::DEFAULT);
+        r.masked_pixels = 12;
+        let mut json: serde_json::Value = serde_json::to_value(&r).unwrap();
+        let back: Report = serde_json::from_value(json.clone()).unwrap();
+        assert_eq!(back.masked_pixels, 12);
+        let obj = json.as_object_mut().unwrap();
+        obj.remove("masked_pixels");
+        obj.remove("hard_max_breaches");
+        let back: Report = serde_json::from_value(json).unwrap();
+        assert_eq!((back.masked_pixels, back.hard_max_breaches), (0, 0));
     }
 
     #[test]
@@ -291,6 +375,7 @@ mod tests {
     fn display_lists_figures() {
         let mut r = blank(Tolerance::DEFAULT);
         r.max_delta = 40;
+        r.hard_max_breaches = 1;
         r.bad_bbox = Some([1, 2, 3, 4]);
         r.worst.push(PixelDiff {
             x: 1,

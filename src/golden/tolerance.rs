@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 ///
 /// A pixel's *delta* is the largest absolute difference over its four RGBA channels (0..=255).
 /// An image passes when its sizes match, no pixel's delta exceeds [`hard_max`](Self::hard_max),
-/// at most a [`max_bad_fraction`](Self::max_bad_fraction) of pixels have a delta above
+/// at most a [`max_bad_fraction`](Self::max_bad_fraction) of pixels (and, where
+/// [`max_bad_pixels`](Self::max_bad_pixels) is set, at most that many) have a delta above
 /// [`per_channel`](Self::per_channel), and, where [`flip`](Self::flip) is set, the FLIP
 /// figures are within their thresholds.
 ///
@@ -18,6 +19,9 @@ use serde::{Deserialize, Serialize};
 /// assert_eq!(strict.hard_max, 0);
 /// let perceptual = Tolerance::LOOSE.with_flip(FlipThresholds::DEFAULT);
 /// assert!(perceptual.flip.is_some());
+/// let counted = Tolerance::DEFAULT.max_bad_pixels(100);
+/// assert_eq!(counted.max_bad_pixels, Some(100));
+/// assert_eq!(Tolerance::DEFAULT.max_bad_pixels, None);
 /// ```
 #[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -28,6 +32,10 @@ pub struct Tolerance {
     pub max_bad_fraction: f64,
     /// No pixel may have a delta above this.
     pub hard_max: u8,
+    /// The most bad pixels allowed, as a count, beside the fraction; `None` (the presets): no
+    /// limit but [`max_bad_fraction`](Self::max_bad_fraction).
+    #[serde(default)]
+    pub max_bad_pixels: Option<u64>,
     /// Perceptual (NVIDIA FLIP) limits; needs the crate feature `flip`. With the feature off,
     /// `Some(..)` makes every comparison fail, saying so, rather than silently pass.
     #[serde(default)]
@@ -76,6 +84,7 @@ impl Tolerance {
         per_channel: 0,
         max_bad_fraction: 0.0,
         hard_max: 0,
+        max_bad_pixels: None,
         flip: None,
     };
 
@@ -84,6 +93,7 @@ impl Tolerance {
         per_channel: 2,
         max_bad_fraction: 0.001,
         hard_max: 32,
+        max_bad_pixels: None,
         flip: None,
     };
 
@@ -92,8 +102,18 @@ impl Tolerance {
         per_channel: 8,
         max_bad_fraction: 0.01,
         hard_max: 64,
+        max_bad_pixels: None,
         flip: None,
     };
+
+    /// Sets [`Tolerance::max_bad_pixels`] to `Some(n)`.
+    #[must_use]
+    pub const fn max_bad_pixels(self, n: u64) -> Tolerance {
+        Tolerance {
+            max_bad_pixels: Some(n),
+            ..self
+        }
+    }
 
     /// This tolerance with FLIP thresholds added (see [`Tolerance::flip`]).
     pub const fn with_flip(self, flip: FlipThresholds) -> Tolerance {
@@ -133,6 +153,19 @@ mod tests {
         );
         assert_eq!(Tolerance::LOOSE.max_bad_fraction, 0.01);
         assert!(Tolerance::DEFAULT.flip.is_none());
+        for t in [Tolerance::EXACT, Tolerance::DEFAULT, Tolerance::LOOSE] {
+            assert_eq!(t.max_bad_pixels, None);
+        }
+    }
+
+    #[test]
+    fn max_bad_pixels_defaults_to_none_in_json() {
+        let json = r#"{"per_channel": 2, "max_bad_fraction": 0.001, "hard_max": 32}"#;
+        let t: Tolerance = serde_json::from_str(json).unwrap();
+        assert_eq!(t, Tolerance::DEFAULT);
+        let t = Tolerance::DEFAULT.max_bad_pixels(7);
+        let back: Tolerance = serde_json::from_str(&serde_json::to_string(&t).unwrap()).unwrap();
+        assert_eq!(back.max_bad_pixels, Some(7));
     }
 
     #[test]

@@ -42,6 +42,10 @@ struct SceneFile {
     material: BTreeMap<String, super::material_file::MaterialFile>,
     #[serde(default)]
     object: Vec<Spanned<ObjectFile>>,
+    /// `shade check`'s rules for the scene (`golden::Rules::from_scene_toml` reads them): skipped
+    /// here unread, so that a bad `[check]` does not stop the scene from rendering.
+    #[allow(dead_code)]
+    check: Option<serde::de::IgnoredAny>,
 }
 
 #[derive(Deserialize, Default)]

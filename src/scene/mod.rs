@@ -33,6 +33,9 @@ use glam::DVec3;
 pub use crate::mesh::NormalWeighting;
 pub use camera::Camera;
 pub use error::SceneError;
+/// For `golden::Rules`' reader of the same files: errors that point into them alike.
+#[cfg(feature = "scene-files")]
+pub(crate) use error::{key_at, line_column, with_suggestion};
 #[cfg(feature = "scene-files")]
 pub use file::{parse_scene, DEMO_SCENE};
 
