@@ -7,12 +7,13 @@ use image::{ImageEncoder as _, RgbaImage};
 use serde::Serialize;
 
 use super::bless::BlessPolicy;
-use super::compare::compare;
+use super::compare::compare_with;
 use super::defaults::default_output_dir;
 use super::error::GoldenError;
-use super::heatmap::diff_image;
+use super::heatmap::diff_image_with;
 use super::references::{Provenance, References};
 use super::report::Report;
+use super::rules::Rules;
 use super::tolerance::Tolerance;
 
 /// Compares images with references stored as `<reference_dir>/<name>.png`.
@@ -50,10 +51,21 @@ pub struct Checker {
 #[non_exhaustive]
 #[derive(Debug, Clone)]
 pub struct Outcome {
-    /// The comparison (when blessing: with the old reference, or with the image itself).
+    /// The comparison (when blessing: with the old reference, or with the image itself; when
+    /// skipped: of the image with itself).
     pub report: Report,
     /// The reference written, when the check blessed.
     pub blessed: Option<PathBuf>,
+    /// Not compared: the case's rules name other backends than the checker's.
+    pub skipped: bool,
+}
+
+/// What a check did, for its record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    Compared,
+    Blessed,
+    Skipped,
 }
 
 /// What `<name>.report.json` holds.
@@ -183,31 +195,90 @@ impl Checker {
     ///
     /// As [`check`](Self::check).
     pub fn check_detailed(&self, name: &str, image: &RgbaImage) -> Result<Outcome, GoldenError> {
+        self.check_with(name, image, None)
+    }
+
+    /// [`check_detailed`](Self::check_detailed) under `rules` (a scene file's `[check]`, read
+    /// by [`Rules::from_scene_toml`]) instead of the checker's tolerance. Without them, a
+    /// sidecar `<reference_dir>/<name>.check.toml` is read where it exists (crate feature
+    /// `scene-files`); a case with both is an error. A case whose rules name other backends
+    /// than this checker's is skipped ([`Outcome::skipped`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`check`](Self::check), and [`GoldenError::Rules`] for a bad sidecar or one beside
+    /// `rules`.
+    pub fn check_with(
+        &self,
+        name: &str,
+        image: &RgbaImage,
+        rules: Option<&Rules>,
+    ) -> Result<Outcome, GoldenError> {
         let start = std::time::Instant::now();
-        let outcome = self.check_unrecorded(name, image);
+        let outcome = self.check_unrecorded(name, image, rules);
         if self.record && validate_name(name).is_ok() {
             super::record::record(self, name, &outcome, start.elapsed().as_secs_f64());
         }
-        let (report, blessed) = outcome?;
-        let blessed = if blessed {
+        let (report, verdict) = outcome?;
+        let blessed = if verdict == Verdict::Blessed {
             Some(self.bless_path(name)?)
         } else {
             None
         };
-        Ok(Outcome { report, blessed })
+        Ok(Outcome {
+            report,
+            blessed,
+            skipped: verdict == Verdict::Skipped,
+        })
     }
 
-    /// [`check`](Self::check) without the record; `Ok` says whether it blessed.
+    /// The rules of `name`: `given`, or its sidecar, or the checker's tolerance.
+    pub(crate) fn rules_of(&self, name: &str, given: Option<&Rules>) -> Result<Rules, GoldenError> {
+        let sidecar = self.reference_dir.join(format!("{name}.check.toml"));
+        if !sidecar.is_file() {
+            return Ok(given.cloned().unwrap_or_else(|| Rules::new(self.tolerance)));
+        }
+        if given.is_some() {
+            return Err(GoldenError::Rules(format!(
+                "`{name}` has rules in its scene file and in {}: keep one",
+                sidecar.display()
+            )));
+        }
+        #[cfg(feature = "scene-files")]
+        {
+            let text =
+                std::fs::read_to_string(&sidecar).map_err(|e| GoldenError::io(&sidecar, e))?;
+            Rules::from_toml_str_over(&text, &sidecar, self.tolerance)
+                .map_err(|e| GoldenError::Rules(e.to_string()))
+        }
+        #[cfg(not(feature = "scene-files"))]
+        Err(GoldenError::Rules(format!(
+            "{}: reading a rules sidecar needs shade's crate feature `scene-files`",
+            sidecar.display()
+        )))
+    }
+
+    /// [`check`](Self::check) without the record.
     fn check_unrecorded(
         &self,
         name: &str,
         image: &RgbaImage,
-    ) -> Result<(Report, bool), GoldenError> {
+        rules: Option<&Rules>,
+    ) -> Result<(Report, Verdict), GoldenError> {
         validate_name(name)?;
+        let rules = self.rules_of(name, rules)?;
+        if let Some(backend) = &self.backend {
+            if !rules.runs_on(backend) {
+                let report = compare_with(image, image, &rules);
+                return Ok((report, Verdict::Skipped));
+            }
+        }
         let reference_path = self.reference_path(name);
         let exists = reference_path.is_file();
         if self.bless.applies_to(name) || (!exists && self.bless.writes(name, false, true)) {
-            return self.bless_one(name, image).map(|r| (r, true));
+            return self
+                .bless_one(name, image, &rules)
+                .map(|r| (r, Verdict::Blessed));
         }
 
         let reference = match load_png(&reference_path) {
@@ -217,7 +288,10 @@ impl Checker {
             {
                 let actual = self.artefact(name, "actual.png");
                 write_atomic(&actual, &encode_png(image, CompressionType::Fast, &actual)?)?;
-                self.remove_artefacts(name, &["diff.png", "report.json", "reference.png"]);
+                self.remove_artefacts(
+                    name,
+                    &["diff.png", "report.json", "reference.png", "flip.png"],
+                );
                 let hint = format!(
                     "the rendered image was written to {} for inspection; if it is right, \
                      create the reference: {}",
@@ -233,16 +307,24 @@ impl Checker {
             Err(e) => return Err(e),
         };
 
-        let report = compare(&reference, image, &self.tolerance);
+        let report = compare_with(&reference, image, &rules);
         if report.passed {
             self.remove_artefacts(
                 name,
-                &["actual.png", "diff.png", "report.json", "reference.png"],
+                &[
+                    "actual.png",
+                    "diff.png",
+                    "report.json",
+                    "reference.png",
+                    "flip.png",
+                ],
             );
-            return Ok((report, false));
+            return Ok((report, Verdict::Compared));
         }
         if self.bless.writes(name, true, true) {
-            return self.bless_one(name, image).map(|r| (r, true));
+            return self
+                .bless_one(name, image, &rules)
+                .map(|r| (r, Verdict::Blessed));
         }
 
         let actual = self.artefact(name, "actual.png");
@@ -252,11 +334,17 @@ impl Checker {
         write_atomic(
             &diff,
             &encode_png(
-                &diff_image(&reference, image, &self.tolerance),
+                &diff_image_with(&reference, image, &rules),
                 CompressionType::Fast,
                 &diff,
             )?,
         )?;
+        #[cfg(feature = "flip")]
+        {
+            let flip = self.artefact(name, "flip.png");
+            let map = super::flip::flip_map(&reference, image);
+            write_atomic(&flip, &encode_png(&map, CompressionType::Fast, &flip)?)?;
+        }
         let file = ReportFile {
             name,
             adapter_info: self.adapter_info.clone(),
@@ -264,7 +352,7 @@ impl Checker {
             reference: reference_path.display().to_string(),
             actual: actual.display().to_string(),
             diff: diff.display().to_string(),
-            tolerance: &self.tolerance,
+            tolerance: &rules.tolerance,
             failures: report.failures(),
             report: &report,
         };
@@ -284,7 +372,12 @@ impl Checker {
 
     /// Writes `image` as `name`'s reference (where [`bless_path`](Self::bless_path) says), with
     /// its sidecar, naming it on stderr; the report compares with the old one.
-    fn bless_one(&self, name: &str, image: &RgbaImage) -> Result<Report, GoldenError> {
+    fn bless_one(
+        &self,
+        name: &str,
+        image: &RgbaImage,
+        rules: &Rules,
+    ) -> Result<Report, GoldenError> {
         if self.bless.ci {
             return Err(GoldenError::BlessInCi {
                 name: name.to_owned(),
@@ -303,7 +396,7 @@ impl Checker {
                 None
             }
         };
-        let report = compare(old.as_ref().unwrap_or(image), image, &self.tolerance);
+        let report = compare_with(old.as_ref().unwrap_or(image), image, rules);
         self.write_reference(&target, image, "bless")?;
         let what = match &old {
             None => "new reference",

@@ -69,6 +69,9 @@ pub enum GoldenError {
         /// What rendered the image offered in its place.
         ours: String,
     },
+    /// A case's rules are malformed (the message names the file, key and range), or given twice.
+    #[error("{0}")]
+    Rules(String),
     /// Several checks failed ([`Collector`](super::Collector)): each error, in order.
     #[error("{} golden checks failed:\n\n{}", .0.len(), several(.0))]
     Several(Vec<GoldenError>),

@@ -8,7 +8,7 @@
 use std::path::Path;
 use std::sync::Mutex;
 
-use super::checker::Checker;
+use super::checker::{Checker, Verdict};
 use super::error::GoldenError;
 use super::report::Report;
 use super::results::{to_url, Case, Figures, Images, Results, Status};
@@ -23,7 +23,7 @@ static RESULTS_LOCK: Mutex<()> = Mutex::new(());
 pub(crate) fn record(
     checker: &Checker,
     name: &str,
-    outcome: &Result<(Report, bool), GoldenError>,
+    outcome: &Result<(Report, Verdict), GoldenError>,
     seconds: f64,
 ) {
     if let Err(e) = write(checker, name, outcome, seconds) {
@@ -34,7 +34,7 @@ pub(crate) fn record(
 fn write(
     checker: &Checker,
     name: &str,
-    outcome: &Result<(Report, bool), GoldenError>,
+    outcome: &Result<(Report, Verdict), GoldenError>,
     seconds: f64,
 ) -> Result<(), GoldenError> {
     let out = checker.output_dir();
@@ -57,9 +57,16 @@ fn write(
         fix: None,
     };
     match outcome {
-        Ok((report, blessed)) => {
+        Ok((_, Verdict::Skipped)) => {
+            case.status = Status::Skipped;
+            case.message = format!(
+                "its rules name other backends than {}",
+                checker.backend_name().unwrap_or("this one")
+            );
+        }
+        Ok((report, verdict)) => {
             case.figures = Some(Figures::of(report));
-            if *blessed {
+            if *verdict == Verdict::Blessed {
                 case.status = Status::Blessed;
                 let target = checker.bless_path(name).unwrap_or(reference);
                 case.message = format!("wrote {}", target.display());
@@ -84,6 +91,10 @@ fn write(
             case.figures = Some(Figures::of(report));
             case.images.actual = Some(file(actual));
             case.images.diff = Some(file(diff));
+            let flip = format!("{name}.flip.png");
+            if out.join(&flip).is_file() {
+                case.images.flip = Some(flip);
+            }
             let copy = format!("{name}.reference.png");
             if std::fs::copy(&reference, out.join(&copy)).is_ok() {
                 case.images.reference = Some(copy);

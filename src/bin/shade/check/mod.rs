@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
-use shade::golden::{BlessPolicy, Checker, GoldenError, Tolerance};
+use shade::golden::{BlessPolicy, Checker, GoldenError, Rules, Tolerance};
 use shade::gpu::ImageRenderer;
 use shade::{Renderer, RendererOptions};
 
@@ -216,14 +216,19 @@ fn check(args: &CheckArgs) -> Result<Results> {
         ));
     }
     let scenes = scenes(args)?;
-    // Every scene is read before anything is rendered or written: a bad one stops the run.
-    for (_, path) in &scenes {
+    // Every scene, and its rules, is read before anything is rendered or written: a bad one
+    // stops the run.
+    let mut rules = HashMap::new();
+    for (name, path) in &scenes {
         render::load(
             Some(path),
             (None, None),
             args.root.as_deref(),
             Default::default(),
         )?;
+        if let Some(r) = scene_rules(path, tolerance)? {
+            rules.insert(name.clone(), r);
+        }
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -245,6 +250,11 @@ fn check(args: &CheckArgs) -> Result<Results> {
     let mut cases = Vec::with_capacity(scenes.len());
     for (name, path) in &scenes {
         let start = Instant::now();
+        let rules = rules.get(name);
+        if let Some(r) = rules.filter(|r| !r.runs_on(gpu.backend())) {
+            cases.push(skipped(name, path, r, gpu.backend()));
+            continue;
+        }
         let scene = render::load(
             Some(path),
             (None, None),
@@ -258,7 +268,7 @@ fn check(args: &CheckArgs) -> Result<Results> {
         let image = images
             .render(&gpu.device, &gpu.queue, &scene)
             .with_context(|| format!("{}: cannot render the scene", path.display()))?;
-        let mut case = compare(&checker, name, &image, ci)?;
+        let mut case = compare(&checker, name, &image, rules, ci)?;
         case.scene = path.display().to_string();
         case.seconds = start.elapsed().as_secs_f64();
         cases.push(case);
@@ -278,8 +288,43 @@ fn check(args: &CheckArgs) -> Result<Results> {
     })
 }
 
-/// Checks one image (blessing as the checker's policy says).
-fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, ci: bool) -> Result<Case> {
+/// The `[check]` table of a scene file (`None` for a model file, or a scene without one), over
+/// the run's tolerance.
+fn scene_rules(path: &Path, tolerance: Tolerance) -> Result<Option<Rules>> {
+    if render::is_model(path) {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Rules::from_scene_toml_over(&text, path, tolerance).map_err(|e| BadInput(e.to_string()).into())
+}
+
+/// A case not run on `backend`, as its rules say.
+fn skipped(name: &str, path: &Path, rules: &Rules, backend: &str) -> Case {
+    Case {
+        name: name.to_owned(),
+        scene: path.display().to_string(),
+        status: Status::Skipped,
+        message: format!(
+            "runs on {} only, not on {backend}",
+            rules.backends.as_deref().unwrap_or_default().join(", ")
+        ),
+        figures: None,
+        images: Images::default(),
+        seconds: 0.0,
+        reference: None,
+        fix: None,
+    }
+}
+
+/// Checks one image under its rules (blessing as the checker's policy says).
+fn compare(
+    checker: &Checker,
+    name: &str,
+    image: &image::RgbaImage,
+    rules: Option<&Rules>,
+    ci: bool,
+) -> Result<Case> {
     let out = checker.output_dir();
     let file = |suffix: &str| format!("{name}.{suffix}");
     let mut case = Case {
@@ -294,7 +339,7 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, ci: bool) ->
         fix: None,
     };
     let existed = checker.bless_path(name)?.is_file();
-    match checker.check_detailed(name, image) {
+    match checker.check_with(name, image, rules) {
         Ok(outcome) => {
             let report = outcome.report;
             case.figures = Some(Figures::of(&report));
@@ -332,7 +377,10 @@ fn compare(checker: &Checker, name: &str, image: &image::RgbaImage, ci: bool) ->
                 reference: Some(copy_reference(checker, name, out, "reference.png")?),
                 actual: Some(file("actual.png")),
                 diff: Some(file("diff.png")),
-                flip: None,
+                flip: out
+                    .join(file("flip.png"))
+                    .is_file()
+                    .then(|| file("flip.png")),
             };
             case.fix = Some(fix(name, out, ci, false));
         }
