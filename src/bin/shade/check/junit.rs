@@ -1,11 +1,12 @@
 //! `--junit FILE`: one JUnit `testcase` per scene, as CI systems read it.
 
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
-use shade::golden::results::{Results, Status};
+use shade::golden::results::{Case, Results, Status};
 
-/// The JUnit XML of `results`.
-pub fn junit(results: &Results, _out: &std::path::Path) -> String {
+/// The JUnit XML of `results`, whose artefacts are in `out`.
+pub fn junit(results: &Results, out: &Path) -> String {
     let failures = results
         .cases
         .iter()
@@ -19,7 +20,11 @@ pub fn junit(results: &Results, _out: &std::path::Path) -> String {
         results.cases.len()
     );
     let _ = writeln!(x, "<testsuites {head}>");
-    let _ = writeln!(x, "  <testsuite {head} skipped=\"0\">");
+    let _ = writeln!(
+        x,
+        "  <testsuite {head} skipped=\"{}\">",
+        results.count(Status::Skipped)
+    );
     let _ = writeln!(
         x,
         "    <properties><property name=\"adapter\" value=\"{}\"/></properties>",
@@ -33,30 +38,18 @@ pub fn junit(results: &Results, _out: &std::path::Path) -> String {
             escape(&case.scene),
             case.seconds
         );
-        let figures = case
-            .figures
-            .as_ref()
-            .map(|f| f.summary())
-            .unwrap_or_default();
-        let body = |kind: &str, tag: &str| {
-            format!(
-                ">\n      <{tag} type=\"{kind}\" message=\"{}\">{}</{tag}>\n    </testcase>\n",
-                escape(&format!("{}: {}", case.status.label(), case.message)),
-                escape(&format!("{}\n{figures}", case.message)).replace("&#10;", "\n")
-            )
-        };
         match case.status {
             Status::Pass => x.push_str("/>\n"),
             Status::Blessed => {
                 let _ = write!(
                     x,
                     ">\n      <system-out>{}</system-out>\n    </testcase>\n",
-                    escape(&case.message).replace("&#10;", "\n")
+                    text(&case.message)
                 );
             }
-            Status::Fail => x.push_str(&body("mismatch", "failure")),
-            Status::Missing => x.push_str(&body("missing-reference", "failure")),
-            Status::Error => x.push_str(&body("error", "error")),
+            Status::Fail => failed(&mut x, case, out, "mismatch", "failure"),
+            Status::Missing => failed(&mut x, case, out, "missing-reference", "failure"),
+            Status::Error => failed(&mut x, case, out, "error", "error"),
             _ => {
                 let _ = write!(
                     x,
@@ -68,6 +61,62 @@ pub fn junit(results: &Results, _out: &std::path::Path) -> String {
     }
     x.push_str("  </testsuite>\n</testsuites>\n");
     x
+}
+
+/// The body of a failing `case`: a `failure` or `error` of `kind` saying why, where its reference
+/// is and how to act on it, then its artefacts as `[[ATTACHMENT|path]]` lines in `system-out`
+/// (as Jenkins' JUnit attachments plugin and GitLab's test reports read them).
+fn failed(x: &mut String, case: &Case, out: &Path, kind: &str, tag: &str) {
+    let mut summary = format!("{}: {}", case.status.label(), case.message);
+    let mut body = case.message.clone();
+    if let Some(figures) = &case.figures {
+        let _ = write!(body, "\n{}", figures.summary());
+    }
+    if let Some(reference) = &case.reference {
+        let _ = write!(summary, "\nreference: {reference}");
+        let _ = write!(body, "\nreference: {reference}");
+    }
+    if let Some(fix) = &case.fix {
+        let _ = write!(summary, "\n{fix}");
+        let _ = write!(body, "\n{fix}");
+    }
+    let _ = write!(
+        x,
+        ">\n      <{tag} type=\"{kind}\" message=\"{}\">{}</{tag}>\n",
+        escape(&summary),
+        text(&body)
+    );
+    let images = &case.images;
+    let attachments: Vec<String> = [
+        &images.actual,
+        &images.diff,
+        &images.reference,
+        &images.flip,
+    ]
+    .into_iter()
+    .flatten()
+    .map(|image| format!("[[ATTACHMENT|{}]]", absolute(&out.join(image)).display()))
+    .collect();
+    if !attachments.is_empty() {
+        let _ = write!(
+            x,
+            "      <system-out>\n{}\n      </system-out>\n",
+            text(&attachments.join("\n"))
+        );
+    }
+    x.push_str("    </testcase>\n");
+}
+
+/// `path` absolute: canonical where it exists, else made absolute against the working folder.
+fn absolute(path: &Path) -> PathBuf {
+    path.canonicalize()
+        .or_else(|_| std::path::absolute(path))
+        .unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// `text` as XML text, its line breaks kept.
+fn text(text: &str) -> String {
+    escape(text).replace("&#10;", "\n")
 }
 
 /// `text` safe inside XML attributes and text.
