@@ -1,9 +1,12 @@
 //! `<out>/index.html`: one self-contained page (inline style and script, images by relative
 //! path, nothing fetched) that shows failures first, each with reference, actual and heat map
 //! side by side, a slider and a blink between reference and actual, a zoom on the worst pixel,
-//! and the figures and rules it broke; passing scenes are collapsed.
+//! and the figures and rules it broke, the reference it was compared with and how to act on it;
+//! passing scenes are collapsed. Failing and missing cases have a box each, ticked, and the page
+//! shows the `shade check --accept` command for the ticked ones, with a button to copy it.
 
 use std::fmt::Write as _;
+use std::path::Path;
 
 use super::junit::escape;
 use shade::golden::results::{Case, Results, Status};
@@ -37,6 +40,12 @@ img { image-rendering: pixelated; border: 1px solid #ccc; background: #000; max-
 table.figures td { padding: 0 1em 0 0; } .why li { color: #900; }
 .legend span { display: inline-block; width: 1em; height: 1em; vertical-align: middle;
                border: 1px solid #999; }
+.accept { background: #fff; border: 1px solid #ddd; border-left: 6px solid #06c; padding: .6em 1em;
+          border-radius: 4px; }
+.accept pre { background: #f3f3f3; padding: .5em; white-space: pre-wrap; word-break: break-all;
+              margin: .4em 0; }
+.pick { font-size: .8em; font-weight: normal; margin-left: 1em; }
+.fix { color: #333; background: #f3f3f3; padding: .3em .5em; }
 details.passed { background: #fff; border: 1px solid #ddd; border-left: 6px solid #2a2;
                  padding: .6em 1em; border-radius: 4px; }
 "#;
@@ -55,6 +64,48 @@ for (const b of document.querySelectorAll('input.blink')) {
     document.getElementById(b.dataset.for).classList.toggle('blink', b.checked);
   });
 }
+// The accept command follows the ticked boxes. `#untick=NAME` (repeatable) unticks cases on
+// load: a hook for tests that load the page in a headless browser.
+const command = document.getElementById('accept-command');
+if (command) {
+  const picks = [...document.querySelectorAll('input.accept-pick')];
+  const copy = document.getElementById('accept-copy');
+  const said = document.getElementById('accept-said');
+  const update = () => {
+    const words = picks.filter(p => p.checked).map(p => p.dataset.arg);
+    command.dataset.count = words.length;
+    command.textContent = words.length
+      ? command.dataset.base + ' ' + words.join(' ')
+      : '(tick the cases to accept)';
+    copy.disabled = words.length === 0;
+    said.textContent = '';
+  };
+  const unticked = new URLSearchParams(location.hash.slice(1)).getAll('untick');
+  for (const p of picks) {
+    if (unticked.includes(p.dataset.case)) p.checked = false;
+    p.addEventListener('change', update);
+  }
+  update();
+  // The clipboard may be refused (a file:// page, no permission): then the text is selected.
+  const select = () => {
+    let ok = false;
+    try {
+      const range = document.createRange();
+      range.selectNodeContents(command);
+      const selection = window.getSelection();
+      selection.removeAllRanges();
+      selection.addRange(range);
+      ok = document.execCommand('copy');
+    } catch (e) { ok = false; }
+    said.textContent = ok ? 'copied' : 'selected: press Ctrl+C to copy';
+  };
+  copy.addEventListener('click', () => {
+    try {
+      navigator.clipboard.writeText(command.textContent)
+        .then(() => { said.textContent = 'copied'; }, select);
+    } catch (e) { select(); }
+  });
+}
 window.addEventListener('load', () => {
   const images = [...document.querySelectorAll('img')];
   let decoded = 0;
@@ -68,8 +119,9 @@ window.addEventListener('load', () => {
 });
 "#;
 
-/// The report page of `results`.
-pub fn html(results: &Results) -> String {
+/// The report page of `results`, written into the folder `out` (as the user named it: the accept
+/// command names it so).
+pub fn html(results: &Results, out: &Path) -> String {
     let mut h = String::new();
     let title = format!("shade check: {}", results.summary());
     let t = &results.tolerance;
@@ -98,6 +150,7 @@ pub fn html(results: &Results) -> String {
         t.per_channel,
         u32::from(t.per_channel) + 1,
     );
+    accept_box(&mut h, results, out);
     let order = [
         Status::Fail,
         Status::Error,
@@ -123,13 +176,17 @@ pub fn html(results: &Results) -> String {
         for case in passed {
             let _ = writeln!(
                 h,
-                "<li class=\"case-passed\" data-name=\"{}\" data-status=\"pass\">{} <small>({}; {})</small></li>",
+                "<li class=\"case-passed\" data-name=\"{}\" data-status=\"pass\">{} <small>({}; {}{})</small></li>",
                 escape(&case.name),
                 escape(&case.name),
                 escape(&case.scene),
                 case.figures
                     .as_ref()
                     .map(|f| f.summary())
+                    .unwrap_or_default(),
+                case.reference
+                    .as_ref()
+                    .map(|r| format!("; reference <code>{}</code>", escape(r)))
                     .unwrap_or_default()
             );
         }
@@ -146,12 +203,23 @@ fn shown_case(h: &mut String, case: &Case) {
     let _ = writeln!(
         h,
         "<section class=\"case\" id=\"{}\" data-name=\"{name}\" data-status=\"{}\">\n\
-         <h2>{name} <span class=\"badge\">{}</span></h2>\n<p><code>{}</code></p>",
+         <h2>{name} <span class=\"badge\">{}</span>{}</h2>\n<p><code>{}</code></p>",
         escape(&id),
         status_word(case.status),
         case.status.label(),
+        pick(case),
         escape(&case.scene)
     );
+    if let Some(reference) = &case.reference {
+        let _ = writeln!(
+            h,
+            "<p class=\"reference\">Reference: <code>{}</code></p>",
+            escape(reference)
+        );
+    }
+    if let Some(fix) = &case.fix {
+        let _ = writeln!(h, "<p class=\"fix\">{}</p>", escape(fix));
+    }
     if !case.message.is_empty() {
         h.push_str("<ul class=\"why\">");
         for line in case.message.lines() {
@@ -211,6 +279,76 @@ fn shown_case(h: &mut String, case: &Case) {
         }
     }
     h.push_str("</section>\n");
+}
+
+/// Whether `case` may be accepted (its actual image made its reference), and ticked at first.
+fn acceptable(case: &Case) -> Option<bool> {
+    match case.status {
+        Status::Fail | Status::Missing => Some(true),
+        Status::Error if case.images.actual.is_some() => Some(false),
+        _ => None,
+    }
+}
+
+/// The box that puts `case` into the accept command, where it may be accepted.
+fn pick(case: &Case) -> String {
+    acceptable(case).map_or_else(String::new, |ticked| {
+        format!(
+            "<label class=\"pick\"><input type=\"checkbox\" class=\"accept-pick\" \
+             data-case=\"{}\" data-arg=\"{}\"{}> accept</label>",
+            escape(&case.name),
+            escape(&shell_word(&case.name)),
+            if ticked { " checked" } else { "" }
+        )
+    })
+}
+
+/// "Accept the ticked cases": the command, as the page opens (the script keeps it current).
+fn accept_box(h: &mut String, results: &Results, out: &Path) {
+    let cases: Vec<(&Case, bool)> = results
+        .cases
+        .iter()
+        .filter_map(|c| acceptable(c).map(|ticked| (c, ticked)))
+        .collect();
+    if cases.is_empty() {
+        return;
+    }
+    let folder = out.display().to_string();
+    let base = format!("shade check --accept {}", shell_word(&folder));
+    let ticked: Vec<String> = cases
+        .iter()
+        .filter(|(_, ticked)| *ticked)
+        .map(|(c, _)| shell_word(&c.name))
+        .collect();
+    let command = if ticked.is_empty() {
+        "(tick the cases to accept)".to_owned()
+    } else {
+        format!("{base} {}", ticked.join(" "))
+    };
+    let _ = writeln!(
+        h,
+        "<section class=\"accept\" id=\"accept\"><h2>Accept the ticked cases</h2>\n\
+         <p>If the actual images of the ticked cases below are right, this makes them their \
+         references (run it where the references live, with this folder, <code>{}</code>, as \
+         it is here or downloaded from CI):</p>\n\
+         <pre><code id=\"accept-command\" data-base=\"{}\" data-count=\"{}\">{}</code></pre>\n\
+         <p><button type=\"button\" id=\"accept-copy\">Copy</button> \
+         <span id=\"accept-said\" aria-live=\"polite\"></span></p></section>",
+        escape(&folder),
+        escape(&base),
+        ticked.len(),
+        escape(&command)
+    );
+}
+
+/// `word` as one word of a POSIX shell command line: as it is where that is safe, else quoted.
+fn shell_word(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "-_./=+:@%,".contains(c);
+    if !word.is_empty() && word.chars().all(plain) {
+        word.to_owned()
+    } else {
+        format!("'{}'", word.replace('\'', r"'\''"))
+    }
 }
 
 /// The region around the worst pixel, magnified, in the reference and the actual image.

@@ -86,7 +86,7 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     };
     results.write(&args.out)?;
     let index = args.out.join("index.html");
-    shade::output::write_atomically(&index, html::html(&results).as_bytes())
+    shade::output::write_atomically(&index, html::html(&results, &args.out).as_bytes())
         .with_context(|| format!("cannot write {}", index.display()))?;
     if let Some(path) = &args.junit {
         shade::output::write_atomically(path, junit::junit(&results, &args.out).as_bytes())
