@@ -362,11 +362,10 @@ impl Checker {
         Err(GoldenError::Mismatch {
             name: name.to_owned(),
             report: Box::new(report),
-            reference: reference_path,
+            reference: reference_path.into_boxed_path(),
             actual,
             diff,
             report_json,
-            fix: self.fix(name, false),
         })
     }
 

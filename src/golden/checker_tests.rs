@@ -150,20 +150,18 @@ fn mismatch_writes_three_artefacts_named_in_the_message() {
         actual,
         diff,
         report_json,
-        fix,
     } = err
     else {
         panic!("expected Mismatch, got {msg}");
     };
     assert_eq!(name, "cube");
     assert!(!report.passed);
-    assert_eq!(reference, tmp.0.join("refs").join("cube.png"));
+    assert_eq!(&*reference, tmp.0.join("refs").join("cube.png").as_path());
     assert!(msg.contains(&reference.display().to_string()), "{msg}");
     assert!(
-        fix.contains("SHADE_BLESS=cube") && fix.contains("shade check --accept"),
-        "{fix}"
+        msg.contains("SHADE_BLESS=cube") && msg.contains("shade check --accept"),
+        "{msg}"
     );
-    assert!(msg.contains(&fix), "{msg}");
     let out = tmp.0.join("out");
     assert_eq!(actual, out.join("cube.actual.png"));
     assert_eq!(diff, out.join("cube.diff.png"));

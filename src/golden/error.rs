@@ -37,22 +37,20 @@ pub enum GoldenError {
         name: String,
     },
     /// The image differs from its reference beyond the tolerance; artefacts were written.
-    #[error("{}", mismatch_message(.name, .report, .reference, .actual, .diff, .report_json, .fix))]
+    #[error("{}", mismatch_message(.name, .report, .reference, .actual, .diff, .report_json))]
     Mismatch {
         /// The check's name.
         name: String,
         /// The comparison's figures.
         report: Box<Report>,
-        /// The reference compared with.
-        reference: PathBuf,
+        /// The reference compared with (boxed, to keep the error small).
+        reference: Box<Path>,
         /// Where the actual image was written.
         actual: PathBuf,
         /// Where the heat map ([`diff_image`](super::diff_image)) was written.
         diff: PathBuf,
         /// Where the JSON report was written.
         report_json: PathBuf,
-        /// How to bless or accept the new image, where this ran.
-        fix: String,
     },
     /// An accept (or a bless) would overwrite a reference that another adapter rendered.
     #[error(
@@ -118,8 +116,10 @@ fn mismatch_message(
     actual: &Path,
     diff: &Path,
     report_json: &Path,
-    fix: &str,
 ) -> String {
+    // How to bless or accept the new image, where this runs (under CI: download and accept).
+    let run_dir = actual.parent().unwrap_or(Path::new("."));
+    let fix = super::defaults::fix_hint(name, run_dir, super::BlessPolicy::from_env().ci, false);
     let mut s = format!(
         "golden image `{name}` does not match its reference {}",
         reference.display()

@@ -83,7 +83,6 @@ fn write(
             report,
             actual,
             diff,
-            fix,
             ..
         }) => {
             case.status = Status::Fail;
@@ -99,7 +98,7 @@ fn write(
             if std::fs::copy(&reference, out.join(&copy)).is_ok() {
                 case.images.reference = Some(copy);
             }
-            case.fix = Some(fix.clone());
+            case.fix = Some(checker.fix(name, false));
         }
         Err(e) => {
             case.status = Status::Error;
