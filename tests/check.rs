@@ -4,6 +4,8 @@
 //! cover every scene once and merge into the unsharded report.
 
 mod common;
+#[path = "check/workflow.rs"]
+mod workflow;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

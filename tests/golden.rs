@@ -20,6 +20,7 @@ fn checker(suite: &str) -> Checker {
         .output(root().join("tests/output").join(suite))
         .tolerance(Tolerance::DEFAULT)
         .adapter_info(common::gpu().describe())
+        .backend(common::gpu().backend())
 }
 
 fn scene(path: &str) -> Scene {

@@ -135,7 +135,8 @@ pub fn html(results: &Results, out: &Path) -> String {
          <p class=\"legend\">Heat map: <span style=\"background:#333\"></span> equal · \
          <span style=\"background:#a0a0a0\"></span> light grey: within the tolerance (delta ≤ {}) · \
          <span style=\"background:linear-gradient(90deg,#a00000,#ffe600)\"></span> red to yellow: \
-         beyond it (delta {} to 255).</p>\n",
+         beyond it, from delta {} up to the case's worst delta (each heat map's legend gives its \
+         range; a case's own rules may set other limits and mask regions, which have a colour of their own).</p>\n",
         escape(&title),
         results.cases.len(),
         escape(&results.summary()),
@@ -156,6 +157,7 @@ pub fn html(results: &Results, out: &Path) -> String {
         Status::Error,
         Status::Missing,
         Status::Blessed,
+        Status::Skipped,
     ];
     for status in order {
         for case in results.cases.iter().filter(|c| c.status == status) {
