@@ -451,3 +451,38 @@ fn a_collector_reports_every_failure_at_once() {
     });
     assert!(dropped.is_err(), "dropping unfinished failures panics");
 }
+
+#[test]
+fn under_ci_a_failure_says_to_download_and_accept_not_to_bless() {
+    let (_tmp, checker) = setup("ci-hint");
+    let ci = checker.clone().bless(BlessPolicy::NEVER.in_ci(true));
+    let err = ci.check("fresh", &pattern(4, 4)).unwrap_err().to_string();
+    assert!(err.contains("download this run's folder"), "{err}");
+    assert!(
+        err.contains("shade check --accept <downloaded folder> fresh"),
+        "{err}"
+    );
+    assert!(!err.contains("SHADE_BLESS=fresh"), "{err}");
+    let local = checker
+        .check("fresh", &pattern(4, 4))
+        .unwrap_err()
+        .to_string();
+    assert!(local.contains("SHADE_BLESS=fresh"), "{local}");
+}
+
+#[cfg(feature = "flip")]
+#[test]
+fn with_flip_a_mismatch_leaves_the_flip_error_map_beside_the_heat_map() {
+    let (tmp, checker) = setup("flip-map");
+    let img = pattern(16, 16);
+    bless(&checker, "f", &img);
+    let mut changed = img.clone();
+    changed.put_pixel(4, 4, Rgba([255, 255, 255, 255]));
+    checker.check("f", &changed).unwrap_err();
+    let map = load_png(&tmp.0.join("out/f.flip.png")).unwrap();
+    assert_eq!(map.dimensions(), (16, 16));
+    let results = Results::read(&tmp.0.join("out")).unwrap();
+    assert_eq!(results.cases[0].images.flip.as_deref(), Some("f.flip.png"));
+    assert!(checker.check("f", &img).is_ok());
+    assert!(!tmp.0.join("out/f.flip.png").exists(), "removed on a pass");
+}
