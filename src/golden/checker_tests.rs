@@ -17,9 +17,13 @@ fn files_in(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = match std::fs::read_dir(dir) {
         Ok(rd) => rd
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            // The check's record (record.rs) and the references' sidecars are tested apart.
+            // The check's record (record.rs), the references' sidecars and the FLIP map (feature
+            // `flip`) are tested apart.
             .filter(|n| {
-                !n.ends_with(".case.json") && n != "results.json" && !n.ends_with(".png.json")
+                !n.ends_with(".case.json")
+                    && n != "results.json"
+                    && !n.ends_with(".png.json")
+                    && !n.ends_with(".flip.png")
             })
             .collect(),
         Err(_) => Vec::new(),
