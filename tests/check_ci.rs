@@ -326,7 +326,9 @@ fn the_step_summary_is_appended_with_a_table_of_failures() {
         let c = case(&results, name);
         for said in [&c["reference"], &c["fix"]] {
             if let Some(said) = said.as_str() {
-                assert!(ours.contains(said), "{said} not in\n{ours}");
+                // As a table cell writes it.
+                let cell = said.replace('<', "&lt;").replace('>', "&gt;");
+                assert!(ours.contains(&cell), "{cell} not in\n{ours}");
             }
         }
     }
@@ -411,7 +413,11 @@ fn junit_failures_attach_their_artefacts() {
             let c = case(&results, name);
             for said in [&c["reference"], &c["fix"]] {
                 if let Some(said) = said.as_str() {
-                    let escaped = said.replace('&', "&amp;").replace('<', "&lt;");
+                    let escaped = said
+                        .replace('&', "&amp;")
+                        .replace('<', "&lt;")
+                        .replace('>', "&gt;")
+                        .replace('\'', "&apos;");
                     assert!(element.contains(&escaped), "{said} not in\n{element}");
                 }
             }

@@ -11,6 +11,7 @@ use super::compare::compare_with;
 use super::defaults::default_output_dir;
 use super::error::GoldenError;
 use super::heatmap::diff_image_with;
+use super::record::{record, Context, Verdict};
 use super::references::{Provenance, References};
 use super::report::Report;
 use super::rules::Rules;
@@ -60,14 +61,6 @@ pub struct Outcome {
     pub skipped: bool,
 }
 
-/// What a check did, for its record.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Verdict {
-    Compared,
-    Blessed,
-    Skipped,
-}
-
 /// What `<name>.report.json` holds.
 #[derive(Serialize)]
 struct ReportFile<'a> {
@@ -99,12 +92,14 @@ impl Checker {
     }
 
     /// Writes artefacts to `output_dir` instead.
+    #[must_use]
     pub fn output(mut self, output_dir: impl Into<PathBuf>) -> Checker {
         self.output_dir = output_dir.into();
         self
     }
 
     /// Judges against `tolerance` instead.
+    #[must_use]
     pub fn tolerance(mut self, tolerance: Tolerance) -> Checker {
         self.tolerance = tolerance;
         self
@@ -113,6 +108,7 @@ impl Checker {
     /// Records `info` (e.g. the GPU adapter's name and driver: `HeadlessGpu::describe`) in
     /// every JSON report and reference sidecar. Without it, reports hold
     /// `"adapter_info": null`: the checker knows nothing of devices.
+    #[must_use]
     pub fn adapter_info(mut self, info: impl Into<String>) -> Checker {
         self.adapter_info = Some(info.into());
         self
@@ -121,12 +117,14 @@ impl Checker {
     /// Names the wgpu backend the images come from, in lower case (`HeadlessGpu::backend`:
     /// `vulkan`, `gl`, …): references `<name>@<backend>.png` are then preferred, and blessing
     /// over a base reference from another backend writes that variant.
+    #[must_use]
     pub fn backend(mut self, backend: impl Into<String>) -> Checker {
         self.backend = Some(backend.into());
         self
     }
 
     /// Uses `policy` instead of the one read from the environment.
+    #[must_use]
     pub fn bless(mut self, policy: BlessPolicy) -> Checker {
         self.bless = policy;
         self
@@ -134,6 +132,7 @@ impl Checker {
 
     /// Whether each check is recorded in `<output_dir>/<name>.case.json` and the folder's
     /// `results.json` (on by default; `shade check` keeps its own).
+    #[must_use]
     pub fn record(mut self, record: bool) -> Checker {
         self.record = record;
         self
@@ -217,7 +216,20 @@ impl Checker {
         let start = std::time::Instant::now();
         let outcome = self.check_unrecorded(name, image, rules);
         if self.record && validate_name(name).is_ok() {
-            super::record::record(self, name, &outcome, start.elapsed().as_secs_f64());
+            let reference = match &outcome {
+                Ok((_, Verdict::Blessed)) => self.bless_path(name).ok(),
+                _ => None,
+            };
+            let context = Context {
+                out: &self.output_dir,
+                refs: &self.reference_dir,
+                adapter: self.adapter_info.as_deref(),
+                backend: self.backend.as_deref(),
+                tolerance: self.tolerance,
+                reference: reference.unwrap_or_else(|| self.reference_path(name)),
+                fix: self.fix(name, false),
+            };
+            record(&context, name, &outcome, start.elapsed().as_secs_f64());
         }
         let (report, verdict) = outcome?;
         let blessed = if verdict == Verdict::Blessed {
@@ -232,8 +244,25 @@ impl Checker {
         })
     }
 
-    /// The rules of `name`: `given`, or its sidecar, or the checker's tolerance.
-    pub(crate) fn rules_of(&self, name: &str, given: Option<&Rules>) -> Result<Rules, GoldenError> {
+    /// The rules `name` is checked under: `given` (a scene file's `[check]`), or its sidecar
+    /// `<reference_dir>/<name>.check.toml`, or the checker's tolerance.
+    ///
+    /// # Errors
+    ///
+    /// [`GoldenError::Rules`] for a bad sidecar, one beside `given`, or rules that name backends
+    /// when the checker was not told its own ([`backend`](Self::backend)).
+    pub fn rules_for(&self, name: &str, given: Option<&Rules>) -> Result<Rules, GoldenError> {
+        let rules = self.rules_of(name, given)?;
+        if rules.backends.is_some() && self.backend.is_none() {
+            return Err(GoldenError::Rules(format!(
+                "`{name}`'s rules name the backends it runs on, but the checker does not know its \
+                 own: tell it with `.backend(gpu.backend())`"
+            )));
+        }
+        Ok(rules)
+    }
+
+    fn rules_of(&self, name: &str, given: Option<&Rules>) -> Result<Rules, GoldenError> {
         let sidecar = self.reference_dir.join(format!("{name}.check.toml"));
         if !sidecar.is_file() {
             return Ok(given.cloned().unwrap_or_else(|| Rules::new(self.tolerance)));
@@ -266,7 +295,7 @@ impl Checker {
         rules: Option<&Rules>,
     ) -> Result<(Report, Verdict), GoldenError> {
         validate_name(name)?;
-        let rules = self.rules_of(name, rules)?;
+        let rules = self.rules_for(name, rules)?;
         if let Some(backend) = &self.backend {
             if !rules.runs_on(backend) {
                 let report = compare_with(image, image, &rules);
@@ -378,6 +407,9 @@ impl Checker {
         rules: &Rules,
     ) -> Result<Report, GoldenError> {
         if self.bless.ci {
+            // Refused, but the image is kept for `shade check --accept` on a machine that may.
+            let actual = self.artefact(name, "actual.png");
+            write_atomic(&actual, &encode_png(image, CompressionType::Fast, &actual)?)?;
             return Err(GoldenError::BlessInCi {
                 name: name.to_owned(),
             });
@@ -439,14 +471,20 @@ impl Checker {
         validate_name(name)?;
         let target = self.bless_path(name)?;
         if target.is_file() && !force {
-            let theirs = Provenance::read(&target)?.and_then(|p| p.adapter);
             let ours = self.adapter_info.as_deref();
-            if theirs.as_deref() != ours || ours.is_none() {
-                return Err(GoldenError::OtherAdapter {
-                    reference: target,
-                    theirs: theirs.unwrap_or_else(|| "an unknown adapter (no sidecar)".to_owned()),
-                    ours: ours.unwrap_or("an unknown adapter").to_owned(),
-                });
+            let refused = |theirs: String| GoldenError::OtherAdapter {
+                reference: target.clone(),
+                theirs,
+                ours: ours.unwrap_or("an unknown adapter").to_owned(),
+            };
+            match Provenance::read(&target)? {
+                None => return Err(refused("an unknown adapter (no sidecar)".to_owned())),
+                Some(p) if p.adapter.as_deref() != ours => {
+                    return Err(refused(
+                        p.adapter.unwrap_or_else(|| "an unknown adapter".to_owned()),
+                    ))
+                }
+                Some(_) => {}
             }
         }
         Ok(target)
@@ -467,18 +505,6 @@ impl Checker {
     /// actual image of this run (locally, or from CI's uploaded output folder).
     pub(crate) fn fix(&self, name: &str, missing: bool) -> String {
         super::defaults::fix_hint(name, &self.output_dir, self.bless.ci, missing)
-    }
-
-    pub(crate) fn adapter(&self) -> Option<&str> {
-        self.adapter_info.as_deref()
-    }
-
-    pub(crate) fn backend_name(&self) -> Option<&str> {
-        self.backend.as_deref()
-    }
-
-    pub(crate) fn tolerance_ref(&self) -> &Tolerance {
-        &self.tolerance
     }
 
     fn remove_artefacts(&self, name: &str, suffixes: &[&str]) {

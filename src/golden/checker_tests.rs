@@ -490,3 +490,51 @@ fn with_flip_a_mismatch_leaves_the_flip_error_map_beside_the_heat_map() {
     assert!(checker.check("f", &img).is_ok());
     assert!(!tmp.0.join("out/f.flip.png").exists(), "removed on a pass");
 }
+
+#[test]
+fn checks_on_many_threads_all_land_in_results_json() {
+    let (tmp, checker) = setup("threads");
+    std::thread::scope(|s| {
+        for t in 0..8 {
+            let checker = checker.clone();
+            s.spawn(move || {
+                for i in 0..6 {
+                    let _ = checker.check(&format!("t{t}-{i}"), &pattern(4, 4));
+                }
+            });
+        }
+    });
+    let results = Results::read(&tmp.0.join("out")).unwrap();
+    assert_eq!(results.cases.len(), 48);
+    assert!(results.cases.iter().all(|c| c.status == Status::Missing));
+}
+
+#[cfg(feature = "scene-files")]
+#[test]
+fn a_rules_sidecar_sets_the_tolerance_and_the_backends_of_its_case() {
+    let (tmp, checker) = setup("sidecar");
+    let img = pattern(8, 8);
+    bless(&checker, "c", &img);
+    let mut changed = img.clone();
+    changed.put_pixel(0, 0, Rgba([255, 0, 0, 255]));
+    assert!(checker.check("c", &changed).is_err());
+    let sidecar = tmp.0.join("refs/c.check.toml");
+    std::fs::write(&sidecar, "[[mask]]\nrect = [0, 0, 1, 1]\n").unwrap();
+    assert!(checker.check("c", &changed).unwrap().passed, "masked");
+    std::fs::write(&sidecar, "backends = [\"gl\"]\n").unwrap();
+    let err = checker.check("c", &changed).unwrap_err().to_string();
+    assert!(err.contains(".backend(gpu.backend())"), "{err}");
+    let skipped = checker
+        .clone()
+        .backend("vulkan")
+        .check_detailed("c", &changed)
+        .unwrap();
+    assert!(skipped.skipped);
+    assert!(checker.clone().backend("gl").check("c", &changed).is_err());
+    std::fs::write(&sidecar, "per_channel = 300\n").unwrap();
+    let err = checker.check("c", &img).unwrap_err().to_string();
+    assert!(
+        err.contains("c.check.toml") && err.contains("per_channel"),
+        "{err}"
+    );
+}

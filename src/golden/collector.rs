@@ -5,6 +5,7 @@ use image::RgbaImage;
 use super::checker::Checker;
 use super::error::GoldenError;
 use super::report::Report;
+use super::rules::Rules;
 
 /// A [`Checker`] that keeps going: each [`check`](Self::check) records its failure instead of
 /// returning it, and [`finish`](Self::finish) fails once with all of them
@@ -53,7 +54,21 @@ impl Collector {
     /// Checks `image` as [`Checker::check`] does; the report on a pass, `None` on a failure
     /// (kept for [`finish`](Self::finish)).
     pub fn check(&mut self, name: &str, image: &RgbaImage) -> Option<Report> {
-        match self.checker.check(name, image) {
+        self.check_with(name, image, None)
+    }
+
+    /// [`check`](Self::check) under `rules`, as [`Checker::check_with`].
+    pub fn check_with(
+        &mut self,
+        name: &str,
+        image: &RgbaImage,
+        rules: Option<&Rules>,
+    ) -> Option<Report> {
+        match self
+            .checker
+            .check_with(name, image, rules)
+            .map(|o| o.report)
+        {
             Ok(report) => {
                 self.reports.push(report.clone());
                 Some(report)

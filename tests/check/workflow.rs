@@ -6,13 +6,14 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use super::{os, results, small_scene, statuses, text};
+use super::{results, small_scene, statuses, text};
 use crate::common::{shade, temp_dir};
 
-/// `shade check ARGS` on `backend` (`vulkan` or `gl`), under CI or not.
-fn on<S: AsRef<std::ffi::OsStr>>(backend: &str, args: &[S], ci: bool) -> Output {
+/// `shade check ARGS` in `dir` on `backend` (`vulkan` or `gl`), under CI or not.
+fn on_in<S: AsRef<std::ffi::OsStr>>(dir: &Path, backend: &str, args: &[S], ci: bool) -> Output {
     let mut command = shade();
     command
+        .current_dir(dir)
         .arg("check")
         .args(args)
         .env("WGPU_BACKEND", backend)
@@ -62,16 +63,12 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     let point = small_scene(&scenes, "light-point", "point", 0.0);
     let spot = small_scene(&scenes, "light-spot", "spot", 0.0);
     let refs = dir.join("refs");
+    // Run from the project's folder with relative paths, as a user and a CI job do.
+    let on = |backend: &str, args: &[std::ffi::OsString], ci: bool| on_in(&dir, backend, args, ci);
     let run = |out: &str| -> Vec<std::ffi::OsString> {
-        [
-            os(&scenes),
-            os("--refs"),
-            os(&refs),
-            os("--out"),
-            os(&dir.join(out)),
-        ]
-        .map(std::ffi::OsStr::to_owned)
-        .to_vec()
+        ["scenes", "--refs", "refs", "--out", out]
+            .map(std::ffi::OsString::from)
+            .to_vec()
     };
     let plus = |mut args: Vec<std::ffi::OsString>, extra: &str| {
         args.push(extra.into());
@@ -106,17 +103,24 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     assert_eq!(results(&ci_run)["backend"], "gl");
     assert!(ci_run.join("highlight.actual.png").is_file());
 
-    // The user downloads the folder, reviews it in a terminal and first rejects the change:
-    // nothing is written.
+    // The user downloads the folder (whose results name the CI machine's own absolute folder
+    // of references), reviews it in a terminal and first rejects the change: nothing is written.
     let downloaded = dir.join("downloaded");
     copy_dir(&ci_run, &downloaded);
+    let recorded = std::fs::read_to_string(downloaded.join("results.json")).unwrap();
+    let elsewhere = recorded.replace(
+        &format!(
+            "\"refs\": {}",
+            serde_json::Value::from(refs.canonicalize().unwrap().to_str().unwrap())
+        ),
+        "\"refs\": \"/home/runner/work/project/refs\"",
+    );
+    assert_ne!(recorded, elsewhere);
+    std::fs::write(downloaded.join("results.json"), elsewhere).unwrap();
     let review = |answer: &str| {
-        let line = format!(
-            "{} check --review {}",
-            env!("CARGO_BIN_EXE_shade"),
-            downloaded.display()
-        );
+        let line = format!("{} check --review downloaded", env!("CARGO_BIN_EXE_shade"));
         let mut child = Command::new("script")
+            .current_dir(&dir)
             .args(["-qec", &line, "/dev/null"])
             .env_remove("CI")
             .stdin(std::process::Stdio::piped())
@@ -140,17 +144,19 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     assert!(!refs.join("highlight@gl.png").exists());
 
     // 3. Accept the downloaded run: GL gets its own variant, Vulkan's reference stays.
-    let out = on("vulkan", &[os("--accept"), os(&downloaded)], false);
+    let out = on("vulkan", &["--accept".into(), "downloaded".into()], false);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
-    let written = refs.join("highlight@gl.png");
     assert!(
-        text(&out).contains(&format!(
-            "accepted `highlight`: wrote {}",
-            written.display()
-        )),
+        text(&out).contains("accepted `highlight`: wrote refs/highlight@gl.png"),
         "{}",
         text(&out)
     );
+    // Run from elsewhere, the relative folder is not there and the absolute one is CI's: it
+    // says so instead of writing anywhere.
+    let lost = on_in(&scenes, "vulkan", &["--accept", "../downloaded"], false);
+    assert_eq!(lost.status.code(), Some(2), "{}", text(&lost));
+    assert!(text(&lost).contains("--refs"), "{}", text(&lost));
+    assert!(!Path::new("/home/runner/work/project/refs").exists());
     assert_eq!(
         std::fs::read(refs.join("highlight.png")).unwrap(),
         vulkan_highlight
@@ -253,7 +259,7 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     let out = on("vulkan", &orphans, false);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     for file in ["spot.png", "spot.png.json"] {
-        let named = format!("unreferenced: {}", refs.join(file).display());
+        let named = format!("unreferenced: refs/{file}");
         assert!(text(&out).contains(&named), "{}", text(&out));
     }
     assert!(
@@ -269,4 +275,16 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     assert!(!refs.join("spot.png").exists() && !refs.join("spot.png.json").exists());
     assert!(refs.join("highlight@gl.png").exists());
     assert_eq!(on("vulkan", &fail, false).status.code(), Some(0));
+
+    // A rules sidecar beside a reference (in place of the scene's `[check]`): `point` runs on GL
+    // only, so Vulkan skips it.
+    let kept = std::fs::read_to_string(&point).unwrap();
+    std::fs::write(&point, kept.split("\n[check]").next().unwrap()).unwrap();
+    std::fs::write(refs.join("point.check.toml"), "backends = [\"gl\"]\n").unwrap();
+    let out = on("vulkan", &run("skipped"), false);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert_eq!(
+        statuses(&dir.join("skipped"))[1],
+        ("point".into(), "skipped".into())
+    );
 }

@@ -25,18 +25,22 @@ fn open(args: &CheckArgs, run_dir: &Path) -> Result<Run> {
              output folder of `cargo test` goldens"
         ))
     })?;
-    let refs = match (&args.refs, &results.refs) {
-        (Some(refs), _) => refs.clone(),
-        (None, Some(refs)) => PathBuf::from(refs),
-        (None, None) => bail!(BadInput(format!(
-            "{}: the run does not say where its references are; name them with --refs",
-            run_dir.display()
-        ))),
+    // "unknown": the run's checker was told no adapter (a sidecar then records none).
+    let adapter = (results.adapter != "unknown").then(|| results.adapter.clone());
+    let refs = match &args.refs {
+        Some(refs) => refs.clone(),
+        None => references_of(&results, run_dir)?,
     };
-    let mut checker = Checker::new(refs)
-        .adapter_info(results.adapter.clone())
-        .bless(BlessPolicy::NEVER)
-        .record(false);
+    if !refs.is_dir() {
+        bail!(BadInput(format!(
+            "{}: no such folder of references here; name yours with --refs",
+            refs.display()
+        )));
+    }
+    let mut checker = Checker::new(refs).bless(BlessPolicy::NEVER).record(false);
+    if let Some(adapter) = adapter {
+        checker = checker.adapter_info(adapter);
+    }
     if let Some(backend) = &results.backend {
         checker = checker.backend(backend.clone());
     }
@@ -45,6 +49,51 @@ fn open(args: &CheckArgs, run_dir: &Path) -> Result<Run> {
         results,
         checker,
     })
+}
+
+/// The folder of references of a run, as seen from here: the folder of its cases' references as
+/// the run named them (relative to where it ran, which for a CI checkout is where you are now),
+/// else the absolute one it recorded, if either exists on this machine.
+fn references_of(results: &Results, run_dir: &Path) -> Result<PathBuf> {
+    let mut tried = Vec::new();
+    let named: Vec<PathBuf> = results
+        .cases
+        .iter()
+        .filter_map(|c| c.reference.as_deref())
+        .filter_map(|r| Path::new(r).parent().map(Path::to_path_buf))
+        .collect();
+    let first = named.first().cloned();
+    if let Some(dir) = &first {
+        if named.iter().any(|d| d != dir) {
+            bail!(BadInput(format!(
+                "the run in {} compared with references in several folders; accept each with --refs",
+                run_dir.display()
+            )));
+        }
+    }
+    for dir in first
+        .into_iter()
+        .chain(results.refs.as_deref().map(PathBuf::from))
+    {
+        let dir = if dir.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            dir
+        };
+        if dir.is_dir() {
+            return Ok(dir);
+        }
+        tried.push(dir.display().to_string());
+    }
+    bail!(BadInput(format!(
+        "the references of the run in {} are not here (looked in {}); name them with --refs",
+        run_dir.display(),
+        if tried.is_empty() {
+            "nothing".to_owned()
+        } else {
+            tried.join(" and ")
+        }
+    )))
 }
 
 impl Run {

@@ -70,7 +70,7 @@ pub struct CheckArgs {
     review: Option<PathBuf>,
     /// References in --refs whose scene is not in this run: `report` names them, `fail` also
     /// fails the run, `delete` removes them (naming each). Not with --shard.
-    #[arg(long, value_enum, value_name = "WHAT", conflicts_with = "shard")]
+    #[arg(long, value_enum, value_name = "WHAT", conflicts_with_all = ["shard", "merge", "accept", "review"])]
     unreferenced: Option<unreferenced::Unreferenced>,
     /// Also write JUnit XML (one testcase per scene) to FILE.
     #[arg(long, value_name = "FILE")]
@@ -133,6 +133,15 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
             case.status.label(),
             case.message.lines().next().unwrap_or("")
         );
+        if let Some(reference) = &case.reference {
+            eprintln!("  reference: {reference}");
+        }
+        if let Some(actual) = &case.images.actual {
+            eprintln!("  actual:    {}", args.out.join(actual).display());
+        }
+        if let Some(fix) = &case.fix {
+            eprintln!("  {fix}");
+        }
     }
     println!("{}; report: {}", results.summary(), index.display());
     github::report(&results, &args.out)?;
@@ -215,6 +224,15 @@ fn check(args: &CheckArgs) -> Result<Results> {
                 .to_owned()
         ));
     }
+    if args.unreferenced == Some(unreferenced::Unreferenced::Delete)
+        && args.scenes.iter().any(|p| !p.is_dir())
+    {
+        bail!(BadInput(
+            "--unreferenced=delete needs whole folders of scenes: with a scene file named, every \
+             other scene's reference would count as unreferenced"
+                .to_owned()
+        ));
+    }
     let scenes = scenes(args)?;
     // Every scene, and its rules, is read before anything is rendered or written: a bad one
     // stops the run.
@@ -246,6 +264,12 @@ fn check(args: &CheckArgs) -> Result<Results> {
         .backend(gpu.backend())
         .bless(bless.in_ci(ci && !args.force))
         .record(false);
+    // The references' own rules (`NAME.check.toml`) too, before anything is rendered.
+    for (name, _) in &scenes {
+        checker
+            .rules_for(name, rules.get(name))
+            .map_err(|e| BadInput(e.to_string()))?;
+    }
     let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
     let mut cases = Vec::with_capacity(scenes.len());
     for (name, path) in &scenes {
@@ -268,7 +292,11 @@ fn check(args: &CheckArgs) -> Result<Results> {
         let image = images
             .render(&gpu.device, &gpu.queue, &scene)
             .with_context(|| format!("{}: cannot render the scene", path.display()))?;
-        let mut case = compare(&checker, name, &image, rules, ci)?;
+        let run = Run {
+            ci,
+            backend: gpu.backend(),
+        };
+        let mut case = compare(&checker, name, &image, rules, run)?;
         case.scene = path.display().to_string();
         case.seconds = start.elapsed().as_secs_f64();
         cases.push(case);
@@ -317,14 +345,22 @@ fn skipped(name: &str, path: &Path, rules: &Rules, backend: &str) -> Case {
     }
 }
 
+/// Where a run happens.
+#[derive(Clone, Copy)]
+struct Run {
+    ci: bool,
+    backend: &'static str,
+}
+
 /// Checks one image under its rules (blessing as the checker's policy says).
 fn compare(
     checker: &Checker,
     name: &str,
     image: &image::RgbaImage,
     rules: Option<&Rules>,
-    ci: bool,
+    run: Run,
 ) -> Result<Case> {
+    let ci = run.ci;
     let out = checker.output_dir();
     let file = |suffix: &str| format!("{name}.{suffix}");
     let mut case = Case {
@@ -338,8 +374,12 @@ fn compare(
         reference: Some(checker.reference_path(name).display().to_string()),
         fix: None,
     };
-    let existed = checker.bless_path(name)?.is_file();
+    let existed = checker.bless_path(name).is_ok_and(|p| p.is_file());
     match checker.check_with(name, image, rules) {
+        Ok(outcome) if outcome.skipped => {
+            case.status = Status::Skipped;
+            case.message = format!("its rules name other backends than {}", run.backend);
+        }
         Ok(outcome) => {
             let report = outcome.report;
             case.figures = Some(Figures::of(&report));
