@@ -55,6 +55,7 @@
 //! # Ok::<(), GoldenError>(())
 //! ```
 
+mod accept;
 mod bless;
 mod checker;
 mod collector;
