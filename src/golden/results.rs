@@ -52,7 +52,7 @@ impl Status {
     }
 }
 
-/// The comparison's figures (from [`shade::golden::Report`]).
+/// The comparison's figures (from [`Report`](super::Report)).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Figures {
     /// Compared width and height.
