@@ -7,42 +7,10 @@ mod common;
 #[path = "check/workflow.rs"]
 mod workflow;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
-use common::{shade, temp_dir};
-
-/// A small copy (80×60) of the shipped scene `name`, written as `dir/<as_name>.toml`, with its
-/// first light's position moved by `nudge` along x.
-fn small_scene(dir: &Path, name: &str, as_name: &str, nudge: f64) -> PathBuf {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{name}.toml")),
-    )
-    .unwrap();
-    let mut moved = false;
-    let lines: Vec<String> = text
-        .lines()
-        .map(|l| {
-            if l.starts_with("width =") {
-                "width = 80".to_owned()
-            } else if l.starts_with("height =") {
-                "height = 60".to_owned()
-            } else if let (false, Some(rest)) = (moved, l.strip_prefix("position = [")) {
-                moved = true;
-                let (x, rest) = rest.split_once(',').unwrap();
-                let x: f64 = x.trim().parse().unwrap();
-                format!("position = [{}, {rest}", x + nudge)
-            } else {
-                l.to_owned()
-            }
-        })
-        .collect();
-    assert!(moved, "{name} has no positioned light");
-    std::fs::create_dir_all(dir).unwrap();
-    let path = dir.join(format!("{as_name}.toml"));
-    std::fs::write(&path, lines.join("\n")).unwrap();
-    path
-}
+use common::{shade, small_scene, temp_dir};
 
 fn check(args: &[&std::ffi::OsStr], ci: bool) -> Output {
     let mut command = shade();

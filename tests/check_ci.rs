@@ -75,32 +75,8 @@ fn check(dir: &Path, args: &[&str]) -> Command {
     command
 }
 
-/// A small copy (80×60) of the shipped scene `name` as `dir/<name>.toml`, its first light moved
-/// by `nudge` along x (as tests/check.rs makes them).
 fn small_scene(dir: &Path, name: &str, nudge: f64) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{name}.toml"));
-    let mut moved = false;
-    let lines: Vec<String> = std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            if l.starts_with("width =") {
-                "width = 80".to_owned()
-            } else if l.starts_with("height =") {
-                "height = 60".to_owned()
-            } else if let (false, Some(rest)) = (moved, l.strip_prefix("position = [")) {
-                moved = true;
-                let (x, rest) = rest.split_once(',').unwrap();
-                let x: f64 = x.trim().parse().unwrap();
-                format!("position = [{}, {rest}", x + nudge)
-            } else {
-                l.to_owned()
-            }
-        })
-        .collect();
-    assert!(moved, "{name} has no positioned light");
-    std::fs::create_dir_all(dir).unwrap();
-    std::fs::write(dir.join(format!("{name}.toml")), lines.join("\n")).unwrap();
+    common::small_scene(dir, name, name, nudge);
 }
 
 fn text(out: &Output) -> String {

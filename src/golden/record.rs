@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::GoldenError;
 use super::report::Report;
-use super::results::{to_url, Case, Figures, Images, Results, Status};
+use super::results::{to_url, Case, Figures, Results, Status};
 use super::tolerance::Tolerance;
 
 /// The suffix of a case's record in the output folder.
@@ -101,15 +101,9 @@ fn write(
         out.join(&f).is_file().then_some(f)
     };
     let mut case = Case {
-        name: name.to_owned(),
-        scene: String::new(),
-        status: Status::Pass,
-        message: String::new(),
-        figures: None,
-        images: Images::default(),
         seconds,
         reference: Some(context.reference.display().to_string()),
-        fix: None,
+        ..Case::new(name)
     };
     match outcome {
         Ok((_, Verdict::Skipped)) => {

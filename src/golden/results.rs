@@ -154,6 +154,24 @@ pub struct Case {
     pub fix: Option<String>,
 }
 
+impl Case {
+    /// A passing case named `name` with nothing else known yet.
+    #[must_use]
+    pub fn new(name: &str) -> Case {
+        Case {
+            name: name.to_owned(),
+            scene: String::new(),
+            status: Status::Pass,
+            message: String::new(),
+            figures: None,
+            images: Images::default(),
+            seconds: 0.0,
+            reference: None,
+            fix: None,
+        }
+    }
+}
+
 /// A whole run (or a merge of runs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Results {

@@ -378,3 +378,40 @@ pub fn frame_to_image(
         .wait_image(device, encoding)
         .map_err(|e| e.to_string())
 }
+
+/// A small copy (80×60) of the shipped scene `name`, written as `dir/<as_name>.toml`, with its
+/// first light's position moved by `nudge` along x.
+pub fn small_scene(
+    dir: &std::path::Path,
+    name: &str,
+    as_name: &str,
+    nudge: f64,
+) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{name}.toml")),
+    )
+    .unwrap();
+    let mut moved = false;
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("width =") {
+                "width = 80".to_owned()
+            } else if l.starts_with("height =") {
+                "height = 60".to_owned()
+            } else if let (false, Some(rest)) = (moved, l.strip_prefix("position = [")) {
+                moved = true;
+                let (x, rest) = rest.split_once(',').unwrap();
+                let x: f64 = x.trim().parse().unwrap();
+                format!("position = [{}, {rest}", x + nudge)
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect();
+    assert!(moved, "{name} has no positioned light");
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join(format!("{as_name}.toml"));
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    path
+}

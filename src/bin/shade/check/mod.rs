@@ -330,18 +330,13 @@ fn scene_rules(path: &Path, tolerance: Tolerance) -> Result<Option<Rules>> {
 /// A case not run on `backend`, as its rules say.
 fn skipped(name: &str, path: &Path, rules: &Rules, backend: &str) -> Case {
     Case {
-        name: name.to_owned(),
         scene: path.display().to_string(),
         status: Status::Skipped,
         message: format!(
             "runs on {} only, not on {backend}",
             rules.backends.as_deref().unwrap_or_default().join(", ")
         ),
-        figures: None,
-        images: Images::default(),
-        seconds: 0.0,
-        reference: None,
-        fix: None,
+        ..Case::new(name)
     }
 }
 
@@ -364,15 +359,8 @@ fn compare(
     let out = checker.output_dir();
     let file = |suffix: &str| format!("{name}.{suffix}");
     let mut case = Case {
-        name: name.to_owned(),
-        scene: String::new(),
-        status: Status::Pass,
-        message: String::new(),
-        figures: None,
-        images: Images::default(),
-        seconds: 0.0,
         reference: Some(checker.reference_path(name).display().to_string()),
-        fix: None,
+        ..Case::new(name)
     };
     let existed = checker.bless_path(name).is_ok_and(|p| p.is_file());
     match checker.check_with(name, image, rules) {
