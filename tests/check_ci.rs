@@ -303,8 +303,9 @@ fn the_step_summary_is_appended_with_a_table_of_failures() {
         for said in [&c["reference"], &c["fix"]] {
             if let Some(said) = said.as_str() {
                 // As a table cell writes it.
-                let cell = said.replace('<', "&lt;").replace('>', "&gt;");
-                assert!(ours.contains(&cell), "{cell} not in\n{ours}");
+                // Code spans show `<` as typed: no entities in them.
+                assert!(ours.contains(said), "{said} not in\n{ours}");
+                assert!(!ours.contains("&lt;downloaded"), "{ours}");
             }
         }
     }

@@ -161,3 +161,36 @@ fn a_cargo_test_suite_is_blessed_reported_merged_and_accepted() {
         "{text}"
     );
 }
+
+#[test]
+fn the_first_accept_of_a_new_suite_creates_its_folder_of_references() {
+    let dir = common::temp_dir("first-accept");
+    assert!(
+        !users_suite_run(&dir, &[]).status.success(),
+        "no references yet"
+    );
+    let refs = dir.join("refs");
+    assert!(!refs.exists());
+    // The run recorded an absolute folder that does not exist: named with --refs, it is made.
+    // (`assert_golden!` stops at the first missing image: the second comes with the next run.)
+    let accept = || {
+        common::shade()
+            .args(["check", "--accept"])
+            .arg(dir.join("out"))
+            .arg("--refs")
+            .arg(&refs)
+            .env_remove("CI")
+            .output()
+            .unwrap()
+    };
+    let out = accept();
+    assert_eq!(out.status.code(), Some(0), "{}", said(&out));
+    assert!(refs.join("first.png").is_file() && refs.join("first.png.json").is_file());
+    assert!(
+        !users_suite_run(&dir, &[]).status.success(),
+        "the second is missing"
+    );
+    assert_eq!(accept().status.code(), Some(0));
+    let out = users_suite_run(&dir, &[]);
+    assert!(out.status.success(), "{}", said(&out));
+}

@@ -305,9 +305,7 @@ impl Checker {
         let reference_path = self.reference_path(name);
         let exists = reference_path.is_file();
         if self.bless.applies_to(name) || (!exists && self.bless.writes(name, false, true)) {
-            return self
-                .bless_one(name, image, &rules)
-                .map(|r| (r, Verdict::Blessed));
+            return self.bless_one(name, image, &rules);
         }
 
         let reference = match load_png(&reference_path) {
@@ -351,9 +349,7 @@ impl Checker {
             return Ok((report, Verdict::Compared));
         }
         if self.bless.writes(name, true, true) {
-            return self
-                .bless_one(name, image, &rules)
-                .map(|r| (r, Verdict::Blessed));
+            return self.bless_one(name, image, &rules);
         }
 
         let actual = self.artefact(name, "actual.png");
@@ -405,7 +401,7 @@ impl Checker {
         name: &str,
         image: &RgbaImage,
         rules: &Rules,
-    ) -> Result<Report, GoldenError> {
+    ) -> Result<(Report, Verdict), GoldenError> {
         if self.bless.ci {
             // Refused, but the image is kept for `shade check --accept` on a machine that may.
             let actual = self.artefact(name, "actual.png");
@@ -415,6 +411,16 @@ impl Checker {
             });
         }
         let target = self.bless_path(name)?;
+        let base = self.references().base(name);
+        if target != base && load_png(&base).is_ok_and(|b| &b == image) {
+            // This backend renders what the base holds: no variant of its own is needed.
+            tell(&format!(
+                "blessed `{name}`: unchanged reference {} (this backend renders it exactly)",
+                base.display()
+            ));
+            self.remove_artefacts(name, &["actual.png", "diff.png", "report.json"]);
+            return Ok((compare_with(image, image, rules), Verdict::Compared));
+        }
         let old = match load_png(&target) {
             Ok(old) => Some(old),
             Err(GoldenError::Io { source, .. })
@@ -439,7 +445,7 @@ impl Checker {
             name,
             &["actual.png", "diff.png", "report.json", "reference.png"],
         );
-        Ok(report)
+        Ok((report, Verdict::Blessed))
     }
 
     /// Writes `image` to `target` with the sidecar of this checker's adapter and backend.

@@ -538,3 +538,18 @@ fn a_rules_sidecar_sets_the_tolerance_and_the_backends_of_its_case() {
         "{err}"
     );
 }
+
+#[test]
+fn blessing_on_a_backend_that_renders_the_base_exactly_writes_no_variant() {
+    let (tmp, checker) = setup("same");
+    let img = pattern(8, 8);
+    bless(&checker.clone().backend("vulkan"), "c", &img);
+    let gl = checker.clone().backend("gl").bless(BlessPolicy::ALL);
+    let outcome = gl.check_detailed("c", &img).unwrap();
+    assert!(outcome.blessed.is_none() && outcome.report.passed);
+    assert!(!tmp.0.join("refs/c@gl.png").exists());
+    let mut other = img.clone();
+    other.put_pixel(0, 0, Rgba([0, 0, 0, 255]));
+    let outcome = gl.check_detailed("c", &other).unwrap();
+    assert_eq!(outcome.blessed, Some(tmp.0.join("refs/c@gl.png")));
+}

@@ -105,7 +105,8 @@ impl Collector {
     ///
     /// # Panics
     ///
-    /// When any check failed.
+    /// When any check failed (at the caller's line).
+    #[track_caller]
     pub fn assert(self) -> Vec<Report> {
         match self.finish() {
             Ok(reports) => reports,

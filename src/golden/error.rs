@@ -55,8 +55,8 @@ pub enum GoldenError {
     /// An accept (or a bless) would overwrite a reference that another adapter rendered.
     #[error(
         "refusing to replace {}: it was rendered by {theirs}, this run by {ours}; a reference \
-         belongs to one adapter (pass --force to replace it anyway, or keep a variant per backend: \
-         NAME@BACKEND.png)",
+         belongs to one adapter (pass --force to replace it anyway, or keep this adapter's \
+         references in a folder of their own)",
         reference.display()
     )]
     OtherAdapter {

@@ -32,10 +32,17 @@ fn open(args: &CheckArgs, run_dir: &Path) -> Result<Run> {
         None => references_of(&results, run_dir)?,
     };
     if !refs.is_dir() {
-        bail!(BadInput(format!(
-            "{}: no such folder of references here; name yours with --refs",
-            refs.display()
-        )));
+        // A folder named here (by --refs, or relative, as the run named it) is created: the
+        // first accept of a new suite. An absolute one recorded elsewhere never is.
+        if args.refs.is_some() || refs.is_relative() {
+            std::fs::create_dir_all(&refs)
+                .with_context(|| format!("cannot create {}", refs.display()))?;
+        } else {
+            bail!(BadInput(format!(
+                "{}: no such folder of references here; name yours with --refs",
+                refs.display()
+            )));
+        }
     }
     let mut checker = Checker::new(refs).bless(BlessPolicy::NEVER).record(false);
     if let Some(adapter) = adapter {

@@ -187,11 +187,17 @@ fn inline(text: &str) -> String {
 /// `text` safe inside a Markdown table cell (and as plain Markdown text).
 fn cell(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
+    // Inside a code span entities are shown as typed, and `<` cannot open a tag.
+    let mut code = false;
     for c in text.chars() {
         match c {
+            '`' => {
+                code = !code;
+                out.push(c);
+            }
             '|' => out.push_str("\\|"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
+            '<' if !code => out.push_str("&lt;"),
+            '>' if !code => out.push_str("&gt;"),
             '\r' => {}
             '\n' => out.push(' '),
             c => out.push(c),

@@ -48,6 +48,9 @@ pub struct CheckArgs {
     /// Overrides the preset: the largest fraction of bad pixels allowed (0.0-1.0).
     #[arg(long, value_name = "FRACTION")]
     max_bad_fraction: Option<f64>,
+    /// Overrides the preset: at most this many bad pixels, beside the fraction.
+    #[arg(long, value_name = "COUNT")]
+    max_bad_pixels: Option<u64>,
     /// Overrides the preset: no pixel may differ by more than this (0-255).
     #[arg(long, value_name = "DELTA")]
     hard_max: Option<u8>,
@@ -163,6 +166,9 @@ fn tolerance(args: &CheckArgs) -> Result<Tolerance> {
     }
     if let Some(v) = args.hard_max {
         t.hard_max = v;
+    }
+    if let Some(v) = args.max_bad_pixels {
+        t = t.max_bad_pixels(v);
     }
     if let Some(v) = args.max_bad_fraction {
         if !(0.0..=1.0).contains(&v) {
