@@ -112,7 +112,11 @@ fn a_folder_is_checked_blessed_and_reported() {
     // No references yet: every scene fails as missing, and nothing is written to refs.
     let run = check(&args, false);
     assert_eq!(run.status.code(), Some(1), "{}", text(&run));
-    assert!(text(&run).contains("3 missing reference"), "{}", text(&run));
+    assert!(
+        text(&run).contains("3 missing references"),
+        "{}",
+        text(&run)
+    );
     assert!(!refs.exists());
 
     // --bless under CI is refused before anything is rendered.
@@ -309,6 +313,14 @@ fn shards_cover_every_scene_once_and_merge_into_the_whole() {
             .count(),
         2
     );
+    // The merged folder holds its images itself: it can be uploaded alone.
+    for case in results(&merged)["cases"].as_array().unwrap() {
+        for image in case["images"].as_object().unwrap().values() {
+            if let Some(file) = image.as_str() {
+                assert!(!file.contains('/') && merged.join(file).is_file(), "{file}");
+            }
+        }
+    }
     if let Some(dom) = browser_dom(&merged.join("index.html")) {
         let total = body_count(&dom, "data-images-total");
         assert_eq!(total, 2 * 5, "{total}");

@@ -217,7 +217,15 @@ impl Results {
         ]
         .iter()
         .filter(|s| self.count(**s) > 0)
-        .map(|s| format!("{} {}", self.count(*s), s.label()))
+        .map(|s| {
+            let n = self.count(*s);
+            let plural = match s {
+                Status::Missing if n > 1 => "missing references",
+                Status::Error if n > 1 => "errors",
+                _ => s.label(),
+            };
+            format!("{n} {plural}")
+        })
         .collect();
         let n = self.cases.len();
         format!(

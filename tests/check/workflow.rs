@@ -144,7 +144,22 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     assert!(!refs.join("highlight@gl.png").exists());
 
     // 3. Accept the downloaded run: GL gets its own variant, Vulkan's reference stays.
+    // The review's rejection is kept: a second review asks nothing, a plain accept leaves it.
+    let again = review("");
+    assert!(String::from_utf8_lossy(&again.stdout).contains("decided in an earlier review"));
     let out = on("vulkan", &["--accept".into(), "downloaded".into()], false);
+    assert!(
+        text(&out).contains("left `highlight`: rejected in review"),
+        "{}",
+        text(&out)
+    );
+    assert!(!refs.join("highlight@gl.png").exists());
+    // Named, it is accepted: GL gets its own variant, Vulkan's reference stays.
+    let out = on(
+        "vulkan",
+        &["--accept".into(), "downloaded".into(), "highlight".into()],
+        false,
+    );
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     assert!(
         text(&out).contains("accepted `highlight`: wrote refs/highlight@gl.png"),
@@ -153,7 +168,12 @@ fn bless_fail_on_the_other_backend_accept_mask_tolerate_and_clean_up() {
     );
     // Run from elsewhere, the relative folder is not there and the absolute one is CI's: it
     // says so instead of writing anywhere.
-    let lost = on_in(&scenes, "vulkan", &["--accept", "../downloaded"], false);
+    let lost = on_in(
+        &scenes,
+        "vulkan",
+        &["--accept", "../downloaded", "highlight"],
+        false,
+    );
     assert_eq!(lost.status.code(), Some(2), "{}", text(&lost));
     assert!(text(&lost).contains("--refs"), "{}", text(&lost));
     assert!(!Path::new("/home/runner/work/project/refs").exists());

@@ -133,11 +133,22 @@ pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
         .iter()
         .map(|p| p.to_string_lossy().into_owned())
         .collect();
+    let decided = Decisions::read(run_dir);
     let cases: Vec<&Case> = if names.is_empty() {
         run.results
             .cases
             .iter()
             .filter(|c| matches!(c.status, Status::Fail | Status::Missing))
+            .filter(|c| {
+                let rejected = decided.get(&c.name) == Some(Decision::Rejected);
+                if rejected {
+                    println!(
+                        "left `{}`: rejected in review (name it to accept it)",
+                        c.name
+                    );
+                }
+                !rejected
+            })
             .collect()
     } else {
         let mut chosen = Vec::new();
@@ -182,18 +193,31 @@ pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
 /// when every failure was accepted.
 pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
     let run = open(args, run_dir)?;
-    let failing: Vec<&Case> = run
+    let mut decided = Decisions::read(run_dir);
+    let all_failing = run
         .results
         .cases
         .iter()
-        .filter(|c| matches!(c.status, Status::Fail | Status::Missing))
+        .filter(|c| matches!(c.status, Status::Fail | Status::Missing));
+    let failing: Vec<&Case> = all_failing
+        .clone()
+        .filter(|c| decided.get(&c.name).is_none())
         .collect();
+    let earlier = all_failing.count() - failing.len();
+    if earlier > 0 {
+        println!(
+            "{earlier} case{} decided in an earlier review ({}) left out",
+            if earlier == 1 { "" } else { "s" },
+            Decisions::path(run_dir).display()
+        );
+    }
     if failing.is_empty() {
         println!(
-            "nothing to review: the run in {} has no failed or missing case",
+            "nothing {}to review in the run in {}",
+            if earlier > 0 { "more " } else { "" },
             run_dir.display()
         );
-        return Ok(true);
+        return Ok(!decided.0.values().any(|d| *d == Decision::Rejected));
     }
     let absolute = |rel: &Option<String>| {
         rel.as_ref().map(|r| {
@@ -247,6 +271,7 @@ pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
                     match written {
                         Ok(path) => {
                             println!("accepted `{}`: wrote {}", case.name, path.display());
+                            decided.set(&case.name, Decision::Accepted, run_dir)?;
                             accepted += 1;
                         }
                         Err(e) => {
@@ -261,6 +286,7 @@ pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
                         "rejected `{}`: its reference stays; the render is wrong",
                         case.name
                     );
+                    decided.set(&case.name, Decision::Rejected, run_dir)?;
                     rejected += 1;
                     break;
                 }
@@ -284,5 +310,44 @@ pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
             String::new()
         }
     );
-    Ok(accepted == failing.len())
+    let any_rejected = decided.0.values().any(|d| *d == Decision::Rejected);
+    Ok(accepted == failing.len() && !any_rejected)
+}
+
+/// What a review decided of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum Decision {
+    Accepted,
+    Rejected,
+}
+
+/// The decisions of reviews of one run, kept in its folder (`review.json`): a second review
+/// asks only about the rest, and `--accept` without names leaves the rejected ones.
+#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
+struct Decisions(std::collections::BTreeMap<String, Decision>);
+
+impl Decisions {
+    fn path(run_dir: &Path) -> PathBuf {
+        run_dir.join("review.json")
+    }
+
+    fn read(run_dir: &Path) -> Decisions {
+        std::fs::read_to_string(Self::path(run_dir))
+            .ok()
+            .and_then(|text| serde_json::from_str(&text).ok())
+            .unwrap_or_default()
+    }
+
+    fn get(&self, name: &str) -> Option<Decision> {
+        self.0.get(name).copied()
+    }
+
+    fn set(&mut self, name: &str, decision: Decision, run_dir: &Path) -> Result<()> {
+        self.0.insert(name.to_owned(), decision);
+        let path = Self::path(run_dir);
+        let json = serde_json::to_vec_pretty(self)?;
+        shade::output::write_atomically(&path, &json)
+            .with_context(|| format!("cannot write {}", path.display()))
+    }
 }

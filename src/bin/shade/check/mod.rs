@@ -130,12 +130,16 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     for case in results.cases.iter().filter(|c| c.status.is_failure()) {
+        let mut rules = case.message.lines();
         eprintln!(
             "{}: {}: {}",
             case.name,
             case.status.label(),
-            case.message.lines().next().unwrap_or("")
+            rules.next().unwrap_or("")
         );
+        for rule in rules {
+            eprintln!("  {rule}");
+        }
         if let Some(reference) = &case.reference {
             eprintln!("  reference: {reference}");
         }
@@ -460,18 +464,44 @@ fn copy_reference(checker: &Checker, name: &str, out: &Path, suffix: &str) -> Re
     Ok(to_url(Path::new(&to)))
 }
 
+/// Whether `a` and `b` name one existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
+}
+
 fn merge(args: &CheckArgs) -> Result<Results> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let mut all: Option<Results> = None;
     let mut names = HashMap::new();
     for dir in &args.merge {
-        let part = Results::read_relative_to(dir, &args.out).map_err(|e| {
+        let mut part = Results::read(dir).map_err(|e| {
             BadInput(format!(
                 "{e}; run `shade check --out {}` there first",
                 dir.display()
             ))
         })?;
+        // The images come along, so the merged folder stands on its own (uploaded as one
+        // artefact); cases never overlap, so their file names do not either.
+        // (An image that is not there keeps its path, relative to the merged folder.)
+        let prefix = shade::golden::results::relative_path(&args.out, dir)?;
+        for case in &mut part.cases {
+            for image in case.images.iter_mut() {
+                let from = dir.join(&*image);
+                let name = from.file_name().map(|n| n.to_string_lossy().into_owned());
+                let Some(name) = name.filter(|_| from.is_file()) else {
+                    *image = to_url(&prefix.join(&*image));
+                    continue;
+                };
+                let to = args.out.join(&name);
+                if !same_file(&from, &to) {
+                    std::fs::copy(&from, &to).with_context(|| {
+                        format!("cannot copy {} into {}", from.display(), args.out.display())
+                    })?;
+                }
+                *image = name;
+            }
+        }
         for case in &part.cases {
             if let Some(other) = names.insert(case.name.clone(), dir.clone()) {
                 bail!(BadInput(format!(
