@@ -266,7 +266,16 @@ fn parse<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Result<T, R
     }
     toml::from_str(text).map_err(|e| {
         let start = e.span().map_or(0, |s| s.start);
-        error_at(text, file, start, with_suggestion(e.message().trim()))
+        let message = e.message().trim();
+        // serde names its own struct; say what a mask looks like instead.
+        let message = if message.contains("struct MaskFile") {
+            "each mask is a table of its own: `[[mask]]` (in a scene file `[[check.mask]]`) with \
+             `rect = [x, y, width, height]`, and optionally `per_channel` and `hard_max`"
+                .to_owned()
+        } else {
+            with_suggestion(message)
+        };
+        error_at(text, file, start, message)
     })
 }
 

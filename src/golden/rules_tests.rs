@@ -325,3 +325,17 @@ per_channel = 30
         assert!(e.to_string().contains("unknown field `chek`"), "{e}");
     }
 }
+
+#[cfg(feature = "scene-files")]
+#[test]
+fn a_mask_written_as_a_bare_rectangle_is_told_what_a_mask_looks_like() {
+    let scene = "[check]\nmask = [1, 2, 3, 4]\n";
+    let err = Rules::from_scene_toml(scene, std::path::Path::new("s.toml")).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("[[check.mask]]") && text.contains("rect = [x, y, width, height]"),
+        "{text}"
+    );
+    assert!(!text.contains("MaskFile"), "{text}");
+    assert!(text.starts_with("s.toml:2:"), "{text}");
+}
