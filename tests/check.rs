@@ -10,7 +10,7 @@ mod workflow;
 use std::path::Path;
 use std::process::Output;
 
-use common::{shade, small_scene, temp_dir};
+use common::{browser_dom, output_text as text, shade, small_scene, temp_dir};
 
 fn check(args: &[&std::ffi::OsStr], ci: bool) -> Output {
     let mut command = shade();
@@ -25,14 +25,6 @@ fn check(args: &[&std::ffi::OsStr], ci: bool) -> Output {
 
 fn os<S: AsRef<std::ffi::OsStr> + ?Sized>(s: &S) -> &std::ffi::OsStr {
     s.as_ref()
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
 }
 
 fn results(dir: &Path) -> serde_json::Value {
@@ -52,41 +44,6 @@ fn statuses(dir: &Path) -> Vec<(String, String)> {
             )
         })
         .collect()
-}
-
-/// The DOM of `page` after a headless Chromium has loaded it (and run its script).
-fn browser_dom(page: &Path) -> Option<String> {
-    let browser = ["chromium-headless-shell", "chromium", "chromium-browser"]
-        .into_iter()
-        .find(|b| {
-            std::process::Command::new(b)
-                .arg("--version")
-                .output()
-                .is_ok_and(|o| o.status.success())
-        });
-    let Some(browser) = browser else {
-        assert!(
-            std::env::var_os("SHADE_SKIP_BROWSER").is_some(),
-            "the HTML report is checked in a real browser: install Chromium \
-             (`apt-get install chromium-headless-shell`), or set SHADE_SKIP_BROWSER=1 to skip"
-        );
-        eprintln!("SHADE_SKIP_BROWSER is set: the report is not loaded in a browser");
-        return None;
-    };
-    let url = format!("file://{}", page.canonicalize().unwrap().display());
-    let out = std::process::Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--virtual-time-budget=10000",
-            "--dump-dom",
-        ])
-        .arg(&url)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", text(&out));
-    Some(String::from_utf8(out.stdout).unwrap())
 }
 
 /// The number in `attribute="N"` on the page's body.
@@ -192,7 +149,7 @@ fn a_folder_is_checked_blessed_and_reported() {
     let missing = html.find("data-status=\"missing\"").unwrap();
     let passed = html.find("class=\"passed\"").unwrap();
     assert!(fail < missing && missing < passed);
-    if let Some(dom) = browser_dom(&out.join("index.html")) {
+    if let Some(dom) = browser_dom(&out.join("index.html"), "") {
         for name in ["light-point", "light-spot", "phong-vs-blinn"] {
             assert!(dom.contains(&format!("data-name=\"{name}\"")), "{name}");
         }
@@ -205,7 +162,7 @@ fn a_folder_is_checked_blessed_and_reported() {
         let diff = out.join("light-point.diff.png");
         let kept = std::fs::read(&diff).unwrap();
         std::fs::write(&diff, b"not a png").unwrap();
-        let broken = browser_dom(&out.join("index.html")).unwrap();
+        let broken = browser_dom(&out.join("index.html"), "").unwrap();
         assert_eq!(body_count(&broken, "data-images-decoded"), total - 1);
         assert!(broken.contains("data-decoded=\"no\""));
         std::fs::write(&diff, kept).unwrap();
@@ -321,7 +278,7 @@ fn shards_cover_every_scene_once_and_merge_into_the_whole() {
             }
         }
     }
-    if let Some(dom) = browser_dom(&merged.join("index.html")) {
+    if let Some(dom) = browser_dom(&merged.join("index.html"), "") {
         let total = body_count(&dom, "data-images-total");
         assert_eq!(total, 2 * 5, "{total}");
         assert_eq!(body_count(&dom, "data-images-decoded"), total, "{dom}");

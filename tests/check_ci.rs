@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use common::shade;
+use common::{browser_dom, output_text as text, shade};
 
 /// What another step wrote into the step summary before `shade check` ran.
 const EARLIER: &str = "## An earlier step\n\nIt wrote this first.\n";
@@ -77,14 +77,6 @@ fn check(dir: &Path, args: &[&str]) -> Command {
 
 fn small_scene(dir: &Path, name: &str, nudge: f64) {
     common::small_scene(dir, name, name, nudge);
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
 }
 
 fn results(dir: &Path) -> serde_json::Value {
@@ -400,45 +392,6 @@ fn junit_failures_attach_their_artefacts() {
             }
         }
     }
-}
-
-/// The DOM of `page` (with `fragment`) after headless Chromium has loaded it and run its script;
-/// `None` where no browser is installed and `SHADE_SKIP_BROWSER` is set.
-fn browser_dom(page: &Path, fragment: &str) -> Option<String> {
-    let browser = ["chromium-headless-shell", "chromium", "chromium-browser"]
-        .into_iter()
-        .find(|b| {
-            Command::new(b)
-                .arg("--version")
-                .output()
-                .is_ok_and(|o| o.status.success())
-        });
-    let Some(browser) = browser else {
-        assert!(
-            std::env::var_os("SHADE_SKIP_BROWSER").is_some(),
-            "the HTML report is checked in a real browser: install Chromium \
-             (`apt-get install chromium-headless-shell`), or set SHADE_SKIP_BROWSER=1 to skip"
-        );
-        eprintln!("SHADE_SKIP_BROWSER is set: the report is not loaded in a browser");
-        return None;
-    };
-    let url = format!(
-        "file://{}{fragment}",
-        page.canonicalize().unwrap().display()
-    );
-    let out = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--virtual-time-budget=10000",
-            "--dump-dom",
-        ])
-        .arg(&url)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", text(&out));
-    Some(String::from_utf8(out.stdout).unwrap())
 }
 
 /// The text of the accept command in `html`.

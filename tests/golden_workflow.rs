@@ -8,6 +8,8 @@
 
 mod common;
 
+use common::output_text as said;
+
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
@@ -59,14 +61,6 @@ fn users_suite_run(dir: &Path, vars: &[(&str, &str)]) -> Output {
         command.env(k, v);
     }
     command.output().unwrap()
-}
-
-fn said(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
 }
 
 fn results(dir: &Path) -> serde_json::Value {

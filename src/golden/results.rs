@@ -267,22 +267,6 @@ impl Results {
             message: format!("not a shade results file: {e}"),
         })
     }
-
-    /// Reads `dir/results.json`, with its image paths made relative to `to` instead of `dir`.
-    ///
-    /// # Errors
-    ///
-    /// As [`read`](Self::read), and when either folder cannot be resolved.
-    pub fn read_relative_to(dir: &Path, to: &Path) -> Result<Results, GoldenError> {
-        let mut results = Self::read(dir)?;
-        let prefix = relative_path(to, dir)?;
-        for case in &mut results.cases {
-            for image in case.images.iter_mut() {
-                *image = to_url(&prefix.join(&*image));
-            }
-        }
-        Ok(results)
-    }
 }
 
 /// `target` as a path relative to the folder `from` (both created if missing, and made absolute

@@ -415,3 +415,52 @@ pub fn small_scene(
     std::fs::write(&path, lines.join("\n")).unwrap();
     path
 }
+
+/// A child's standard output and error, as one text (for assertion messages).
+pub fn output_text(out: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// The DOM of `page` (its URL ending in `fragment`, which may be empty) after headless Chromium
+/// has loaded it and run its script; `None` where no browser is installed and
+/// `SHADE_SKIP_BROWSER` is set.
+pub fn browser_dom(page: &std::path::Path, fragment: &str) -> Option<String> {
+    let browser = ["chromium-headless-shell", "chromium", "chromium-browser"]
+        .into_iter()
+        .find(|b| {
+            std::process::Command::new(b)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        });
+    let Some(browser) = browser else {
+        assert!(
+            std::env::var_os("SHADE_SKIP_BROWSER").is_some(),
+            "the HTML report is checked in a real browser: install Chromium \
+             (`apt-get install chromium-headless-shell`), or set SHADE_SKIP_BROWSER=1 to skip"
+        );
+        eprintln!("SHADE_SKIP_BROWSER is set: the report is not loaded in a browser");
+        return None;
+    };
+    let url = format!(
+        "file://{}{fragment}",
+        page.canonicalize().unwrap().display()
+    );
+    let out = std::process::Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--virtual-time-budget=10000",
+            "--dump-dom",
+        ])
+        .arg(&url)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", output_text(&out));
+    Some(String::from_utf8(out.stdout).unwrap())
+}
