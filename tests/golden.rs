@@ -308,10 +308,18 @@ fn artefacts_default_to_the_target_directory_and_name_the_callers_adapter() {
     };
     let json = std::fs::read_to_string(report_json).unwrap();
     assert!(json.contains(&common::gpu().describe()), "{json}");
-    // The hint repeats this test's own command.
+    // The hint repeats this test's own command; under CI (where blessing is refused, and CI
+    // machines set `CI`) it says to download the run's folder and accept it instead.
     let message = err.to_string();
-    assert!(
-        message.contains("SHADE_BLESS=default-output cargo test --release --test golden"),
-        "{message}"
-    );
+    if shade::golden::BlessPolicy::from_env().ci {
+        assert!(
+            message.contains("shade check --accept <downloaded folder> default-output"),
+            "{message}"
+        );
+    } else {
+        assert!(
+            message.contains("SHADE_BLESS=default-output cargo test --release --test golden"),
+            "{message}"
+        );
+    }
 }

@@ -162,11 +162,15 @@ fn mismatch_writes_three_artefacts_named_in_the_message() {
     assert!(!report.passed);
     assert_eq!(&*reference, tmp.0.join("refs").join("cube.png").as_path());
     assert!(msg.contains(&reference.display().to_string()), "{msg}");
+    // The hint follows the environment the message is shown in (CI machines set `CI`): both
+    // forms are tested in `the_fix_hint_blesses_locally_and_downloads_under_ci`.
+    let out = tmp.0.join("out");
+    let ci = BlessPolicy::from_env().ci;
     assert!(
-        msg.contains("SHADE_BLESS=cube") && msg.contains("shade check --accept"),
+        msg.contains(&crate::golden::defaults::fix_hint("cube", &out, ci, false)),
         "{msg}"
     );
-    let out = tmp.0.join("out");
+    assert!(msg.contains("shade check --accept"), "{msg}");
     assert_eq!(actual, out.join("cube.actual.png"));
     assert_eq!(diff, out.join("cube.diff.png"));
     assert_eq!(report_json, out.join("cube.report.json"));
@@ -552,4 +556,22 @@ fn blessing_on_a_backend_that_renders_the_base_exactly_writes_no_variant() {
     other.put_pixel(0, 0, Rgba([0, 0, 0, 255]));
     let outcome = gl.check_detailed("c", &other).unwrap();
     assert_eq!(outcome.blessed, Some(tmp.0.join("refs/c@gl.png")));
+}
+
+#[test]
+fn the_fix_hint_blesses_locally_and_downloads_under_ci() {
+    use crate::golden::defaults::fix_hint;
+    let run = Path::new("out");
+    let local = fix_hint("cube", run, false, false);
+    assert!(local.contains("SHADE_BLESS=cube"), "{local}");
+    assert!(local.contains("shade check --accept out cube"), "{local}");
+    let missing = fix_hint("cube", run, false, true);
+    assert!(missing.contains("SHADE_BLESS=missing"), "{missing}");
+    let ci = fix_hint("cube", run, true, false);
+    assert!(!ci.contains("SHADE_BLESS"), "{ci}");
+    assert!(ci.contains("download this run's folder out"), "{ci}");
+    assert!(
+        ci.contains("shade check --accept <downloaded folder> cube"),
+        "{ci}"
+    );
 }
