@@ -51,6 +51,7 @@ pub mod import;
 pub mod lighting;
 pub mod mesh;
 pub mod output;
+pub mod reference;
 #[cfg(feature = "report")]
 pub mod report;
 pub mod scene;

@@ -16,9 +16,11 @@
 use glam::DVec3;
 
 mod bvh;
+mod term;
 mod visibility;
 
 pub use bvh::{hit as ray_triangle, Bvh};
+pub use term::{Term, TermParseError};
 pub use visibility::{shade_visible, Occluders};
 
 use crate::scene::{Ambient, Attenuation, Light, LightKind, Material, SpecularForm, ToneMap};

@@ -25,6 +25,7 @@ mod renderer;
 mod shadow_maps;
 mod shadow_views;
 mod tangents;
+mod terms;
 mod texels;
 mod tiles;
 mod timer;
@@ -42,6 +43,7 @@ pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use prepared::PreparedScene;
 pub use readback::{copy_texture_to_buffer, PendingReadback};
 pub use renderer::Renderer;
+pub use terms::render_terms;
 pub use texels::{texels_to_rgba8, READBACK_FORMATS};
 pub use variants::Program;
 
