@@ -16,13 +16,13 @@
 // light_parts(p, n, tint) | ambient, diffuse, specular terms without maps     | camera-relative world
 //                         | (Gouraud per vertex, flat per polygon)            |
 // combine(parts, m)       | Σ part × its map + k_e × its map, tone mapped     | —
-//                         | (per pixel)                                       |
+//                         | (per pixel; term_visibility: the diffuse part, V) |
 // blend_alpha             | the fragment's alpha where it blends (private)   | —
 // mapped_normal(n, t, uv) | n turned by the normal map at uv, in the frame of | camera-relative world
 //                         | tangent t (xyz; w the bitangent's sign)          | (the map: tangent space)
 //
 // Specialisation features used here (see lighting.wgsl): map_ka, map_kd, map_ks, map_ke,
-// textured, ambient, specular, emissive, alpha_mask, alpha_blend, normal_map.
+// textured, ambient, specular, emissive, alpha_mask, alpha_blend, normal_map, term_visibility.
 
 // Texture maps (src/gpu/map_uploads.rs): only those of the key are declared.
 //#if map_ka
@@ -126,6 +126,10 @@ fn light_parts(p: vec3<f32>, n: vec3<f32>, tint: vec3<f32>) -> Parts {
 
 fn combine(parts: Parts, m: MapValues) -> vec3<f32> {
     var sum = parts.ambient * m.ka + parts.diffuse * m.kd + parts.specular * m.ks;
+    //#if term_visibility
+    // The visibility term is V alone: no map multiplies it.
+    sum = parts.diffuse;
+    //#endif
     //#if emissive
     sum = sum + object.ke.rgb * m.ke;
     //#endif

@@ -13,6 +13,7 @@
 // light_at(i)             | light i of the sorted list, from either array    | —
 // object   @group(1) @b(0)| Object uniform (dynamic offset per object)       | model → cam-rel world
 // shadowed(light,i,p,n,c) | term c × V where light i has a map and c ≠ 0      | camera-relative world
+//                         | (term_visibility: V itself, 1 without a map)     |
 // tinted(tint)            | the object's material, tint × k_a, k_d            | —
 // illuminate(p, n, tint)  | ambient + Σ lights, tone mapped; tint × k_a, k_d  | camera-relative world
 // light_sum(p, n, obj)    | ambient + Σ lights for material obj, not tone     | camera-relative world
@@ -54,6 +55,9 @@
 // mode evaluates the model: per polygon (flat, at the centroid), per vertex (Gouraud), per pixel
 // (Phong). Maps are read by level-0 depth comparisons (`visibility`), valid in the vertex stage
 // and in non-uniform control flow (the light loops). A variant without `shadows` has none.
+// The visibility term (`term_visibility`, src/gpu/terms.rs): each light's term is V itself,
+// where the mode evaluates the model (1 for a light without a map), not multiplied by any map;
+// drawn for one light without ambient light or emission, the image is that light's V.
 //
 // Emission (`emissive`): k_e is added to the sum before the tone map in every mode, times its
 // map (`map_ke`) per pixel. A mask (`alpha_mask`): each fragment's alpha, opacity × the k_d
@@ -62,7 +66,7 @@
 // pipeline blends it over the target (src α + dst (1 − α)).
 //
 // Specialisation features used here (see lighting.wgsl): shadows, lights_overflow, ambient,
-// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, screen, map_ka, map_kd, map_ks, map_ke, textured, emissive, alpha_mask, alpha_blend, normal_map, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits.
+// directional(_single, _many), point(_single, _many), spot(_single, _many), two_sided, vertex_color, screen, map_ka, map_kd, map_ks, map_ke, textured, emissive, alpha_mask, alpha_blend, normal_map, tone_clamp, tone_reinhard, mode_flat, mode_gouraud, mode_phong, target_half, target_bits, term_visibility.
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 //#if directional || point || spot
@@ -102,13 +106,24 @@ fn light_at(i: u32) -> Light {
 // Light `i`'s term `c` at p, n times its visibility: only where it has a map and lights the
 // point at all (outside a spot's cone, behind the surface, the map is never read; within the
 // noise on shadows-720p, where most lit pixels need it). Unchanged in a variant without shadows.
+// The visibility term (`term_visibility`): V itself, on every surface, 1 where the light has no
+// map, and `c` is not used.
 fn shadowed(light: Light, i: u32, p: vec3<f32>, n: vec3<f32>, c: vec3<f32>) -> vec3<f32> {
     var out = c;
+    //#if term_visibility
+    out = vec3<f32>(1.0);
+    //#endif
     //#if shadows
     let code = shadow_of[i];
+    //#if term_visibility
+    if (code != 0u) {
+        out = vec3<f32>(visibility(light, code == SHADOW_CUBE_CODE, p, n));
+    }
+    //#else
     if (code != 0u && any(c > vec3<f32>(0.0))) {
         out = c * visibility(light, code == SHADOW_CUBE_CODE, p, n);
     }
+    //#endif
     //#endif
     return out;
 }

@@ -43,7 +43,7 @@ pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use prepared::PreparedScene;
 pub use readback::{copy_texture_to_buffer, PendingReadback};
 pub use renderer::Renderer;
-pub use terms::render_terms;
+pub use terms::{render_terms, term_scene, TermRenderer};
 pub use texels::{texels_to_rgba8, READBACK_FORMATS};
 pub use variants::Program;
 

@@ -32,6 +32,8 @@ pub(crate) struct Drawing {
     pub general: bool,
     /// How fragments are written.
     pub target: TargetWrite,
+    /// Lights' terms are their visibility ([`Program::Visibility`]).
+    pub visibility: bool,
 }
 
 impl Drawing {
@@ -45,6 +47,7 @@ impl Drawing {
             },
             general: *program == Program::General,
             target: TargetWrite::of(format),
+            visibility: *program == Program::Visibility,
         }
     }
 }
@@ -92,6 +95,6 @@ pub(crate) fn key_for(
         object,
         kind,
         info,
-        (drawing.general, drawing.target),
+        (drawing.general, drawing.target, drawing.visibility),
     )
 }

@@ -39,6 +39,12 @@ pub enum Program {
     /// constant-colour fragment stage (`shaders/floor.wgsl`): what a frame costs without the
     /// illumination model.
     Floor,
+    /// The illumination model specialised as for [`Program::Lit`], with each light's term
+    /// replaced by its visibility V (1 lit, 0 in shadow, 1 for a light without shadows), read
+    /// from its shadow map where the mode evaluates the model: drawn for a scene holding one
+    /// light, without ambient light and emission, it is that light's shadow term
+    /// ([`Term::Shadow`](crate::lighting::Term::Shadow), `render_terms`).
+    Visibility,
 }
 
 /// What a pipeline draws.
@@ -196,6 +202,9 @@ pub struct FeatureKey {
     pub target: TargetWrite,
     /// The general shader with every feature, chosen at run time ([`Program::General`]).
     pub general: bool,
+    /// Each light's term is replaced by its visibility V, not multiplied by it, and the k_d map
+    /// does not multiply it ([`Program::Visibility`]; feature `term_visibility`).
+    pub term_visibility: bool,
 }
 
 /// What about the scene, beyond the object, decides its key.
@@ -246,7 +255,7 @@ impl FeatureKey {
         object: &Object,
         kind: PipelineKind,
         mesh: &MeshInfo,
-        (general, target): (bool, TargetWrite),
+        (general, target, term_visibility): (bool, TargetWrite, bool),
     ) -> Self {
         let vertex_color = mesh.has_colors;
         let screen = scene.shading.interpolation == crate::scene::Interpolation::Screen;
@@ -349,6 +358,7 @@ impl FeatureKey {
             tone: scene.image.tone_map,
             target,
             general: false,
+            term_visibility,
         }
     }
 
@@ -385,6 +395,7 @@ impl FeatureKey {
             tone: ToneMap::Clamp,
             target: TargetWrite::Value,
             general: true,
+            term_visibility: false,
         }
     }
 
@@ -421,6 +432,7 @@ impl FeatureKey {
             tone: ToneMap::None,
             target: TargetWrite::Value,
             general: false,
+            term_visibility: false,
         }
     }
 
@@ -470,6 +482,7 @@ impl FeatureKey {
         add(self.target == TargetWrite::F32Bits, "target_bits");
         add(self.tone == ToneMap::Clamp, "tone_clamp");
         add(self.tone == ToneMap::Reinhard, "tone_reinhard");
+        add(self.term_visibility, "term_visibility");
         add(self.general || self.specular.is_some(), "specular");
         add(
             self.general || self.specular == Some(SpecularForm::Phong),
@@ -515,6 +528,7 @@ impl FeatureKey {
                 (self.normal_map, "normal_map"),
                 (self.textured(), "textured"),
                 (self.screen, "screen"),
+                (self.term_visibility, "term_visibility"),
             ] {
                 if !on {
                     all.remove(name);

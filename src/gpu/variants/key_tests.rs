@@ -70,6 +70,9 @@ fn every_variant_validates() {
                         TargetWrite::F32Bits,
                     ][(bits / 3 % 3) as usize],
                     general: false,
+                    // The visibility term in a seventh of the variants, with or without maps
+                    // and shadows.
+                    term_visibility: bits % 7 == 1 || bits % 31 == 0,
                 };
                 validate_wgsl(&key.to_string(), &variant_source(&key))
                     .unwrap_or_else(|e| panic!("{key}: {e}"));

@@ -52,6 +52,7 @@ pub const KNOWN_FEATURES: &[&str] = &[
     "mode_phong",
     "target_half",
     "target_bits",
+    "term_visibility",
 ];
 
 /// A malformed directive.
