@@ -17,6 +17,8 @@ use shade::scene::{
 use shade::texture::{ColorSpace, TextureImage, TextureMap};
 use shade::{RenderError, Scene, SceneError};
 
+#[path = "terms/figure.rs"]
+mod figure;
 /// The terms of `scene`, rendered.
 fn terms_of(scene: &Scene, terms: &[Term]) -> Vec<image::Rgba32FImage> {
     let gpu = gpu();
@@ -345,6 +347,24 @@ fn render_terms_writes_every_term_of_the_scene() {
         std::fs::read(&plain).unwrap(),
         "composite.png differs from shade render's image"
     );
+    // EXR: the raw linear values of the terms, as render_terms gives them.
+    let exr = dir.join("exr");
+    run(&[
+        scene.as_os_str(),
+        "--terms".as_ref(),
+        exr.as_os_str(),
+        "--format".as_ref(),
+        "exr".as_ref(),
+        "--term".as_ref(),
+        "specular_1".as_ref(),
+    ]);
+    let written = image::open(exr.join("specular_1.exr"))
+        .unwrap()
+        .to_rgba32f();
+    let expected = terms_of(&parsed, &[Term::Specular(0)]).remove(0);
+    assert!(written.pixels().any(|p| p[0] > 0.0));
+    assert_eq!(written.as_raw(), expected.as_raw(), "specular_1.exr");
+    assert_eq!(std::fs::read_dir(&exr).unwrap().count(), 1);
     // A bad term list leaves nothing behind.
     let bad = dir.join("bad");
     let o = shade()
@@ -359,4 +379,55 @@ fn render_terms_writes_every_term_of_the_scene() {
     assert!(!o.status.success());
     assert!(output_text(&o).contains("diffuse_9"), "{}", output_text(&o));
     assert!(!bad.exists() || std::fs::read_dir(&bad).unwrap().next().is_none());
+}
+
+/// Levels (of 255) a figure pixel may differ by: GL and Vulkan differ by about one.
+const FIGURE_LEVELS: u8 = 2;
+
+/// Figure pixels that may differ by more (edges that GL and Vulkan rasterise apart): a
+/// thousandth of the figure's 307 200.
+const FIGURE_EDGE_PIXELS: usize = 307;
+
+/// The README's figure is what the terms of the demo render now: every channel of every pixel
+/// within [`FIGURE_LEVELS`] of docs/terms.png, but for [`FIGURE_EDGE_PIXELS`] pixels (edges
+/// that Vulkan and GL rasterise apart). `TERMS_FIGURE_UPDATE=1` writes it anew.
+#[test]
+fn the_readme_figure_shows_the_demo_as_its_terms() {
+    let (scene, terms) = figure::scene();
+    let images = terms_of(&scene, &terms);
+    let now = figure::compose(&terms, &images, &render(&scene));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/terms.png");
+    if std::env::var_os("TERMS_FIGURE_UPDATE").is_some_and(|v| v == "1") {
+        shade::output::write_png(&now, &path).unwrap();
+        eprintln!("wrote {}", path.display());
+        return;
+    }
+    let stored = image::open(&path)
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (TERMS_FIGURE_UPDATE=1 cargo test --release --test terms writes it)",
+                path.display()
+            )
+        })
+        .to_rgba8();
+    assert_eq!(
+        stored.dimensions(),
+        now.dimensions(),
+        "docs/terms.png is stale"
+    );
+    let mut off = 0;
+    let mut worst = 0u8;
+    for (a, b) in stored.pixels().zip(now.pixels()) {
+        let d = (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0);
+        worst = worst.max(d);
+        if d > FIGURE_LEVELS {
+            off += 1;
+        }
+    }
+    eprintln!("figure: {off} pixels over {FIGURE_LEVELS} levels, worst {worst}");
+    assert!(
+        off <= FIGURE_EDGE_PIXELS,
+        "docs/terms.png is stale: {off} pixels differ by more than {FIGURE_LEVELS} levels \
+         (worst {worst}); TERMS_FIGURE_UPDATE=1 cargo test --release --test terms writes it"
+    );
 }

@@ -83,7 +83,25 @@ pub struct RenderArgs {
     /// animations, KHR_materials_* extensions, ...) is an error (exit 2), not a warning.
     #[arg(long)]
     strict: bool,
+    /// Write the composite and each term of the equation the scene has into DIR, one file a
+    /// term: composite, ambient, emission, and per light (numbered from 1) diffuse_N,
+    /// specular_N and shadow_N (its visibility, where it casts shadows). Terms are linear and
+    /// unclamped; a PNG clamps them to 0..1 and encodes them as the scene says, and
+    /// composite.png is the image `shade render` writes. One scene only.
+    #[arg(long, value_name = "DIR")]
+    terms: Option<PathBuf>,
+    /// With --terms: only this term (composite, ambient, emission, diffuse_N, specular_N,
+    /// shadow_N); repeat for more.
+    #[arg(long = "term", value_name = "TERM", requires = "terms")]
+    term: Vec<shade::lighting::Term>,
+    /// With --terms: the files' format, png or exr (32-bit float, the linear values).
+    #[arg(long, value_enum, default_value = "png", requires = "terms")]
+    format: terms::TermFormat,
 }
+
+// `shade render --terms`.
+#[path = "render_terms.rs"]
+mod terms;
 
 /// The options of a PNG render of the scene at `path`: its encoding's format, and `--samples`
 /// or the default for its kind (4 for model files, 1 otherwise).
@@ -157,6 +175,9 @@ pub fn load(
 
 /// Runs `shade render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
+    if let Some(dir) = &args.terms {
+        return terms::run(args, dir);
+    }
     let batch = args.scenes.len() > 1 || args.scenes.iter().any(|p| p.is_dir());
     if batch {
         return render_batch(args);
