@@ -22,6 +22,7 @@
 // attenuation_factor(c, d)        | f_at = 1 / max(c1 + c2 d + c3 d², 1)      | d: world units
 // spot_factor(cos_o, cos_i, cos_a)| cone factor S, hard edge if cos_i == cos_o| cosines
 // specular_term(form,l,n,v,shin)  | (R·V)^n or (N·H)^n; n = 0 gives 1         | unit vectors
+// diffuse_term(obj, n_dot_l)      | k_d (L·N) (`diffuse`: k_d is non-zero)    | —
 // surface_term(obj,form,l,n,v)    | k_d (L·N) + k_s spec, 0 where L·N <= 0    | unit vectors
 // directional_contribution(...)   | one directional light's term              | camera-relative world
 // positional_contribution(...)    | one point or spot light's term            | camera-relative world
@@ -34,7 +35,7 @@
 // their block only in variants whose features satisfy the condition (dropped lines become empty,
 // so line numbers stay the file's); the files with every feature on are the general shader.
 // Features used here: attenuation, spot, spot_smooth, specular, specular_phong, specular_blinn,
-// directional, point. A condition is a feature, `!feature`, or terms joined by `||`, and
+// diffuse, directional, point. A condition is a feature, `!feature`, or terms joined by `||`, and
 // `//#else` starts the other branch.
 
 const LIGHT_POINT: u32 = 0u;
@@ -160,10 +161,21 @@ fn specular_term(form: u32, l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, shininess:
 }
 //#endif
 
+//#if diffuse
+// k_d (L·N): left out where k_d is zero (a specular term image, src/gpu/terms.rs).
+fn diffuse_term(obj: Object, n_dot_l: f32) -> vec3<f32> {
+    var term = obj.kd.rgb * n_dot_l;
+    return term;
+}
+//#endif
+
 // k_d (L·N) + k_s spec for unit L, N, V; zero where the light is behind the surface.
 fn surface_term(obj: Object, form: u32, l: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
     let n_dot_l = dot(n, l);
-    var term = obj.kd.rgb * n_dot_l;
+    var term = vec3<f32>(0.0);
+    //#if diffuse
+    term = diffuse_term(obj, n_dot_l);
+    //#endif
     //#if specular
     term = term + obj.ks * specular_term(form, l, n, v, obj.shininess);
     //#endif

@@ -431,3 +431,93 @@ fn the_readme_figure_shows_the_demo_as_its_terms() {
          (worst {worst}); TERMS_FIGURE_UPDATE=1 cargo test --release --test terms writes it"
     );
 }
+
+/// The features of every variant that draws `term` of `scene`, and their sources.
+fn term_variants(
+    scene: &Scene,
+    term: Term,
+) -> Vec<(std::collections::BTreeSet<&'static str>, String)> {
+    use shade::gpu::low_level::scene_variants;
+    use shade::gpu::{term_scene, Program};
+    let program = match term {
+        Term::Shadow(_) => Program::Visibility,
+        _ => Program::Lit,
+    };
+    let derived = term_scene(scene, term).unwrap();
+    scene_variants(&derived, &program)
+        .unwrap()
+        .into_iter()
+        .map(|(key, source)| {
+            eprintln!("{term}: {key}");
+            (key.features(), source)
+        })
+        .collect()
+}
+
+#[test]
+fn a_terms_shaders_hold_that_term_only() {
+    let mut scene = shipped("demo-shadows", 80, 60);
+    let cube = scene.objects[0].material;
+    scene.materials[cube].1.ke = DVec3::splat(0.1);
+    let every = [
+        "ambient",
+        "emissive",
+        "diffuse",
+        "specular",
+        "shadows",
+        "term_visibility",
+        "tone_clamp",
+        "tone_reinhard",
+        "directional",
+        "point",
+        "spot",
+    ];
+    // Each variant holds no feature of the list but `on` (an object may lack one of them: the
+    // emission of a material without k_e), and some variant holds each of `on`.
+    let expect = |term: Term, on: &[&str]| {
+        let variants = term_variants(&scene, term);
+        for (features, source) in &variants {
+            for f in every {
+                assert!(
+                    !features.contains(f) || on.contains(&f),
+                    "{term}: feature {f} in {features:?}"
+                );
+            }
+            // The code itself: functions of a left-out part are not in the source.
+            for (f, code) in [
+                ("specular", "fn specular_term"),
+                ("point", "fn positional_contribution"),
+                ("directional", "fn directional_contribution"),
+                ("diffuse", "var term = obj.kd.rgb * n_dot_l;"),
+                ("ambient", "color = frame.ambient.rgb * obj.ka.rgb;"),
+                ("emissive", "color = color + obj.ke.rgb;"),
+            ] {
+                let kept = features.contains(f) || (f == "point" && features.contains("spot"));
+                assert_eq!(source.contains(code), kept, "{term}: `{code}`");
+            }
+        }
+        for f in on {
+            assert!(
+                variants.iter().any(|(features, _)| features.contains(f)),
+                "{term}: no variant has {f}"
+            );
+        }
+    };
+    // The point light is light 1, the spot light 2.
+    let all = [
+        "ambient",
+        "emissive",
+        "diffuse",
+        "specular",
+        "shadows",
+        "tone_clamp",
+        "point",
+        "spot",
+    ];
+    expect(Term::Composite, &all);
+    expect(Term::Ambient, &["ambient"]);
+    expect(Term::Emission, &["emissive"]);
+    expect(Term::Diffuse(0), &["diffuse", "shadows", "point"]);
+    expect(Term::Specular(1), &["specular", "shadows", "spot"]);
+    expect(Term::Shadow(1), &["shadows", "term_visibility", "spot"]);
+}

@@ -17,10 +17,13 @@
 //! | `emission`    | none      | 0       | —    | —    | kept | [`Program::Lit`]                |
 //! | `diffuse_i`   | light i   | 0       | kept | 0    | 0    | [`Program::Lit`]                |
 //! | `specular_i`  | light i   | 0       | 0    | kept | 0    | [`Program::Lit`]                |
-//! | `shadow_i`    | light i   | 0       | kept | 0    | 0    | [`Program::Visibility`]         |
+//! | `shadow_i`    | light i   | 0       | 0    | 0    | 0    | [`Program::Visibility`]         |
 //!
-//! and in every one the tone map is none and the background black. A zeroed k_d keeps its map
-//! bound where the material masks or blends (the map's alpha decides which fragments are drawn).
+//! and in every one the tone map is none and the background black. A zeroed k_s leaves the
+//! specular code out (key `specular`), a zeroed k_d the diffuse code (key `diffuse`), no light
+//! every light's code, zero ambient or emission theirs (keys `ambient`, `emissive`), and tone
+//! map none the tone map's. A zeroed k_d keeps its map bound where the material masks or blends
+//! (the map's alpha decides which fragments are drawn).
 //! Light i keeps its shadows, so its diffuse and specular terms carry V_i; `shadow_i` is V_i
 //! itself, where the mode evaluates the model (per polygon, vertex or pixel), 1 on every surface
 //! for a light without shadows. Drawn pixels have alpha 1 (a blended material: its alpha);
@@ -150,8 +153,9 @@ pub fn term_scene(scene: &Scene, term: Term) -> Result<Scene, RenderError> {
             m.ke = glam::DVec3::ZERO;
         }
         match term {
-            Term::Diffuse(_) | Term::Shadow(_) => m.ks = glam::DVec3::ZERO,
+            Term::Diffuse(_) => m.ks = glam::DVec3::ZERO,
             Term::Specular(_) => m.kd = glam::DVec3::ZERO,
+            Term::Shadow(_) => (m.kd, m.ks) = (glam::DVec3::ZERO, glam::DVec3::ZERO),
             _ => {}
         }
     }

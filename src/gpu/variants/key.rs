@@ -135,6 +135,9 @@ pub struct FeatureKey {
     pub kind: PipelineKind,
     /// The specular form compiled in; `None` when the object's k_s is zero (no pow at all).
     pub specular: Option<SpecularForm>,
+    /// The diffuse term k_d (L·N) is compiled in; left out where the object's k_d is zero (a
+    /// specular term image, `render_terms`).
+    pub diffuse: bool,
     /// Directional lights.
     pub directional: LightBucket,
     /// Point lights.
@@ -322,6 +325,7 @@ impl FeatureKey {
             .iter()
             .any(|b| b.0 > 0);
         let specular = (lit && m.ks.max_element() > 0.0).then_some(scene.shading.specular);
+        let diffuse = lit && m.kd.max_element() > 0.0;
         let ambient = features.ambient && m.ka.max_element() > 0.0;
         // An emission whose map cannot be drawn (no texture coordinates) is left out, not drawn
         // at its factor alone: the factor is often 1 where the map is mostly dark.
@@ -329,6 +333,7 @@ impl FeatureKey {
         Self {
             kind,
             specular,
+            diffuse,
             directional: features.directional,
             point: features.point,
             spot: features.spot,
@@ -347,7 +352,7 @@ impl FeatureKey {
             // A map whose term is left out is not bound either (the k_d map also carries the
             // alpha of a mask).
             map_ka: map_ka && ambient,
-            map_kd: map_kd && ((lit && m.kd.max_element() > 0.0) || alpha_mask || alpha_blend),
+            map_kd: map_kd && (diffuse || alpha_mask || alpha_blend),
             map_ks: map_ks && specular.is_some(),
             map_ke: map_ke && emissive,
             emissive,
@@ -369,6 +374,7 @@ impl FeatureKey {
         Self {
             kind,
             specular: None,
+            diffuse: true,
             directional: LightBucket::UNBOUNDED,
             point: LightBucket::UNBOUNDED,
             spot: LightBucket::UNBOUNDED,
@@ -406,6 +412,7 @@ impl FeatureKey {
         Self {
             kind: PipelineKind::Floor { faceted: false },
             specular: None,
+            diffuse: false,
             directional: LightBucket(0),
             point: LightBucket(0),
             spot: LightBucket(0),
@@ -484,6 +491,7 @@ impl FeatureKey {
         add(self.tone == ToneMap::Reinhard, "tone_reinhard");
         add(self.term_visibility, "term_visibility");
         add(self.general || self.specular.is_some(), "specular");
+        add(self.general || self.diffuse, "diffuse");
         add(
             self.general || self.specular == Some(SpecularForm::Phong),
             "specular_phong",

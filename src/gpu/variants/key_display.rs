@@ -62,6 +62,9 @@ impl fmt::Display for FeatureKey {
         if self.screen {
             write!(f, " interpolation=screen")?;
         }
+        if !self.diffuse {
+            write!(f, " diffuse=none")?;
+        }
         if self.term_visibility {
             write!(f, " term=visibility")?;
         }

@@ -73,6 +73,7 @@ fn every_variant_validates() {
                     // The visibility term in a seventh of the variants, with or without maps
                     // and shadows.
                     term_visibility: bits % 7 == 1 || bits % 31 == 0,
+                    diffuse: bits % 11 != 4,
                 };
                 validate_wgsl(&key.to_string(), &variant_source(&key))
                     .unwrap_or_else(|e| panic!("{key}: {e}"));

@@ -30,6 +30,7 @@ pub const KNOWN_FEATURES: &[&str] = &[
     "attenuation",
     "spot_smooth",
     "specular",
+    "diffuse",
     "specular_phong",
     "specular_blinn",
     "two_sided",
