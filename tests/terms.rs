@@ -378,7 +378,7 @@ fn render_terms_writes_every_term_of_the_scene() {
         .unwrap();
     assert!(!o.status.success());
     assert!(output_text(&o).contains("diffuse_9"), "{}", output_text(&o));
-    assert!(!bad.exists() || std::fs::read_dir(&bad).unwrap().next().is_none());
+    assert!(!bad.exists(), "a failed --terms made {}", bad.display());
 }
 
 /// Levels (of 255) a figure pixel may differ by: GL and Vulkan differ by about one.
