@@ -292,8 +292,9 @@ fn a_term_naming_a_missing_light_is_a_typed_error() {
     let scene = Scene::demo();
     let gpu = gpu();
     for term in [Term::Diffuse(2), Term::Specular(7), Term::Shadow(2)] {
-        let e = render_terms(&gpu.device, &gpu.queue, &scene, &[Term::Ambient, term])
-            .expect_err("a missing light");
+        let Err(e) = render_terms(&gpu.device, &gpu.queue, &scene, &[Term::Ambient, term]) else {
+            panic!("{term} of a scene with 2 lights rendered");
+        };
         assert!(
             matches!(&e, RenderError::Scene(SceneError::Value { key, .. }) if key == "lights"),
             "{e:?}"
