@@ -27,7 +27,11 @@
 //! Light i keeps its shadows, so its diffuse and specular terms carry V_i; `shadow_i` is V_i
 //! itself, where the mode evaluates the model (per polygon, vertex or pixel), 1 on every surface
 //! for a light without shadows. Drawn pixels have alpha 1 (a blended material: its alpha);
-//! background pixels are RGB 0 with alpha 1 (the target is cleared to opaque black).
+//! background pixels are RGB 0 with alpha 1 (the target is cleared to opaque black). On GL the
+//! float target is `Rgba32Uint` holding f32 bit patterns, and its clear colour is not converted
+//! to bits (a bug of the float target's clear, outside this module): there the background's
+//! alpha reads 1.4e-45 (the bits of the integer 1), and the composite's background RGB reads 0
+//! whatever the scene's background.
 
 use crate::lighting::Term;
 use crate::scene::{Scene, ToneMap};
