@@ -696,3 +696,26 @@ fn scenes_scaled_to_1e_minus_6_and_1e6_look_like_the_plain_one() {
         );
     }
 }
+
+/// The background comes back as the scene's colour on every float target: a Rgba32Uint
+/// target (f32 bit patterns, GL's float target) is cleared with the colour's bits, not the
+/// colour converted to an integer.
+#[test]
+fn the_background_is_the_scenes_on_every_float_target() {
+    let mut scene = probe(vec![near_light()], common::material(0.1, 0.5, 0.0, 1.0));
+    scene.image.background = DVec3::new(0.02, 0.25, 0.5);
+    // A small plane in the middle: the corners are background.
+    scene.objects[0].transform.scale = DVec3::splat(0.1);
+    for &target in targets() {
+        let image = render_f32(&scene, target);
+        let corner = image.get_pixel(0, 0).0;
+        let want = [0.02, 0.25, 0.5, 1.0];
+        for (c, w) in corner.iter().zip(want) {
+            assert!(
+                (f64::from(*c) - w).abs() <= w * 1e-3,
+                "{}: background {corner:?}, want {want:?}",
+                target.name()
+            );
+        }
+    }
+}

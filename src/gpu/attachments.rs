@@ -222,6 +222,20 @@ impl FrameAttachments {
         clear: wgpu::Color,
         timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) -> wgpu::RenderPass<'e> {
+        // A Rgba32Uint target holds f32 bit patterns (FloatTarget::F32Bits, wgpu's GL backend):
+        // its clear value is the bit pattern of the colour, not the colour converted to an
+        // integer (which made every background 0 and its alpha 1.4e-45).
+        let clear = if self.options().color_format == wgpu::TextureFormat::Rgba32Uint {
+            let bits = |c: f64| f64::from((c as f32).to_bits());
+            wgpu::Color {
+                r: bits(clear.r),
+                g: bits(clear.g),
+                b: bits(clear.b),
+                a: bits(clear.a),
+            }
+        } else {
+            clear
+        };
         let (attachment, resolve_target, store) = match &self.msaa_view {
             // The samples are only needed until they are resolved.
             Some(msaa) => (msaa, Some(view), wgpu::StoreOp::Discard),
