@@ -1,6 +1,8 @@
 //! A bounding-volume hierarchy over world-space triangles, in f64, for the reference's shadow
-//! rays: median splits on the longest axis of the centroids, four triangles a leaf at most, and
-//! an any-hit segment query. Plain on purpose: it is part of the oracle.
+//! rays and the reference renderer's primary rays: median splits on the longest axis of the
+//! centroids, four triangles a leaf at most, an any-hit segment query and a closest-hit query
+//! that names the triangle it met (its index in the list the hierarchy was built from). Plain on
+//! purpose: it is part of the oracle.
 
 use glam::DVec3;
 
@@ -21,19 +23,110 @@ struct Node {
 #[derive(Debug, Clone, Default)]
 pub struct Bvh {
     triangles: Vec<[DVec3; 3]>,
+    /// Each triangle's index in the list given to [`Bvh::new`] (the build reorders them).
+    ids: Vec<u32>,
     nodes: Vec<Node>,
 }
 
 impl Bvh {
     /// Builds the hierarchy over `triangles` (degenerate ones included: they are never hit).
     #[must_use]
-    pub fn new(mut triangles: Vec<[DVec3; 3]>) -> Self {
-        let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF + 1);
-        if !triangles.is_empty() {
-            let n = triangles.len();
-            build(&mut triangles, 0, n, &mut nodes);
+    pub fn new(triangles: Vec<[DVec3; 3]>) -> Self {
+        let mut items: Vec<([DVec3; 3], u32)> = triangles
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| (t, i as u32))
+            .collect();
+        let mut nodes = Vec::with_capacity(2 * items.len() / LEAF + 1);
+        if !items.is_empty() {
+            let n = items.len();
+            build(&mut items, 0, n, &mut nodes);
         }
-        Self { triangles, nodes }
+        let (triangles, ids) = items.into_iter().unzip();
+        Self {
+            triangles,
+            ids,
+            nodes,
+        }
+    }
+
+    /// The closest triangle the ray `origin + t · dir` meets for `t` in `(t_min, t_max)` that
+    /// `accept` takes (called with the triangle's index in the list given to [`Bvh::new`] and
+    /// `t`; a refused triangle is looked through): its index and `t`. Ties go to the lower
+    /// index.
+    #[must_use]
+    pub fn closest_hit(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        (t_min, t_max): (f64, f64),
+        mut accept: impl FnMut(u32, f64) -> bool,
+    ) -> Option<(u32, f64)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let inv = DVec3::ONE / dir;
+        let mut best: Option<(u32, f64)> = None;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let node = self.nodes[i];
+            let reach = best.map_or(t_max, |b| b.1);
+            if !slab(node.min, node.max, origin, inv, t_min, reach) {
+                continue;
+            }
+            if node.count == 0 {
+                stack.push(node.first as usize);
+                stack.push(i + 1);
+                continue;
+            }
+            let first = node.first as usize;
+            for k in first..first + node.count as usize {
+                let Some(t) = hit(&self.triangles[k], origin, dir) else {
+                    continue;
+                };
+                let id = self.ids[k];
+                let closer = match best {
+                    None => t < t_max,
+                    Some((b, bt)) => t < bt || (t == bt && id < b),
+                };
+                if t > t_min && closer && accept(id, t) {
+                    best = Some((id, t));
+                }
+            }
+        }
+        best
+    }
+
+    /// Every triangle the ray `origin + t · dir` meets for `t` in `(t_min, t_max)`: its index in
+    /// the list given to [`Bvh::new`] and `t`, in no particular order.
+    #[must_use]
+    pub fn all_hits(&self, origin: DVec3, dir: DVec3, t_min: f64, t_max: f64) -> Vec<(u32, f64)> {
+        let mut out = Vec::new();
+        if self.nodes.is_empty() {
+            return out;
+        }
+        let inv = DVec3::ONE / dir;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let node = self.nodes[i];
+            if !slab(node.min, node.max, origin, inv, t_min, t_max) {
+                continue;
+            }
+            if node.count == 0 {
+                stack.push(node.first as usize);
+                stack.push(i + 1);
+                continue;
+            }
+            let first = node.first as usize;
+            for k in first..first + node.count as usize {
+                if let Some(t) = hit(&self.triangles[k], origin, dir) {
+                    if t > t_min && t < t_max {
+                        out.push((self.ids[k], t));
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// How many triangles it holds.
@@ -79,8 +172,8 @@ impl Bvh {
     }
 }
 
-fn bounds(triangles: &[[DVec3; 3]]) -> (DVec3, DVec3) {
-    triangles.iter().flatten().fold(
+fn bounds(triangles: &[([DVec3; 3], u32)]) -> (DVec3, DVec3) {
+    triangles.iter().flat_map(|t| &t.0).fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     )
@@ -91,7 +184,12 @@ fn centroid(t: &[DVec3; 3]) -> DVec3 {
 }
 
 /// Builds the node of `triangles[start..end]` and its subtree; returns its index.
-fn build(triangles: &mut [[DVec3; 3]], start: usize, end: usize, nodes: &mut Vec<Node>) -> usize {
+fn build(
+    triangles: &mut [([DVec3; 3], u32)],
+    start: usize,
+    end: usize,
+    nodes: &mut Vec<Node>,
+) -> usize {
     let (min, max) = bounds(&triangles[start..end]);
     let index = nodes.len();
     nodes.push(Node {
@@ -103,7 +201,7 @@ fn build(triangles: &mut [[DVec3; 3]], start: usize, end: usize, nodes: &mut Vec
     if end - start <= LEAF {
         return index;
     }
-    let (cmin, cmax) = triangles[start..end].iter().map(centroid).fold(
+    let (cmin, cmax) = triangles[start..end].iter().map(|t| centroid(&t.0)).fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), c| (lo.min(c), hi.max(c)),
     );
@@ -117,7 +215,7 @@ fn build(triangles: &mut [[DVec3; 3]], start: usize, end: usize, nodes: &mut Vec
     };
     let mid = start + (end - start) / 2;
     triangles[start..end].select_nth_unstable_by(mid - start, |a, b| {
-        centroid(a)[axis].total_cmp(&centroid(b)[axis])
+        centroid(&a.0)[axis].total_cmp(&centroid(&b.0)[axis])
     });
     build(triangles, start, mid, nodes);
     let right = build(triangles, mid, end, nodes);
@@ -221,6 +319,28 @@ mod tests {
             hits += usize::from(brute);
         }
         assert!(hits > 20 && hits < 480, "{hits}");
+    }
+
+    #[test]
+    fn the_closest_hit_names_the_nearest_accepted_triangle() {
+        let mut tris = quad(1.0);
+        tris.extend(quad(2.0));
+        tris.extend(quad(3.0));
+        let bvh = Bvh::new(tris.clone());
+        let (o, d) = (DVec3::new(0.3, 0.0, 0.2), DVec3::Y);
+        let (id, t) = bvh.closest_hit(o, d, (0.0, 10.0), |_, _| true).unwrap();
+        assert!((t - 1.0).abs() < 1e-12 && id < 2, "{id} {t}");
+        // Refusing the first plane's triangles shows the second.
+        let (id, t) = bvh.closest_hit(o, d, (0.0, 10.0), |i, _| i >= 2).unwrap();
+        assert!((t - 2.0).abs() < 1e-12 && (2..4).contains(&id), "{id} {t}");
+        assert!(bvh.closest_hit(o, d, (0.0, 0.5), |_, _| true).is_none());
+        let mut all = bvh.all_hits(o, d, 0.0, 10.0);
+        all.sort_by(|a, b| a.1.total_cmp(&b.1));
+        assert_eq!(all.len(), 3);
+        for (k, (id, t)) in all.iter().enumerate() {
+            assert!((t - (k as f64 + 1.0)).abs() < 1e-12);
+            assert_eq!(hit(&tris[*id as usize], o, d), Some(*t));
+        }
     }
 
     #[test]

@@ -11,7 +11,18 @@
 use glam::DVec4;
 
 use crate::lighting::Term;
-use crate::scene::Scene;
+
+mod bound;
+mod context;
+mod coverage;
+mod geometry;
+mod maps;
+mod pixel;
+mod raster;
+mod shading;
+
+pub use bound::{encode_level, QUANTISATION, SNAP_PX};
+pub use pixel::render;
 
 /// What the ray through a pixel's centre hit first (after depth test, culling and alpha mask).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,6 +84,10 @@ pub struct Reference {
     pub composite: Plane,
     /// The requested terms, linear and unclamped, in the order asked.
     pub terms: Vec<(Term, Plane)>,
+    /// Per pixel: bit `i` set where light `i` (the first 64) is visible from the surface point
+    /// the mode evaluates (exact shadow rays; 1 for lights without shadows), for judging
+    /// shadow-mapped lights by the fraction of wrongly shadowed pixels. 0 on the background.
+    pub visible: Vec<u64>,
 }
 
 /// Why a scene has no reference.
@@ -99,14 +114,4 @@ pub enum ReferenceError {
         /// How many lights the scene has.
         count: usize,
     },
-}
-
-/// Renders `scene`'s reference: the composite and each of `terms` (a [`Term::Composite`] among
-/// them is ignored: the composite is always made).
-///
-/// # Errors
-/// [`ReferenceError`] when a mesh cannot be loaded or a term names a missing light.
-pub fn render(scene: &Scene, terms: &[Term]) -> Result<Reference, ReferenceError> {
-    let _ = (scene, terms);
-    unimplemented!("stub: the reference renderer is being written")
 }
