@@ -116,3 +116,74 @@ fn every_shipped_scene_is_within_its_bound() {
     }
     assert!(failed.is_empty(), "{failed:#?}");
 }
+
+/// Prints the failing pixels of the scene named by `SHADE_REF_SCENE` (a debugging aid).
+#[test]
+#[ignore = "a debugging aid"]
+fn print_failures() {
+    let Ok(name) = std::env::var("SHADE_REF_SCENE") else {
+        return;
+    };
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{name}.toml"));
+    let mut scene = reduced(Scene::load(&path).unwrap(), 160);
+    if std::env::var("SHADE_REF_LINEAR").is_ok() {
+        scene.image.encoding = shade::scene::Encoding::Linear;
+    }
+    let r = reference::render(&scene, &[]).unwrap();
+    let image = common::render(&scene);
+    let mut shown = 0;
+    for y in 0..r.height {
+        for x in 0..r.width {
+            let i = (y * r.width + x) as usize;
+            let p = image.get_pixel(x, y).0;
+            let gpu = DVec4::new(
+                f64::from(p[0]),
+                f64::from(p[1]),
+                f64::from(p[2]),
+                f64::from(p[3]),
+            );
+            let (v, b) = (r.composite.value[i], r.composite.bound[i]);
+            let alt = r.composite.alternatives[i]
+                .iter()
+                .any(|(v, b)| within(gpu, *v, *b));
+            if !within(gpu, v, b) && !alt && shown < 20 {
+                shown += 1;
+                eprintln!(
+                    "({x},{y}) gpu {gpu} ref {v} bound {b} {:?} hit {:?} alts {:?}",
+                    r.coverage[i], r.hits[i], r.composite.alternatives[i]
+                );
+            }
+        }
+    }
+}
+
+/// Prints the reference and GPU around pixel `SHADE_REF_AT=x,y` of `SHADE_REF_SCENE`.
+#[test]
+#[ignore = "a debugging aid"]
+fn print_around() {
+    let (Ok(name), Ok(at)) = (
+        std::env::var("SHADE_REF_SCENE"),
+        std::env::var("SHADE_REF_AT"),
+    ) else {
+        return;
+    };
+    let xy: Vec<u32> = at.split(',').map(|v| v.parse().unwrap()).collect();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{name}.toml"));
+    let scene = reduced(Scene::load(&path).unwrap(), 160);
+    let r = reference::render(&scene, &[]).unwrap();
+    let image = common::render(&scene);
+    for y in xy[1] - 1..=xy[1] + 1 {
+        for x in xy[0] - 1..=xy[0] + 1 {
+            let i = (y * r.width + x) as usize;
+            eprintln!(
+                "({x},{y}) gpu {:?} ref {:.1} {:?} {:?}",
+                image.get_pixel(x, y).0,
+                r.composite.value[i].x,
+                r.coverage[i],
+                r.hits[i].map(|h| (h.object, h.polygon, h.triangle))
+            );
+        }
+    }
+}

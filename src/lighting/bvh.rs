@@ -97,6 +97,46 @@ impl Bvh {
         best
     }
 
+    /// Every triangle that may come within `slope · t` of the ray `origin + t · dir` (unit
+    /// `dir`, `t > 0`): a superset of those whose points lie within the angle `atan(slope)` of
+    /// it, found by testing each box grown by `slope` times its farthest corner's distance.
+    /// Indices in the list given to [`Bvh::new`].
+    #[must_use]
+    pub fn near_ray(&self, origin: DVec3, dir: DVec3, slope: f64) -> Vec<u32> {
+        let mut out = Vec::new();
+        if self.nodes.is_empty() {
+            return out;
+        }
+        let inv = DVec3::ONE / dir;
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let node = self.nodes[i];
+            let far = (node.min - origin)
+                .abs()
+                .max((node.max - origin).abs())
+                .length();
+            let grow = DVec3::splat(slope * far);
+            if !slab(
+                node.min - grow,
+                node.max + grow,
+                origin,
+                inv,
+                0.0,
+                f64::INFINITY,
+            ) {
+                continue;
+            }
+            if node.count == 0 {
+                stack.push(node.first as usize);
+                stack.push(i + 1);
+                continue;
+            }
+            let first = node.first as usize;
+            out.extend_from_slice(&self.ids[first..first + node.count as usize]);
+        }
+        out
+    }
+
     /// Every triangle the ray `origin + t · dir` meets for `t` in `(t_min, t_max)`: its index in
     /// the list given to [`Bvh::new`] and `t`, in no particular order.
     #[must_use]

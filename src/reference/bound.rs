@@ -16,6 +16,34 @@ pub const QUANTISATION: f64 = 0.6;
 /// images up to 4096 pixels: 8 ULP of 4096).
 pub const SNAP_PX: f64 = 1.0 / 256.0;
 
+/// The relative error of a reciprocal-square-root estimate without a Newton step (x86
+/// `rsqrtps`: at most 1.5 × 2^-12, Intel's instruction reference).
+const RSQRT_ESTIMATE: f64 = 1.5 / 4096.0;
+
+/// How far an 8-bit target's stored level may lie from the exact encoding of linear `c`: half
+/// a level of rounding (round to nearest), and for sRGB the encoder's own error. The bound is
+/// the larger of D3D's 0.6 ULP ([`QUANTISATION`]) and that of llvmpipe's encoder
+/// (`lp_build_linear_to_srgb`: `a x^0.375 + b x^0.5 + c` from chained `rsqrt` estimates, Mesa
+/// `src/gallium/auxiliary/gallivm/lp_bld_format_srgb.c`): its curve's distance from sRGB at
+/// `c`, plus each power's estimate error (x^0.5 = x·rsqrt(x): 1 estimate; x^0.375 =
+/// rsqrt(rsqrt(x·x^0.5)): 1.75 of them).
+#[must_use]
+pub fn encoder_tolerance(c: f64, encoding: Encoding) -> f64 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    if encoding == Encoding::Linear || c <= 0.003_130_8 {
+        return QUANTISATION;
+    }
+    let (a, b, k) = (
+        0.675 * 1.0622 * 255.0,
+        0.325 * 1.0622 * 255.0,
+        -0.0620 * 255.0,
+    );
+    let (p375, p5) = (c.powf(0.375), c.sqrt());
+    let curve = a * p375 + b * p5 + k;
+    let estimates = a * p375 * 1.75 * RSQRT_ESTIMATE + b * p5 * RSQRT_ESTIMATE;
+    QUANTISATION.max(0.5 + (curve - encode_level(c, encoding)).abs() + estimates)
+}
+
 /// `c` (linear, clamped to [0, 1]) in 8-bit levels (0..=255, before rounding), encoded as
 /// `encoding` says.
 #[must_use]

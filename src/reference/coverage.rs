@@ -8,6 +8,8 @@
 //! far side): a neighbour's hit lying off the centre's triangle plane by more than that plane's
 //! own depth change over the pixel.
 
+use glam::DVec2;
+
 use super::context::Ctx;
 use super::raster::Cast;
 use super::Coverage;
@@ -95,22 +97,7 @@ pub(crate) fn classify(
         others.push(other);
     }
     if footprint {
-        // Rays nudged across any edge within reach: 8 directions, 1.1 × the reach (a straight
-        // edge within the reach is crossed by the nearest of them, 22.5° off its normal).
-        let r = 1.1 * edge_reach();
-        for k8 in 0..8 {
-            let a = f64::from(k8) * std::f64::consts::FRAC_PI_4;
-            let (nx, ny) = (x + r * a.cos(), y + r * a.sin());
-            let c = ctx.cast(nx, ny);
-            let kc = key(ctx, &c);
-            if continues(ctx, centre, k, &c, kc, (nx, ny)) {
-                continue;
-            }
-            let same = |o: &Cast| o.hit.map(|h| h.0) == c.hit.map(|h| h.0);
-            if !others.iter().any(same) {
-                others.push(c);
-            }
-        }
+        others.extend(edge_owners(ctx, centre, px, py));
     }
     let coverage = if !others.is_empty() {
         Coverage::Edge
@@ -120,6 +107,148 @@ pub(crate) fn classify(
         Coverage::Interior
     };
     (coverage, others)
+}
+
+/// The screen distance (pixels) from (x, y) to triangle `id`'s projection: 0 inside it, and 0
+/// (the conservative answer) where a corner lies behind the eye.
+fn distance_to(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
+    let c = ctx.world.corners(id);
+    let mut q = [DVec2::ZERO; 3];
+    for (k, p) in c.iter().enumerate() {
+        match ctx.screen.project(*p) {
+            Some((v, _)) => q[k] = v,
+            None => return 0.0,
+        }
+    }
+    let p = DVec2::new(x, y);
+    let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
+    let s = [side(q[0], q[1]), side(q[1], q[2]), side(q[2], q[0])];
+    if s.iter().all(|v| *v >= 0.0) || s.iter().all(|v| *v <= 0.0) {
+        return 0.0;
+    }
+    let segment = |a: DVec2, b: DVec2| {
+        let d = b - a;
+        let t = if d.length_squared() > 0.0 {
+            ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + d * t).distance(p)
+    };
+    segment(q[0], q[1])
+        .min(segment(q[1], q[2]))
+        .min(segment(q[2], q[0]))
+}
+
+/// The key of triangle `id` (as [`key`] gives it for a ray that hits it).
+fn key_of(ctx: &Ctx<'_>, id: u32) -> Key {
+    let (s, tri) = ctx.world.triangle(id);
+    let polygon = if s.mode == ShadingMode::Flat {
+        tri.polygon
+    } else {
+        u32::MAX
+    };
+    let (front, _) = super::raster::facing(&ctx.world, id, ctx.screen.eye);
+    (s.object, polygon, front)
+}
+
+/// Whether triangles `a` and `b` are one continuous surface across a shared edge: the same
+/// object, an edge shared by vertex index (shared normals and colours) with the same texture
+/// coordinates at both ends, and the same key (side seen, flat polygon).
+fn joined(ctx: &Ctx<'_>, a: u32, b: u32) -> bool {
+    let (sa, ta) = ctx.world.triangle(a);
+    let (sb, tb) = ctx.world.triangle(b);
+    if sa.object != sb.object || key_of(ctx, a) != key_of(ctx, b) {
+        return false;
+    }
+    let same_uv = |k: usize| -> bool {
+        let v = ta.v[k];
+        let Some(m) = tb.v.iter().position(|w| *w == v) else {
+            return false;
+        };
+        sa.uvs
+            .as_ref()
+            .is_none_or(|u| u[ta.corners[k] as usize] == u[tb.corners[m] as usize])
+    };
+    (0..3).filter(|&k| same_uv(k)).count() >= 2
+}
+
+/// The other surfaces that may own pixel (px, py) because an edge lies within the snapping of
+/// its centre. The candidates are every triangle whose projection may come within the reach
+/// (a BVH query around the centre's ray); of them, those drawn at the centre (on their plane)
+/// whose projection does come within the reach, and that either lie in front of the centre's
+/// surface or lie beyond one of its discontinuity edges within the reach (an edge not shared
+/// with a [`joined`] triangle); the background beyond such an edge as well.
+fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
+    let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+    let reach = edge_reach();
+    let screen = &ctx.screen;
+    let eye = screen.eye;
+    let dir = screen.ray(x, y);
+    // A pixel's angle is largest at the image centre: 2 tan(fov/2) / height per pixel there
+    // (the projection's y scale gives it); twice that covers the reach with margin.
+    let per_px = 2.0 / (screen.view_proj.y_axis.y.abs().max(1e-300) * screen.height);
+    let candidates = ctx.world.bvh.near_ray(eye, dir, 2.0 * reach * per_px);
+    let a = centre.hit;
+    // The centre's discontinuity edges within the reach.
+    let a_edge = a.is_some_and(|(a, _)| {
+        let (sa, ta) = ctx.world.triangle(a);
+        let c = ctx.world.corners(a);
+        (0..3).any(|e| {
+            let (i, j) = (e, (e + 1) % 3);
+            let near = match (screen.project(c[i]), screen.project(c[j])) {
+                (Some((p, _)), Some((q, _))) => segment_distance(p, q, DVec2::new(x, y)) <= reach,
+                _ => true,
+            };
+            near && !candidates.iter().any(|&o| {
+                let (so, to) = ctx.world.triangle(o);
+                o != a
+                    && so.object == sa.object
+                    && to.v.contains(&ta.v[i])
+                    && to.v.contains(&ta.v[j])
+                    && joined(ctx, a, o)
+            })
+        })
+    });
+    let a_depth = a.map(|(_, t)| screen.depth(eye + dir * t));
+    let mut out: Vec<Cast> = Vec::new();
+    for &b in &candidates {
+        if a.is_some_and(|(a, _)| a == b || joined(ctx, a, b)) {
+            continue;
+        }
+        let (pb, _) = super::raster::at_point(&ctx.world, screen, b, x, y);
+        let (sb, _) = ctx.world.triangle(b);
+        if sb.material.alpha_mode.blends()
+            || !super::raster::drawn(&ctx.world, screen, b, pb)
+            || distance_to(ctx, b, x, y) > reach
+        {
+            continue;
+        }
+        let in_front = a_depth.is_none_or(|z| screen.depth(pb) >= z);
+        if in_front || a_edge {
+            out.push(Cast {
+                hit: Some((b, pb.distance(eye))),
+                layers: centre.layers.clone(),
+            });
+        }
+    }
+    if a_edge {
+        out.push(Cast {
+            hit: None,
+            layers: Vec::new(),
+        });
+    }
+    out
+}
+
+fn segment_distance(a: DVec2, b: DVec2, p: DVec2) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 {
+        ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + d * t).distance(p)
 }
 
 /// Another surface the depth test may keep at (x, y): within the depth buffer's resolution of

@@ -21,7 +21,7 @@ mod pixel;
 mod raster;
 mod shading;
 
-pub use bound::{encode_level, QUANTISATION, SNAP_PX};
+pub use bound::{encode_level, encoder_tolerance, QUANTISATION, SNAP_PX};
 pub use pixel::render;
 
 /// What the ray through a pixel's centre hit first (after depth test, culling and alpha mask).

@@ -3,7 +3,7 @@
 
 use glam::{DVec3, DVec4};
 
-use super::bound::{encode_rgba, through_encoding, QUANTISATION, SNAP_PX};
+use super::bound::{encode_rgba, encoder_tolerance, through_encoding, QUANTISATION, SNAP_PX};
 use super::context::Ctx;
 use super::coverage::{self, Key};
 use super::geometry::World;
@@ -87,7 +87,14 @@ impl Ctx<'_> {
         };
         let enc = through_encoding(base, e, image.tone_map, image.encoding, !gouraud_plain);
         let geometric = grad(&|v| self.composite_of(v)) * SNAP_PX;
-        let bound = DVec4::splat(QUANTISATION) + enc.extend(0.0) + geometric.with_w(0.0);
+        let encoder = |c: f64| encoder_tolerance(c, image.encoding);
+        let quantisation = DVec4::new(
+            encoder(sh.mapped.x),
+            encoder(sh.mapped.y),
+            encoder(sh.mapped.z),
+            QUANTISATION,
+        );
+        let bound = quantisation + enc.extend(0.0) + geometric.with_w(0.0);
         let terms = self
             .terms
             .iter()
@@ -120,7 +127,12 @@ impl Ctx<'_> {
         Sample {
             composite: (
                 encode_rgba(c, 1.0, image.encoding),
-                DVec4::splat(QUANTISATION),
+                DVec4::new(
+                    encoder_tolerance(c.x, image.encoding),
+                    encoder_tolerance(c.y, image.encoding),
+                    encoder_tolerance(c.z, image.encoding),
+                    QUANTISATION,
+                ),
             ),
             terms: self
                 .terms
