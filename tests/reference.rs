@@ -47,6 +47,9 @@ fn compare(image: &image::RgbaImage, r: &Reference, shift: f64) -> Outcome {
             }
             if r.coverage[i] == Coverage::Interior {
                 bounds.push(b.truncate().max_element());
+                if b.truncate().max_element() > 20.0 && std::env::var("SHADE_REF_WIDE").is_ok() {
+                    eprintln!("wide bound at ({x},{y}): {b} value {v} gpu {gpu} hit {:?}", r.hits[i]);
+                }
             }
             if !ok {
                 out.failures += 1;
@@ -100,7 +103,8 @@ fn check(name: &str, scene: &Scene) -> Outcome {
 fn every_shipped_scene_is_within_its_bound() {
     let mut failed = Vec::new();
     for path in scene_files() {
-        let scene = reduced(Scene::load(&path).unwrap(), 160);
+        let width = std::env::var("SHADE_REF_WIDTH").map_or(160, |w| w.parse().unwrap_or(160));
+        let scene = reduced(Scene::load(&path).unwrap(), width);
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
         if name.contains("shadows") {
             // Shadow-mapped lights are judged by the fraction of wrongly shadowed pixels.
@@ -186,4 +190,65 @@ fn print_around() {
             );
         }
     }
+}
+
+fn model(path: &str) -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    reduced(shade::import::load_scene(&path).unwrap_or_else(|e| panic!("{e}")), 160)
+}
+
+#[test]
+fn models_and_variants_are_within_their_bounds() {
+    let mut cases: Vec<(String, Scene)> = vec![
+        ("cornell_box.obj".into(), model("tests/data/tinyobjloader/models/cornell_box.obj")),
+        ("Suzanne.gltf".into(), model("tests/data/khronos-sample-assets/Suzanne/glTF/Suzanne.gltf")),
+        ("BoxTextured.gltf".into(), model("tests/data/khronos-sample-assets/BoxTextured/glTF/BoxTextured.gltf")),
+    ];
+    let demo = |f: &dyn Fn(&mut Scene)| {
+        let mut s = reduced(Scene::demo(), 160);
+        f(&mut s);
+        s
+    };
+    cases.push(("demo, Gouraud, screen interpolation".into(), demo(&|s| {
+        s.shading.mode = shade::scene::ShadingMode::Gouraud;
+        s.shading.interpolation = shade::scene::Interpolation::Screen;
+    })));
+    cases.push(("demo, flat, linear encoding".into(), demo(&|s| {
+        s.shading.mode = shade::scene::ShadingMode::Flat;
+        s.image.encoding = shade::scene::Encoding::Linear;
+    })));
+    cases.push(("demo, Reinhard, Blinn-Phong".into(), demo(&|s| {
+        s.image.tone_map = shade::scene::ToneMap::Reinhard;
+        s.shading.specular = shade::scene::SpecularForm::BlinnPhong;
+    })));
+    let mut failed = Vec::new();
+    for (name, scene) in &cases {
+        let o = check(name, scene);
+        if o.failures > 0 {
+            failed.push(format!("{name}: {} (worst +{:.2} at {:?})", o.failures, o.worst, o.worst_at));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+#[test]
+fn a_planted_error_fails_the_comparison() {
+    let scene = reduced(Scene::demo(), 160);
+    let r = reference::render(&scene, &[]).unwrap();
+    let image = common::render(&scene);
+    assert_eq!(compare(&image, &r, 0.0).failures, 0);
+    // A shift of 2 levels everywhere.
+    let shifted = compare(&image, &r, 2.0);
+    let surface = r.hits.iter().filter(|h| h.is_some()).count();
+    eprintln!("2-level shift: {} of {} pixels fail", shifted.failures, r.hits.len());
+    assert!(shifted.failures > surface / 2, "{}", shifted.failures);
+    // A wrong material: k_d 5 % too high on every material.
+    let mut wrong = scene.clone();
+    for (_, m) in &mut wrong.materials {
+        m.kd *= 1.05;
+    }
+    let rw = reference::render(&wrong, &[]).unwrap();
+    let o = compare(&image, &rw, 0.0);
+    eprintln!("k_d × 1.05: {} of {} pixels fail", o.failures, r.hits.len());
+    assert!(o.failures > surface / 4, "{}", o.failures);
 }

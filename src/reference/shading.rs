@@ -134,8 +134,23 @@ fn light_error(
     let en = 2.0 * unit;
     // Diffuse: L·N (3 products, 2 sums), × k_d, × radiance, × f_at (division: 2.5 ULP,
     // its polynomial 4 roundings), × spot (smoothstep: 8 roundings), × V.
-    let rel_d = el + en + 25.0 * ULP;
-    let diffuse_error = parts.0.abs() * rel_d + DVec3::splat(m.kd.max_element() * (el + en));
+    let rel_d = 25.0 * ULP;
+    // I_p f_at S: the light's term with k_d = 1 and L·N = 1 (the oracle's own factors).
+    let unit_material = Material {
+        kd: DVec3::ONE,
+        ks: DVec3::ZERO,
+        ..*m
+    };
+    let scale = light_contribution(light, &unit_material, scene.shading.specular, p, l, eye);
+    // L·N's absolute error el + en, where the term is lit or within that error of it.
+    let dot_error = el + en + 3.0 * ULP;
+    let lit = l.dot(n) > -dot_error;
+    let diffuse_error = parts.0.abs() * rel_d
+        + if lit {
+            scale * m.kd * dot_error
+        } else {
+            DVec3::ZERO
+        };
     let shininess = m.n;
     let base = match scene.shading.specular {
         crate::scene::SpecularForm::Phong => (2.0 * l.dot(n) * n - l).dot(v),
@@ -162,16 +177,44 @@ fn light_error(
         let s = b.powf(shininess);
         let hi = (b + db).min(1.0).powf(shininess);
         let sensitivity = (hi - s).max(shininess * db / b * s);
-        let max_spec = light.radiance() * m.ks;
-        parts.1.abs() * (rel_d + rel_pow)
-            + max_spec * sensitivity.min(1.0)
-            + if base.abs() <= db {
-                max_spec
+        // The specular part at full size is bounded by radiance × f_at × S × k_s; its
+        // sensitivity scales the part's own factors (parts.1 / s where s > 0).
+        let factors = if s > 0.0 {
+            parts.1.abs() / s
+        } else if lit {
+            scale * m.ks
+        } else {
+            DVec3::ZERO
+        };
+        parts.1.abs() * (rel_d + rel_pow) + factors * sensitivity.min(1.0)
+    };
+    // Where L·N lies within its own error of 0, the GPU may drop the light's term (`n_dot_l >
+    // 0.0`): the specular part jumps there (the diffuse part is 0 at the threshold itself).
+    let flip_spec = if l.dot(n).abs() <= dot_error {
+        parts.1.abs()
+    } else {
+        DVec3::ZERO
+    };
+    // A hard spot edge: the whole term flips where the cosine lies within its error of the cone.
+    let flip_all = match light.kind {
+        LightKind::Spot {
+            cone_deg,
+            inner_cone_deg,
+            direction,
+            ..
+        } => {
+            let cos_outer = cone_deg.to_radians().cos();
+            let hard = inner_cone_deg.to_radians().cos() - cos_outer <= 1e-6;
+            let cos_angle = (-l).dot(direction.normalize());
+            if hard && (cos_angle - cos_outer).abs() <= el + 4.0 * ULP {
+                parts.0.abs() + parts.1.abs()
             } else {
                 DVec3::ZERO
             }
+        }
+        _ => DVec3::ZERO,
     };
-    (diffuse_error, specular_error)
+    (diffuse_error + flip_all, specular_error + flip_spec + flip_all)
 }
 
 fn parts_at(
