@@ -48,7 +48,10 @@ fn compare(image: &image::RgbaImage, r: &Reference, shift: f64) -> Outcome {
             if r.coverage[i] == Coverage::Interior {
                 bounds.push(b.truncate().max_element());
                 if b.truncate().max_element() > 20.0 && std::env::var("SHADE_REF_WIDE").is_ok() {
-                    eprintln!("wide bound at ({x},{y}): {b} value {v} gpu {gpu} hit {:?}", r.hits[i]);
+                    eprintln!(
+                        "wide bound at ({x},{y}): {b} value {v} gpu {gpu} hit {:?}",
+                        r.hits[i]
+                    );
                 }
             }
             if !ok {
@@ -194,38 +197,62 @@ fn print_around() {
 
 fn model(path: &str) -> Scene {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    reduced(shade::import::load_scene(&path).unwrap_or_else(|e| panic!("{e}")), 160)
+    reduced(
+        shade::import::load_scene(&path).unwrap_or_else(|e| panic!("{e}")),
+        160,
+    )
 }
 
 #[test]
 fn models_and_variants_are_within_their_bounds() {
     let mut cases: Vec<(String, Scene)> = vec![
-        ("cornell_box.obj".into(), model("tests/data/tinyobjloader/models/cornell_box.obj")),
-        ("Suzanne.gltf".into(), model("tests/data/khronos-sample-assets/Suzanne/glTF/Suzanne.gltf")),
-        ("BoxTextured.gltf".into(), model("tests/data/khronos-sample-assets/BoxTextured/glTF/BoxTextured.gltf")),
+        (
+            "cornell_box.obj".into(),
+            model("tests/data/tinyobjloader/models/cornell_box.obj"),
+        ),
+        (
+            "Suzanne.gltf".into(),
+            model("tests/data/khronos-sample-assets/Suzanne/glTF/Suzanne.gltf"),
+        ),
+        (
+            "BoxTextured.gltf".into(),
+            model("tests/data/khronos-sample-assets/BoxTextured/glTF/BoxTextured.gltf"),
+        ),
     ];
     let demo = |f: &dyn Fn(&mut Scene)| {
         let mut s = reduced(Scene::demo(), 160);
         f(&mut s);
         s
     };
-    cases.push(("demo, Gouraud, screen interpolation".into(), demo(&|s| {
-        s.shading.mode = shade::scene::ShadingMode::Gouraud;
-        s.shading.interpolation = shade::scene::Interpolation::Screen;
-    })));
-    cases.push(("demo, flat, linear encoding".into(), demo(&|s| {
-        s.shading.mode = shade::scene::ShadingMode::Flat;
-        s.image.encoding = shade::scene::Encoding::Linear;
-    })));
-    cases.push(("demo, Reinhard, Blinn-Phong".into(), demo(&|s| {
-        s.image.tone_map = shade::scene::ToneMap::Reinhard;
-        s.shading.specular = shade::scene::SpecularForm::BlinnPhong;
-    })));
+    cases.push((
+        "demo, Gouraud, screen interpolation".into(),
+        demo(&|s| {
+            s.shading.mode = shade::scene::ShadingMode::Gouraud;
+            s.shading.interpolation = shade::scene::Interpolation::Screen;
+        }),
+    ));
+    cases.push((
+        "demo, flat, linear encoding".into(),
+        demo(&|s| {
+            s.shading.mode = shade::scene::ShadingMode::Flat;
+            s.image.encoding = shade::scene::Encoding::Linear;
+        }),
+    ));
+    cases.push((
+        "demo, Reinhard, Blinn-Phong".into(),
+        demo(&|s| {
+            s.image.tone_map = shade::scene::ToneMap::Reinhard;
+            s.shading.specular = shade::scene::SpecularForm::BlinnPhong;
+        }),
+    ));
     let mut failed = Vec::new();
     for (name, scene) in &cases {
         let o = check(name, scene);
         if o.failures > 0 {
-            failed.push(format!("{name}: {} (worst +{:.2} at {:?})", o.failures, o.worst, o.worst_at));
+            failed.push(format!(
+                "{name}: {} (worst +{:.2} at {:?})",
+                o.failures, o.worst, o.worst_at
+            ));
         }
     }
     assert!(failed.is_empty(), "{failed:#?}");
@@ -240,7 +267,11 @@ fn a_planted_error_fails_the_comparison() {
     // A shift of 2 levels everywhere.
     let shifted = compare(&image, &r, 2.0);
     let surface = r.hits.iter().filter(|h| h.is_some()).count();
-    eprintln!("2-level shift: {} of {} pixels fail", shifted.failures, r.hits.len());
+    eprintln!(
+        "2-level shift: {} of {} pixels fail",
+        shifted.failures,
+        r.hits.len()
+    );
     assert!(shifted.failures > surface / 2, "{}", shifted.failures);
     // A wrong material: k_d 5 % too high on every material.
     let mut wrong = scene.clone();

@@ -50,6 +50,61 @@ fn lod_range(map: &TextureMap, duv: &[(DVec2, DVec2); 2]) -> (f64, f64, f64) {
     (nominal, lo - MIP_FRACTION, hi + MIP_FRACTION)
 }
 
+/// How far a GPU's sRGB → linear texel decode may lie from the exact curve for byte `v`: the
+/// larger of D3D's 0.5 ULP of the byte's step and llvmpipe's decode (`lp_build_srgb_to_linear`,
+/// Mesa `lp_bld_format_srgb.c`: `v / (12.6 · 255)` up to 15, else the cubic
+/// `0.0023 + v (0.0030/255 + v (0.6935/255² + v · 0.3012/255³))`) against the exact one.
+fn decode_error(v: u8) -> f64 {
+    let exact = crate::texture::ColorSpace::Srgb.decode(v);
+    let x = f64::from(v);
+    let mesa = if x <= 15.0 {
+        x / (12.6 * 255.0)
+    } else {
+        0.0023 + x * (0.0030 / 255.0 + x * (0.6935 / 65025.0 + x * (0.3012 / 16_581_375.0)))
+    };
+    let step = (crate::texture::ColorSpace::Srgb.decode(v.saturating_add(1)) - exact).abs();
+    (mesa - exact).abs().max(0.5 * step)
+}
+
+/// The largest texel decode error (per channel; alpha is linear) among the texels a sample
+/// at `uv` may read on the levels `lambdas` span: the 4×4 texels around the sample point on
+/// each level (the 2×2 the filter reads, and their neighbours the sub-texel moves may reach).
+fn texel_decode_error(map: &TextureMap, uv: DVec2, lambdas: &[f64]) -> DVec4 {
+    let image = &map.image;
+    if image.color != crate::texture::ColorSpace::Srgb {
+        return DVec4::ZERO;
+    }
+    let uv = map.transform.apply(uv);
+    let last = image.levels.len() - 1;
+    let (mut lo, mut hi) = (last, 0usize);
+    for l in lambdas.iter().filter(|l| !l.is_nan()) {
+        let level = l.clamp(0.0, last as f64);
+        lo = lo.min(level.floor() as usize);
+        hi = hi.max((level.ceil() as usize).min(last));
+    }
+    let mut out = DVec4::ZERO;
+    for level in lo.min(hi)..=hi {
+        let l = &image.levels[level];
+        let at = DVec2::new(uv.x * f64::from(l.width), uv.y * f64::from(l.height)) - 0.5;
+        let (x0, y0) = (at.x.floor() as i64, at.y.floor() as i64);
+        for dy in -1..=2 {
+            for dx in -1..=2 {
+                let t = l.texel(
+                    map.sampler.wrap_u.texel(x0 + dx, l.width),
+                    map.sampler.wrap_v.texel(y0 + dy, l.height),
+                );
+                out = out.max(DVec4::new(
+                    decode_error(t[0]),
+                    decode_error(t[1]),
+                    decode_error(t[2]),
+                    0.0,
+                ));
+            }
+        }
+    }
+    out
+}
+
 /// The sample of `map` at `uv` and its spread.
 fn sampled(map: &TextureMap, uv: DVec2, duv: &[(DVec2, DVec2); 2]) -> (DVec4, DVec4) {
     let (nominal, lo, hi) = lod_range(map, duv);
@@ -76,6 +131,7 @@ fn sampled(map: &TextureMap, uv: DVec2, duv: &[(DVec2, DVec2); 2]) -> (DVec4, DV
     } else {
         glam::DMat2::IDENTITY
     };
+    spread += texel_decode_error(map, uv, &lambdas);
     for lambda in lambdas {
         if lambda.is_nan() {
             continue;

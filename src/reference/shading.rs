@@ -214,7 +214,10 @@ fn light_error(
         }
         _ => DVec3::ZERO,
     };
-    (diffuse_error + flip_all, specular_error + flip_spec + flip_all)
+    (
+        diffuse_error + flip_all,
+        specular_error + flip_spec + flip_all,
+    )
 }
 
 fn parts_at(
