@@ -45,7 +45,7 @@ fn compare(image: &image::RgbaImage, r: &Reference, shift: f64) -> Outcome {
                     .iter()
                     .any(|(v, b)| within(gpu, *v, *b));
             }
-            if r.coverage[i] == Coverage::Interior {
+            if r.coverage[i] == Coverage::Interior && r.hits[i].is_some() {
                 bounds.push(b.truncate().max_element());
                 if b.truncate().max_element() > 20.0 && std::env::var("SHADE_REF_WIDE").is_ok() {
                     eprintln!(
