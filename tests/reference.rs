@@ -283,3 +283,199 @@ fn a_planted_error_fails_the_comparison() {
     eprintln!("k_d × 1.05: {} of {} pixels fail", o.failures, r.hits.len());
     assert!(o.failures > surface / 4, "{}", o.failures);
 }
+
+#[test]
+fn the_terms_add_up_to_the_composite() {
+    use shade::lighting::Term;
+    let scene = reduced(Scene::demo(), 96);
+    let terms = Term::of_scene(&scene);
+    let r = reference::render(&scene, &terms).unwrap();
+    assert_eq!(r.terms.len(), terms.len() - 1);
+    let mut checked = 0;
+    for i in 0..r.hits.len() {
+        if r.hits[i].is_none() {
+            assert!(r
+                .terms
+                .iter()
+                .all(|(_, p)| p.value[i].truncate() == glam::DVec3::ZERO));
+            continue;
+        }
+        let sum: glam::DVec3 = r
+            .terms
+            .iter()
+            .filter(|(t, _)| !matches!(t, Term::Shadow(_)))
+            .map(|(_, p)| p.value[i].truncate())
+            .sum();
+        let c = shade::lighting::tone_map(sum, scene.image.tone_map);
+        for k in 0..3 {
+            let level = reference::encode_level(c[k], scene.image.encoding);
+            assert!(
+                (level - r.composite.value[i][k]).abs() < 1e-6,
+                "pixel {i}: {level} vs {}",
+                r.composite.value[i]
+            );
+        }
+        assert!(r
+            .terms
+            .iter()
+            .all(|(_, p)| p.bound[i].is_finite() && p.bound[i].min_element() >= 0.0));
+        checked += 1;
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+#[test]
+fn huge_exponents_pass_and_hostile_input_stays_finite() {
+    let max_bound = |n: f64| {
+        let mut scene = reduced(Scene::demo(), 96);
+        for (_, m) in &mut scene.materials {
+            m.ks = glam::DVec3::splat(1.0);
+            m.n = n;
+        }
+        let r = reference::render(&scene, &[shade::lighting::Term::Specular(0)]).unwrap();
+        let spec = &r.terms[0].1;
+        let worst = (0..r.hits.len())
+            .filter(|&i| r.coverage[i] == Coverage::Interior)
+            .map(|i| spec.bound[i].truncate().max_element())
+            .fold(0.0, f64::max);
+        assert!(
+            r.composite
+                .value
+                .iter()
+                .chain(&r.composite.bound)
+                .all(|v| v.is_finite()),
+            "n = {n}"
+        );
+        (worst, r)
+    };
+    let (_, r) = max_bound(1e4);
+    let image = common::render(&reduced(
+        {
+            let mut s = Scene::demo();
+            for (_, m) in &mut s.materials {
+                m.ks = glam::DVec3::splat(1.0);
+                m.n = 1e4;
+            }
+            s
+        },
+        96,
+    ));
+    assert_eq!(
+        compare(&image, &r, 0.0).failures,
+        0,
+        "n = 10^4 against the GPU"
+    );
+    for n in [0.0, 1e30, f64::MAX] {
+        let _ = max_bound(n);
+    }
+    // A degenerate mesh: a zero-area triangle, a polygon with repeated vertices, zero normals; a
+    // light on the surface.
+    let mesh = shade::mesh::Mesh::new(
+        vec![
+            glam::Vec3::new(-1.0, 0.0, -1.0),
+            glam::Vec3::new(1.0, 0.0, -1.0),
+            glam::Vec3::new(1.0, 0.0, 1.0),
+            glam::Vec3::new(2.0, 0.0, 2.0),
+            glam::Vec3::new(3.0, 0.0, 3.0),
+        ],
+        [vec![0u32, 1, 2], vec![2, 3, 4], vec![0, 0, 1]],
+    );
+    let mut scene = reduced(Scene::demo(), 64);
+    scene
+        .objects
+        .push(shade::scene::Object::new(shade::scene::MeshSource::Shared(
+            shade::scene::SharedMesh::new(mesh),
+        )));
+    if let Some(light) = scene.lights.first_mut() {
+        light.kind = shade::scene::LightKind::Point {
+            position: glam::DVec3::new(0.0, 0.0, 0.0),
+            attenuation: shade::scene::Attenuation::default(),
+        };
+    }
+    let r = reference::render(&scene, &shade::lighting::Term::of_scene(&scene)).unwrap();
+    assert!(r
+        .composite
+        .value
+        .iter()
+        .chain(&r.composite.bound)
+        .all(|v| v.is_finite()));
+    assert!(r
+        .terms
+        .iter()
+        .all(|(_, p)| p.value.iter().chain(&p.bound).all(|v| v.is_finite())));
+}
+
+#[test]
+fn shadowed_lights_are_judged_by_their_wrongly_shadowed_fraction() {
+    // The GPU's shadow maps against exact shadow rays: report the fraction of pixels off their
+    // bound (the judge is `shade report`'s measured limit, applied by verify).
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/demo-shadows.toml");
+    let scene = reduced(Scene::load(&path).unwrap(), 160);
+    let r = reference::render(
+        &scene,
+        &[
+            shade::lighting::Term::Shadow(0),
+            shade::lighting::Term::Shadow(1),
+        ],
+    )
+    .unwrap();
+    let image = common::render(&scene);
+    let o = compare(&image, &r, 0.0);
+    let shadowed = r
+        .visible
+        .iter()
+        .zip(&r.hits)
+        .filter(|(v, h)| h.is_some() && **v != 0b11)
+        .count();
+    eprintln!(
+        "demo-shadows: {} of {} pixels off their bound ({:.2} %), {shadowed} pixels shadowed from a light",
+        o.failures,
+        r.hits.len(),
+        100.0 * o.failures as f64 / r.hits.len() as f64
+    );
+    assert!(shadowed > 500, "{shadowed}");
+    // The visibility term is the visible bit.
+    for (i, v) in r.visible.iter().enumerate() {
+        assert_eq!(
+            r.terms[0].1.value[i].x > 0.0,
+            r.hits[i].is_some() && *v & 1 == 1,
+            "pixel {i}"
+        );
+    }
+    assert!(o.failures < shadowed, "{} {shadowed}", o.failures);
+}
+
+/// Prints the reference's speed: ms per megapixel and per 100 k triangles.
+#[test]
+fn speed() {
+    let time = |scene: &Scene| {
+        let t = std::time::Instant::now();
+        let r = reference::render(scene, &[]).unwrap();
+        assert_eq!(r.hits.len() as u32, scene.image.width * scene.image.height);
+        t.elapsed().as_secs_f64() * 1e3
+    };
+    let demo = reduced(Scene::demo(), 320);
+    let mp = f64::from(demo.image.width * demo.image.height) / 1e6;
+    let ms = time(&demo);
+    eprintln!("demo (Phong, 2 lights): {:.0} ms per megapixel", ms / mp);
+    // A sphere of ~200 k triangles filling part of a small image: the cost per triangle.
+    let mut dense = reduced(Scene::demo(), 64);
+    dense.objects.truncate(1);
+    dense.objects[0].mesh = shade::scene::MeshSource::Builtin {
+        shape: shade::scene::BuiltinMesh::Sphere,
+        segments: 320,
+    };
+    let tris = shade::mesh::Mesh::builtin(shade::scene::BuiltinMesh::Sphere, 320).triangle_count();
+    let small = {
+        let mut s = dense.clone();
+        s.image.width = 1;
+        s.image.height = 1;
+        s
+    };
+    let build = time(&small);
+    eprintln!(
+        "{tris} triangles: {:.0} ms per 100 k triangles (loading, BVH)",
+        build / (tris as f64 / 1e5)
+    );
+}

@@ -496,3 +496,48 @@ fn finish(
         alpha,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Light, SpecularForm};
+
+    /// The specular part's f32 bound at a point whose `(R·V)` is `base`, for exponent `n`.
+    fn bound_at(n: f64, base: f64) -> (f64, f64) {
+        let mut scene = Scene::demo();
+        scene.shading.specular = SpecularForm::Phong;
+        scene.camera.eye = DVec3::new(0.0, 0.0, 10.0);
+        // L at 0.3 rad from the normal +z; the eye turned from its mirror R so that R·V = base.
+        let (a, theta) = (0.3f64, base.acos());
+        let light = Light::new(LightKind::Directional {
+            direction: -DVec3::new(a.sin(), 0.0, a.cos()),
+        });
+        scene.camera.eye = DVec3::new(-(a + theta).sin(), 0.0, (a + theta).cos()) * 10.0;
+        let m = Material {
+            kd: DVec3::ZERO,
+            ks: DVec3::ONE,
+            n,
+            ..scene.materials[0].1
+        };
+        let (p, normal) = (DVec3::ZERO, DVec3::Z);
+        let s = light_contribution(&light, &m, SpecularForm::Phong, p, normal, scene.camera.eye);
+        let (_, e) = light_error(&scene, &light, &m, p, normal, (DVec3::ZERO, s));
+        (s.x, e.x)
+    }
+
+    #[test]
+    fn the_specular_bound_follows_the_exponent() {
+        let (s10, e10) = bound_at(10.0, 0.9999);
+        let (s4, e4) = bound_at(1e4, 0.9999);
+        assert!(
+            s10 > 0.99 && (s4 - (-1.0f64).exp()).abs() < 0.01,
+            "{s10} {s4}"
+        );
+        // n b^(n−1) δb: a thousand times the exponent, some hundreds of times the bound.
+        assert!(e4 > 100.0 * e10, "{e10:e} {e4:e}");
+        for n in [0.0, 1e30, f64::MAX] {
+            let (s, e) = bound_at(n, 0.5);
+            assert!(s.is_finite() && e.is_finite(), "{n}: {s} {e}");
+        }
+    }
+}
