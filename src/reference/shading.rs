@@ -171,12 +171,18 @@ fn light_error(
             3.0 * ULP * b.log2().abs()
         };
         let dx = shininess * dlog + x.abs() * ULP;
-        let rel_pow = std::f64::consts::LN_2 * dx + (3.0 + 2.0 * x.abs()) * ULP;
+        // A relative error beyond 1 says only that the value lies between 0 and twice itself.
+        let rel_pow = (std::f64::consts::LN_2 * dx + (3.0 + 2.0 * x.abs()) * ULP).min(1.0);
         // The base's error through the power: n b^(n−1) δb, relative n δb / b; at b within δb
         // of 0 or 1 the clamp bounds it by the value at b ± δb.
         let s = b.powf(shininess);
         let hi = (b + db).min(1.0).powf(shininess);
-        let sensitivity = (hi - s).max(shininess * db / b * s);
+        let relative = shininess * db / b * s;
+        let sensitivity = if relative.is_finite() {
+            (hi - s).max(relative)
+        } else {
+            1.0
+        };
         // The specular part at full size is bounded by radiance × f_at × S × k_s; its
         // sensitivity scales the part's own factors (parts.1 / s where s > 0).
         let factors = if s > 0.0 {
