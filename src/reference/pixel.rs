@@ -71,8 +71,16 @@ impl Ctx<'_> {
         let image = &self.scene.image;
         // (c) The value's screen gradient on this surface, from points half a pixel either
         // side on the same triangle's plane (a central difference over one pixel).
-        let around = [(0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)]
-            .map(|(dx, dy)| self.shade_at(id, x + dx, y + dy, duv));
+        // A flat polygon without maps is one value: its gradient is 0 (the same sample four
+        // times).
+        let constant =
+            s.mode == ShadingMode::Flat && (s.uvs.is_none() || s.material.maps.is_empty());
+        let around = if constant {
+            [sh.clone(), sh.clone(), sh.clone(), sh.clone()]
+        } else {
+            [(0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)]
+                .map(|(dx, dy)| self.shade_at(id, x + dx, y + dy, duv))
+        };
         let grad = |f: &dyn Fn(&Shaded) -> DVec4| -> DVec4 {
             (f(&around[0]) - f(&around[1])).abs() + (f(&around[2]) - f(&around[3])).abs()
         };
