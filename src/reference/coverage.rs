@@ -1,0 +1,299 @@
+//! How each pixel is compared ([`Coverage`]): by value where its footprint shows one surface,
+//! with one-sided care where a discontinuity lies in the footprint, and by coverage where the
+//! pixel centre lies within the rasteriser's snapping of one (an edge), or where two surfaces
+//! lie within the depth buffer's resolution of each other (near-coplanar).
+//!
+//! A discontinuity is a change of object, of polygon in flat mode, of the side seen, between a
+//! surface and the background, or a jump in depth on the same object (a silhouette over its own
+//! far side): a neighbour's hit lying off the centre's triangle plane by more than that plane's
+//! own depth change over the pixel.
+
+use glam::DVec2;
+
+use super::context::Ctx;
+use super::raster::Cast;
+use super::Coverage;
+use crate::scene::ShadingMode;
+
+/// What a pixel shows, for telling discontinuities: object, polygon (flat mode; else
+/// `u32::MAX`), and the side seen.
+pub(crate) type Key = (u32, u32, bool);
+
+/// `cast`'s key (`None`: the background).
+pub(crate) fn key(ctx: &Ctx<'_>, cast: &Cast) -> Option<Key> {
+    cast.hit.map(|(id, _)| {
+        let (s, tri) = ctx.world.triangle(id);
+        let polygon = if s.mode == ShadingMode::Flat {
+            tri.polygon
+        } else {
+            u32::MAX
+        };
+        let (front, _) = super::raster::facing(&ctx.world, id, ctx.screen.eye);
+        (s.object, polygon, front)
+    })
+}
+
+/// Whether `b` continues `a`'s surface: the same key, and `b`'s hit within the depth change that
+/// `a`'s triangle plane itself makes between the two rays.
+fn continues(
+    ctx: &Ctx<'_>,
+    a: &Cast,
+    ka: Option<Key>,
+    b: &Cast,
+    kb: Option<Key>,
+    b_xy: (f64, f64),
+) -> bool {
+    if ka != kb {
+        return false;
+    }
+    let (Some((ia, ta)), Some((ib, tb))) = (a.hit, b.hit) else {
+        return true;
+    };
+    if ia == ib {
+        return true;
+    }
+    let (pb, _) = super::raster::at_point(&ctx.world, &ctx.screen, ia, b_xy.0, b_xy.1);
+    let t_plane = pb.distance(ctx.screen.eye);
+    (tb - t_plane).abs() <= (t_plane - ta).abs() + 1e-9 * ta.abs()
+}
+
+/// The distance (pixels) from a pixel's centre within which an edge may cover it: the
+/// rasteriser's snapping and the f32 rounding of the projected vertices (`SNAP_PX`).
+fn edge_reach() -> f64 {
+    super::bound::SNAP_PX
+}
+
+/// Pixel (px, py)'s coverage, and the casts of the other surfaces that may own it (for an
+/// edge).
+pub(crate) fn classify(
+    ctx: &Ctx<'_>,
+    casts: &[Cast],
+    keys: &[Option<Key>],
+    px: u32,
+    py: u32,
+) -> (Coverage, Vec<Cast>) {
+    let (w, h) = (ctx.scene.image.width, ctx.scene.image.height);
+    let i = (py * w + px) as usize;
+    let centre = &casts[i];
+    let k = keys[i];
+    let mut footprint = false;
+    for dy in -1i64..=1 {
+        for dx in -1i64..=1 {
+            let (nx, ny) = (i64::from(px) + dx, i64::from(py) + dy);
+            if (dx, dy) == (0, 0) || nx < 0 || ny < 0 || nx >= i64::from(w) || ny >= i64::from(h) {
+                continue;
+            }
+            let j = (ny as u32 * w + nx as u32) as usize;
+            let xy = (nx as f64 + 0.5, ny as f64 + 0.5);
+            if !continues(ctx, centre, k, &casts[j], keys[j], xy) {
+                footprint = true;
+            }
+        }
+    }
+    let mut others: Vec<Cast> = Vec::new();
+    let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+    // Near-coplanar surfaces: another drawn surface within the depth buffer's resolution.
+    if let Some(other) = coplanar(ctx, centre, x, y) {
+        others.push(other);
+    }
+    if footprint {
+        others.extend(edge_owners(ctx, centre, px, py));
+    }
+    let coverage = if !others.is_empty() {
+        Coverage::Edge
+    } else if footprint {
+        Coverage::Footprint
+    } else {
+        Coverage::Interior
+    };
+    (coverage, others)
+}
+
+/// The screen distance (pixels) from (x, y) to triangle `id`'s projection: 0 inside it, and 0
+/// (the conservative answer) where a corner lies behind the eye.
+fn distance_to(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
+    let c = ctx.world.corners(id);
+    let mut q = [DVec2::ZERO; 3];
+    for (k, p) in c.iter().enumerate() {
+        match ctx.screen.project(*p) {
+            Some((v, _)) => q[k] = v,
+            None => return 0.0,
+        }
+    }
+    let p = DVec2::new(x, y);
+    let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
+    let s = [side(q[0], q[1]), side(q[1], q[2]), side(q[2], q[0])];
+    if s.iter().all(|v| *v >= 0.0) || s.iter().all(|v| *v <= 0.0) {
+        return 0.0;
+    }
+    let segment = |a: DVec2, b: DVec2| {
+        let d = b - a;
+        let t = if d.length_squared() > 0.0 {
+            ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + d * t).distance(p)
+    };
+    segment(q[0], q[1])
+        .min(segment(q[1], q[2]))
+        .min(segment(q[2], q[0]))
+}
+
+/// The key of triangle `id` (as [`key`] gives it for a ray that hits it).
+fn key_of(ctx: &Ctx<'_>, id: u32) -> Key {
+    let (s, tri) = ctx.world.triangle(id);
+    let polygon = if s.mode == ShadingMode::Flat {
+        tri.polygon
+    } else {
+        u32::MAX
+    };
+    let (front, _) = super::raster::facing(&ctx.world, id, ctx.screen.eye);
+    (s.object, polygon, front)
+}
+
+/// Whether triangles `a` and `b` are one continuous surface across a shared edge: the same
+/// object, an edge shared by vertex index (shared normals and colours) with the same texture
+/// coordinates at both ends, and the same key (side seen, flat polygon).
+fn joined(ctx: &Ctx<'_>, a: u32, b: u32) -> bool {
+    let (sa, ta) = ctx.world.triangle(a);
+    let (sb, tb) = ctx.world.triangle(b);
+    if sa.object != sb.object || key_of(ctx, a) != key_of(ctx, b) {
+        return false;
+    }
+    let same_uv = |k: usize| -> bool {
+        let v = ta.v[k];
+        let Some(m) = tb.v.iter().position(|w| *w == v) else {
+            return false;
+        };
+        sa.uvs
+            .as_ref()
+            .is_none_or(|u| u[ta.corners[k] as usize] == u[tb.corners[m] as usize])
+    };
+    (0..3).filter(|&k| same_uv(k)).count() >= 2
+}
+
+/// The other surfaces that may own pixel (px, py) because an edge lies within the snapping of
+/// its centre. The candidates are every triangle whose projection may come within the reach
+/// (a BVH query around the centre's ray); of them, those drawn at the centre (on their plane)
+/// whose projection does come within the reach, and that either lie in front of the centre's
+/// surface or lie beyond one of its discontinuity edges within the reach (an edge not shared
+/// with a [`joined`] triangle); the background beyond such an edge as well.
+fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
+    let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
+    let reach = edge_reach();
+    let screen = &ctx.screen;
+    let eye = screen.eye;
+    let dir = screen.ray(x, y);
+    // A pixel's angle is largest at the image centre: 2 tan(fov/2) / height per pixel there
+    // (the projection's y scale gives it); twice that covers the reach with margin.
+    let per_px = 2.0 / (screen.view_proj.y_axis.y.abs().max(1e-300) * screen.height);
+    let candidates = ctx.world.bvh.near_ray(eye, dir, 2.0 * reach * per_px);
+    let a = centre.hit;
+    // The centre's discontinuity edges within the reach.
+    let a_edge = a.is_some_and(|(a, _)| {
+        let (sa, ta) = ctx.world.triangle(a);
+        let c = ctx.world.corners(a);
+        (0..3).any(|e| {
+            let (i, j) = (e, (e + 1) % 3);
+            let near = match (screen.project(c[i]), screen.project(c[j])) {
+                (Some((p, _)), Some((q, _))) => segment_distance(p, q, DVec2::new(x, y)) <= reach,
+                _ => true,
+            };
+            near && !candidates.iter().any(|&o| {
+                let (so, to) = ctx.world.triangle(o);
+                o != a
+                    && so.object == sa.object
+                    && to.v.contains(&ta.v[i])
+                    && to.v.contains(&ta.v[j])
+                    && joined(ctx, a, o)
+            })
+        })
+    });
+    let a_depth = a.map(|(_, t)| screen.depth(eye + dir * t));
+    let mut out: Vec<Cast> = Vec::new();
+    for &b in &candidates {
+        if a.is_some_and(|(a, _)| a == b || joined(ctx, a, b)) {
+            continue;
+        }
+        let (pb, _) = super::raster::at_point(&ctx.world, screen, b, x, y);
+        let (sb, _) = ctx.world.triangle(b);
+        if sb.material.alpha_mode.blends()
+            || !super::raster::drawn(&ctx.world, screen, b, pb)
+            || distance_to(ctx, b, x, y) > reach
+        {
+            continue;
+        }
+        let in_front = a_depth.is_none_or(|z| screen.depth(pb) >= z);
+        if in_front || a_edge {
+            out.push(Cast {
+                hit: Some((b, pb.distance(eye))),
+                layers: centre.layers.clone(),
+            });
+        }
+    }
+    if a_edge {
+        out.push(Cast {
+            hit: None,
+            layers: Vec::new(),
+        });
+    }
+    out
+}
+
+fn segment_distance(a: DVec2, b: DVec2, p: DVec2) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 {
+        ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + d * t).distance(p)
+}
+
+/// Another surface the depth test may keep at (x, y): within the depth buffer's resolution of
+/// the hit (Depth32Float: 2^-24 relative, and each surface's depth moving by its gradient
+/// times the snapping).
+fn coplanar(ctx: &Ctx<'_>, centre: &Cast, x: f64, y: f64) -> Option<Cast> {
+    let (id, t) = centre.hit?;
+    let screen = &ctx.screen;
+    let eye = screen.eye;
+    let dir = screen.ray(x, y);
+    let z = screen.depth(eye + dir * t);
+    let gradient = |id: u32| {
+        let d = |dx: f64, dy: f64| {
+            let (p, _) = super::raster::at_point(&ctx.world, screen, id, x + dx, y + dy);
+            screen.depth(p)
+        };
+        (d(0.5, 0.0) - d(-0.5, 0.0)).abs() + (d(0.0, 0.5) - d(0.0, -0.5)).abs()
+    };
+    let gz = gradient(id);
+    let tol_of = |g: f64| (g + gz) * super::bound::SNAP_PX + 8.0 * z.abs() * (1.0 / 16_777_216.0);
+    // Depth ∝ 1/t: a window in t a little wider than the tolerance allows.
+    let rel = (4.0 * tol_of(gz) / z.abs().max(1e-300)).min(0.5);
+    let found =
+        ctx.world
+            .bvh
+            .closest_hit(eye, dir, (t * (1.0 - rel), t * (1.0 + rel)), |other, s| {
+                if other == id {
+                    return false;
+                }
+                let p = eye + dir * s;
+                let (so, _) = ctx.world.triangle(other);
+                if so.material.alpha_mode.blends()
+                    || !super::raster::drawn(&ctx.world, screen, other, p)
+                {
+                    return false;
+                }
+                (screen.depth(p) - z).abs() <= tol_of(gradient(other))
+            })?;
+    // The same surface continued (a shared edge through the centre) is no alternative.
+    let (a, b) = (ctx.world.triangle(id), ctx.world.triangle(found.0));
+    if a.0.object == b.0.object && a.1.v.iter().filter(|v| b.1.v.contains(v)).count() >= 2 {
+        return None;
+    }
+    Some(Cast {
+        hit: Some(found),
+        layers: centre.layers.clone(),
+    })
+}
