@@ -56,6 +56,8 @@ pub mod reference;
 pub mod report;
 pub mod scene;
 pub mod texture;
+#[cfg(feature = "gpu")]
+pub mod verify;
 
 #[cfg(feature = "gpu")]
 pub use gpu::{render_image, HeadlessGpu, PreparedScene, RenderError, Renderer, RendererOptions};

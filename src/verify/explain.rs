@@ -1,0 +1,220 @@
+//! The sentence that explains a verdict: for each guilty term, how many pixels are over their
+//! bound, the worst and where, the bound there, the region and the kind of failure; then the
+//! terms that are within.
+
+use super::verdict::{PlaneFigures, ShadowFigures, Verdict};
+
+/// `3 412`: a count with its thousands apart.
+#[must_use]
+pub fn count(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// A figure in 1/255 units, as many decimals as it needs to be read.
+fn figure(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a >= 1e6 {
+        "∞".to_owned()
+    } else if a >= 10.0 {
+        format!("{x:.0}")
+    } else if a >= 1.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.2}")
+    }
+}
+
+fn signed(x: f64) -> String {
+    if x >= 0.0 {
+        format!("+{}", figure(x))
+    } else {
+        format!("−{}", figure(-x))
+    }
+}
+
+fn region(r: Option<[u32; 4]>) -> String {
+    r.map_or_else(String::new, |[x0, y0, x1, y1]| {
+        if (x0, y0) == (x1, y1) {
+            format!(", at ({x0}, {y0}) only")
+        } else {
+            format!(", in ({x0}, {y0})–({x1}, {y1})")
+        }
+    })
+}
+
+fn pixels(n: u64) -> String {
+    format!("{} pixel{}", count(n), if n == 1 { "" } else { "s" })
+}
+
+/// `specular of light 1 (spot): 3 412 pixels over their bound, worst +37/255 at (104, 68),
+/// bound 1.6, in (90, 50)–(130, 80), shading`.
+#[must_use]
+pub fn plane_part(f: &PlaneFigures) -> String {
+    let mut s = format!("{}: {} over their bound", f.name, pixels(f.over));
+    if let Some(w) = f.worst {
+        s.push_str(&format!(
+            ", worst {}/255 at ({}, {}), bound {}",
+            signed(w.delta),
+            w.x,
+            w.y,
+            figure(w.bound)
+        ));
+    }
+    s.push_str(&region(f.region));
+    if let Some(kind) = f.kind {
+        s.push_str(", ");
+        s.push_str(kind.word());
+    }
+    s
+}
+
+/// `shadow of light 1 (spot): 2.31 % of 17 900 pixels wrongly shadowed, over the limit 0.34 %
+/// (shade report, …), in …, shadowing`.
+#[must_use]
+pub fn shadow_part(f: &ShadowFigures) -> String {
+    format!(
+        "{}: {:.3} % of {} wrongly shadowed ({}), over the limit {:.3} % ({}){}, shadowing",
+        f.name,
+        100.0 * f.fraction,
+        pixels(f.judged),
+        count(f.wrong),
+        100.0 * f.limit,
+        f.source,
+        region(f.region)
+    )
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn list(names: &[&str]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => (*one).to_owned(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// The terms to blame, worst first: each compared term over its bound; the composite alone when
+/// it fails and no term does.
+#[must_use]
+pub fn guilty(v: &Verdict) -> Vec<String> {
+    let mut bad: Vec<&PlaneFigures> = v.terms.iter().filter(|f| !f.passed()).collect();
+    bad.sort_by(|a, b| b.over.cmp(&a.over));
+    let mut out: Vec<String> = bad.iter().map(|f| f.term.clone()).collect();
+    for s in v.shadows.iter().filter(|s| !s.passed()) {
+        let stem = crate::lighting::Term::Shadow(s.light).file_stem();
+        if !out.contains(&stem) {
+            out.push(stem);
+        }
+    }
+    if out.is_empty() && !v.composite.passed() {
+        out.push(v.composite.term.clone());
+    }
+    out
+}
+
+/// The verdict's sentence.
+#[must_use]
+pub fn sentence(v: &Verdict) -> String {
+    if v.passed {
+        let mut s = format!(
+            "passed: every pixel within its bound (typical {}/255, largest {})",
+            figure(v.composite.typical_bound),
+            figure(v.composite.max_bound)
+        );
+        for sh in &v.shadows {
+            s.push_str(&format!(
+                "; {} wrongly shadows {:.3} % (limit {:.3} %)",
+                sh.name,
+                100.0 * sh.fraction,
+                100.0 * sh.limit
+            ));
+        }
+        return s;
+    }
+    let mut parts = Vec::new();
+    let mut bad: Vec<&PlaneFigures> = v.terms.iter().filter(|f| !f.passed()).collect();
+    bad.sort_by(|a, b| b.over.cmp(&a.over));
+    parts.extend(bad.iter().map(|f| plane_part(f)));
+    parts.extend(v.shadows.iter().filter(|s| !s.passed()).map(shadow_part));
+    if parts.is_empty() {
+        let mut s = plane_part(&v.composite);
+        if !v.terms.is_empty() {
+            s.push_str(" (every term within: the sum, tone map or encoding)");
+        }
+        parts.push(s);
+    } else if !v.composite.passed() && bad.is_empty() {
+        parts.insert(0, plane_part(&v.composite));
+    }
+    let within: Vec<&str> = v
+        .terms
+        .iter()
+        .filter(|f| f.passed())
+        .map(|f| f.name.as_str())
+        .collect();
+    let mut s = parts.join("; ");
+    if !within.is_empty() {
+        s.push_str(&format!("; {} within", list(&within)));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::verdict::{FailureKind, Worst};
+    use super::super::CoverageName;
+    use super::*;
+
+    #[test]
+    fn counts_are_grouped_in_thousands() {
+        assert_eq!(count(3412), "3 412");
+        assert_eq!(count(999), "999");
+        assert_eq!(count(1_000_000), "1 000 000");
+    }
+
+    #[test]
+    fn the_sentence_names_the_guilty_term_and_those_within() {
+        let mut spec = PlaneFigures::new("specular_1", "specular of light 1 (spot)");
+        spec.over = 3412;
+        spec.compared = 10_000;
+        spec.worst = Some(Worst {
+            x: 104,
+            y: 68,
+            delta: 37.0,
+            bound: 1.6,
+            coverage: CoverageName::Interior,
+        });
+        spec.region = Some([90, 50, 130, 80]);
+        spec.kind = Some(FailureKind::Shading);
+        let mut composite = PlaneFigures::new("composite", "composite");
+        composite.over = 3000;
+        let v = Verdict {
+            width: 160,
+            height: 120,
+            passed: false,
+            composite,
+            terms: vec![
+                PlaneFigures::new("ambient", "ambient"),
+                PlaneFigures::new("diffuse_1", "diffuse of light 1 (spot)"),
+                spec,
+            ],
+            shadows: Vec::new(),
+            guilty: Vec::new(),
+            sentence: String::new(),
+        };
+        assert_eq!(
+            sentence(&v),
+            "specular of light 1 (spot): 3 412 pixels over their bound, worst +37/255 at \
+             (104, 68), bound 1.6, in (90, 50)–(130, 80), shading; ambient and diffuse of light \
+             1 (spot) within"
+        );
+        assert_eq!(guilty(&v), ["specular_1"]);
+    }
+}
