@@ -9,6 +9,7 @@ mod model_choice;
 mod render;
 mod report;
 mod stats;
+mod verify;
 
 use std::path::PathBuf;
 
@@ -41,6 +42,11 @@ enum Command {
     /// (index.html), JUnit XML, shards. Exit code 1 when a scene fails or lacks its reference.
     #[command(after_help = exit::CHECK_HELP)]
     Check(check::CheckArgs),
+    /// Render scenes and compare each with shade's f64 reference within its derived bounds: no
+    /// stored image; a failure names the wrong term of the equation. Artefacts, an HTML report
+    /// (index.html), JUnit XML, shards, as `shade check`. Exit code 1 when a scene fails.
+    #[command(after_help = verify::HELP)]
+    Verify(verify::VerifyArgs),
     /// Print the adapter shade renders on.
     Info,
     /// Measure each shading mode's error against the exact image, and its cost, on this machine.
@@ -63,8 +69,13 @@ fn main() {
     environment::prepare();
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
-    let code = if let Command::Check(args) = &cli.command {
-        match check::run(args) {
+    let judged = match &cli.command {
+        Command::Check(args) => Some(check::run(args)),
+        Command::Verify(args) => Some(verify::run(args)),
+        _ => None,
+    };
+    let code = if let Some(judged) = judged {
+        match judged {
             Ok(true) => exit::OK,
             Ok(false) => exit::MISMATCH,
             Err(e) => exit::report(&e),
@@ -80,7 +91,7 @@ fn main() {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Check(_) => unreachable!("handled in main"),
+        Command::Check(_) | Command::Verify(_) => unreachable!("handled in main"),
         Command::Render(args) => render::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Shader(args) => shader(&args),

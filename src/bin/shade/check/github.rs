@@ -14,12 +14,18 @@ use shade::golden::results::{Case, Results};
 /// A step summary that cannot be written is a warning, not the run's error: the check's own
 /// outcome (its exit status) must not change because of it.
 pub fn report(results: &Results, out: &Path) -> Result<()> {
+    report_for(results, out, "shade check")
+}
+
+/// [`report`] for the command `tool` (`shade check` or `shade verify`), named in each title and
+/// in the summary's heading.
+pub fn report_for(results: &Results, out: &Path, tool: &str) -> Result<()> {
     if std::env::var("GITHUB_ACTIONS").as_deref() != Ok("true") {
         return Ok(());
     }
     let mut commands = String::new();
     for case in results.cases.iter().filter(|c| c.status.is_failure()) {
-        commands.push_str(&annotation(case, out));
+        commands.push_str(&annotation(case, out, tool));
         commands.push('\n');
     }
     let mut stdout = std::io::stdout().lock();
@@ -28,7 +34,7 @@ pub fn report(results: &Results, out: &Path) -> Result<()> {
         .and_then(|()| stdout.flush())
         .context("cannot write the GitHub annotations")?;
     if let Some(path) = std::env::var_os("GITHUB_STEP_SUMMARY").filter(|p| !p.is_empty()) {
-        let text = summary(results, out);
+        let text = summary(results, out, tool);
         // Other steps write there too: append, in one write, never truncate.
         let appended = std::fs::OpenOptions::new()
             .append(true)
@@ -46,18 +52,14 @@ pub fn report(results: &Results, out: &Path) -> Result<()> {
 }
 
 /// The `::error` workflow command of a failing `case`.
-fn annotation(case: &Case, out: &Path) -> String {
+fn annotation(case: &Case, out: &Path, tool: &str) -> String {
     let mut properties = Vec::new();
     if !case.scene.is_empty() {
         properties.push(format!("file={}", property(&case.scene)));
     }
     properties.push(format!(
         "title={}",
-        property(&format!(
-            "shade check: {} {}",
-            case.name,
-            case.status.label()
-        ))
+        property(&format!("{tool}: {} {}", case.name, case.status.label()))
     ));
     format!(
         "::error {}::{}",
@@ -102,10 +104,10 @@ fn property(text: &str) -> String {
 }
 
 /// The Markdown step summary of `results`.
-fn summary(results: &Results, out: &Path) -> String {
+fn summary(results: &Results, out: &Path, tool: &str) -> String {
     let mut s = String::new();
     // A blank line first: what another step wrote may end in a paragraph.
-    let _ = writeln!(s, "\n## shade check\n\n**{}**\n", results.summary());
+    let _ = writeln!(s, "\n## {tool}\n\n**{}**\n", results.summary());
     let _ = writeln!(
         s,
         "Adapter: {}; backend: {}.\n",
@@ -162,13 +164,18 @@ fn summary(results: &Results, out: &Path) -> String {
         s.push('\n');
     }
     let folder = out.display().to_string();
+    let act = if tool == "shade check" {
+        ", and run `shade check --accept <folder>` (or `shade check --accept <folder> NAME …` \
+         for some of the cases) to make its actual images the references"
+    } else {
+        ""
+    };
     let _ = writeln!(
         s,
         "The artefacts (actual images, heat maps, reference copies, `results.json`, `index.html`) \
          are in {}: upload that `--out` folder as an artefact of the job (for instance with \
-         `actions/upload-artifact`, `path: {folder}`, `if: failure()`), download it, look at its \
-         `index.html`, and run `shade check --accept <folder>` (or `shade check --accept <folder> \
-         NAME …` for some of the cases) to make its actual images the references.\n",
+         `actions/upload-artifact`, `path: {folder}`, `if: failure()`), download it and look at \
+         its `index.html`{act}.\n",
         inline(&folder),
     );
     s

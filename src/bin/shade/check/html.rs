@@ -122,24 +122,70 @@ window.addEventListener('load', () => {
 /// The report page of `results`, written into the folder `out` (as the user named it: the accept
 /// command names it so).
 pub fn html(results: &Results, out: &Path) -> String {
+    page(results, out, &Flavour::CHECK)
+}
+
+/// What differs between the pages of `shade check` and `shade verify`.
+pub struct Flavour<'a> {
+    /// The command, in the title and heading.
+    pub tool: &'a str,
+    /// The paragraph under the summary; `None`: `shade check`'s tolerance and heat map legend.
+    pub intro: Option<&'a str>,
+    /// Whether failing cases may be accepted as references (the accept box and ticks).
+    pub accept: bool,
+    /// More HTML for a shown case, after its images (verify's term images).
+    pub extra: &'a dyn Fn(&Case) -> String,
+}
+
+impl Flavour<'_> {
+    /// `shade check`'s page.
+    pub const CHECK: Flavour<'static> = Flavour {
+        tool: "shade check",
+        intro: None,
+        accept: true,
+        extra: &|_| String::new(),
+    };
+}
+
+/// The report page of `results` in `out`, as `flavour` says.
+pub fn page(results: &Results, out: &Path, flavour: &Flavour<'_>) -> String {
     let mut h = String::new();
-    let title = format!("shade check: {}", results.summary());
-    let t = &results.tolerance;
+    let tool = escape(flavour.tool);
+    let title = format!("{}: {}", flavour.tool, results.summary());
     let _ = write!(
         h,
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
          <title>{}</title><style>{STYLE}</style></head>\n<body data-cases=\"{}\">\n\
-         <h1>shade check</h1>\n<p class=\"summary\">{}</p>\n\
-         <p>Tolerance: deltas up to {} ignored, at most {:.4} % of pixels beyond that, none beyond {}. \
+         <h1>{tool}</h1>\n<p class=\"summary\">{}</p>\n",
+        escape(&title),
+        results.cases.len(),
+        escape(&results.summary()),
+    );
+    if let Some(intro) = flavour.intro {
+        let _ = writeln!(h, "<p>{intro} Adapter: {}.</p>", escape(&results.adapter));
+    } else {
+        tolerance_legend(&mut h, results);
+    }
+    if flavour.accept {
+        accept_box(&mut h, results, out);
+    }
+    body(&mut h, results, flavour);
+    let _ = write!(h, "<script>{SCRIPT}</script>\n</body></html>\n");
+    h
+}
+
+/// `shade check`'s tolerance and heat map legend.
+fn tolerance_legend(h: &mut String, results: &Results) {
+    let t = &results.tolerance;
+    let _ = write!(
+        h,
+        "<p>Tolerance: deltas up to {} ignored, at most {:.4} % of pixels beyond that, none beyond {}. \
          Adapter: {}.{}</p>\n\
          <p class=\"legend\">Heat map: <span style=\"background:#333\"></span> equal · \
          <span style=\"background:#a0a0a0\"></span> light grey: within the tolerance (delta ≤ {}) · \
          <span style=\"background:linear-gradient(90deg,#a00000,#ffe600)\"></span> red to yellow: \
          beyond it, from delta {} up to the case's worst delta (each heat map's legend gives its \
          range; a case's own rules may set other limits and mask regions, which have a colour of their own).</p>\n",
-        escape(&title),
-        results.cases.len(),
-        escape(&results.summary()),
         t.per_channel,
         t.max_bad_fraction * 100.0,
         t.hard_max,
@@ -151,7 +197,10 @@ pub fn html(results: &Results, out: &Path) -> String {
         t.per_channel,
         u32::from(t.per_channel) + 1,
     );
-    accept_box(&mut h, results, out);
+}
+
+/// The cases: failures first, each shown; the passes collapsed.
+fn body(h: &mut String, results: &Results, flavour: &Flavour<'_>) {
     let order = [
         Status::Fail,
         Status::Error,
@@ -161,7 +210,7 @@ pub fn html(results: &Results, out: &Path) -> String {
     ];
     for status in order {
         for case in results.cases.iter().filter(|c| c.status == status) {
-            shown_case(&mut h, case);
+            shown_case(h, case, flavour);
         }
     }
     let passed: Vec<&Case> = results
@@ -194,12 +243,10 @@ pub fn html(results: &Results, out: &Path) -> String {
         }
         h.push_str("</ul></details>\n");
     }
-    let _ = write!(h, "<script>{SCRIPT}</script>\n</body></html>\n");
-    h
 }
 
 /// A failing, missing or blessed case, shown open.
-fn shown_case(h: &mut String, case: &Case) {
+fn shown_case(h: &mut String, case: &Case, flavour: &Flavour<'_>) {
     let id = format!("case-{}", case.name);
     let name = escape(&case.name);
     let _ = writeln!(
@@ -209,7 +256,11 @@ fn shown_case(h: &mut String, case: &Case) {
         escape(&id),
         status_word(case.status),
         case.status.label(),
-        pick(case),
+        if flavour.accept {
+            pick(case)
+        } else {
+            String::new()
+        },
         escape(&case.scene)
     );
     if let Some(reference) = &case.reference {
@@ -280,6 +331,7 @@ fn shown_case(h: &mut String, case: &Case) {
             zoom(h, case, (x, y), reference, actual);
         }
     }
+    h.push_str(&(flavour.extra)(case));
     h.push_str("</section>\n");
 }
 

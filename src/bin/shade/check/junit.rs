@@ -7,6 +7,13 @@ use shade::golden::results::{Case, Results, Status};
 
 /// The JUnit XML of `results`, whose artefacts are in `out`.
 pub fn junit(results: &Results, out: &Path) -> String {
+    junit_for(results, out, "shade check")
+}
+
+/// [`junit`] for the command `tool` (`shade check` or `shade verify`): the suite's name, and
+/// each testcase's class with dots for spaces.
+pub fn junit_for(results: &Results, out: &Path, tool: &str) -> String {
+    let class = tool.replace(' ', ".");
     let failures = results
         .cases
         .iter()
@@ -16,7 +23,7 @@ pub fn junit(results: &Results, out: &Path) -> String {
     let seconds: f64 = results.cases.iter().map(|c| c.seconds).sum();
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let head = format!(
-        "name=\"shade check\" tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" time=\"{seconds:.3}\"",
+        "name=\"{tool}\" tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" time=\"{seconds:.3}\"",
         results.cases.len()
     );
     let _ = writeln!(x, "<testsuites {head}>");
@@ -33,7 +40,7 @@ pub fn junit(results: &Results, out: &Path) -> String {
     for case in &results.cases {
         let _ = write!(
             x,
-            "    <testcase classname=\"shade.check\" name=\"{}\" file=\"{}\" time=\"{:.3}\"",
+            "    <testcase classname=\"{class}\" name=\"{}\" file=\"{}\" time=\"{:.3}\"",
             escape(&case.name),
             escape(&case.scene),
             case.seconds

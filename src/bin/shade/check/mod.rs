@@ -3,10 +3,10 @@
 //! results of several shards into one report.
 
 mod accept;
-mod github;
-mod html;
-mod junit;
-mod shard;
+pub mod github;
+pub mod html;
+pub mod junit;
+pub mod shard;
 mod unreferenced;
 
 use std::collections::HashMap;
@@ -187,12 +187,22 @@ fn tolerance(args: &CheckArgs) -> Result<Tolerance> {
 
 /// The scenes of this run, by name, in name order.
 fn scenes(args: &CheckArgs) -> Result<Vec<(String, PathBuf)>> {
-    if args.scenes.is_empty() {
-        bail!(BadInput(
-            "name the scenes to check (files or folders)".to_owned()
-        ));
+    scene_files(&args.scenes, args.shard, "check")
+}
+
+/// The scene files named by `paths` (files or folders of them), by name, in name order, those
+/// of `shard` only; `verb` (`check`, `verify`) says what is done with them.
+pub fn scene_files(
+    paths: &[PathBuf],
+    shard: Option<Shard>,
+    verb: &str,
+) -> Result<Vec<(String, PathBuf)>> {
+    if paths.is_empty() {
+        bail!(BadInput(format!(
+            "name the scenes to {verb} (files or folders)"
+        )));
     }
-    if let Some(missing) = args.scenes.iter().find(|p| !p.exists()) {
+    if let Some(missing) = paths.iter().find(|p| !p.exists()) {
         bail!(BadInput(format!(
             "{}: no such scene file or folder",
             missing.display()
@@ -200,20 +210,25 @@ fn scenes(args: &CheckArgs) -> Result<Vec<(String, PathBuf)>> {
     }
     let mut seen = HashMap::new();
     let mut out = Vec::new();
-    for path in render::expand(&args.scenes)? {
+    for path in render::expand(paths)? {
         let name = path
             .file_stem()
             .unwrap_or_default()
             .to_string_lossy()
             .into_owned();
         if let Some(first) = seen.insert(name.clone(), path.clone()) {
+            let shared = if verb == "check" {
+                "one reference"
+            } else {
+                "one name in the report"
+            };
             bail!(BadInput(format!(
-                "{} and {}: two scenes named `{name}` would share one reference",
+                "{} and {}: two scenes named `{name}` would share {shared}",
                 first.display(),
                 path.display()
             )));
         }
-        if args.shard.is_none_or(|s| s.holds(&name)) {
+        if shard.is_none_or(|s| s.holds(&name)) {
             out.push((name, path));
         }
     }
