@@ -76,6 +76,8 @@ mod rules_file;
 #[cfg(test)]
 mod rules_tests;
 mod tolerance;
+#[cfg(feature = "gpu")]
+mod verify;
 
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
 pub use checker::{Checker, Outcome};
@@ -91,6 +93,8 @@ pub use report::{FlipScore, PixelDiff, Report, WORST_PIXELS};
 pub use results::{Case, Figures, Images, Results, Status, RESULTS_FILE};
 pub use rules::{Mask, MaskTolerance, Rules, RulesError, BACKEND_NAMES};
 pub use tolerance::{FlipThresholds, Tolerance};
+#[cfg(feature = "gpu")]
+pub use verify::VerifyFailure;
 
 /// Checks an image with a [`golden::Checker`](crate::golden::Checker); panics on failure.
 ///
@@ -119,6 +123,32 @@ macro_rules! assert_golden {
     ($checker:expr, $name:expr, $image:expr $(,)?) => {
         match $crate::golden::Checker::check(&$checker, $name, &$image) {
             ::std::result::Result::Ok(report) => report,
+            ::std::result::Result::Err(err) => ::std::panic!("{}", err),
+        }
+    };
+}
+
+/// Verifies a scene against the f64 reference with a [`golden::Checker`](crate::golden::Checker)
+/// (no stored image); panics on failure with the sentence that names the wrong term and the
+/// artefacts' paths.
+///
+/// `assert_verified!(checker, gpu, name, scene)` calls `checker.verify(&gpu.device,
+/// &gpu.queue, name, &scene)` (`gpu` a [`HeadlessGpu`](crate::HeadlessGpu) or anything with
+/// `device` and `queue` fields) and evaluates to the [`Verdict`](crate::verify::Verdict).
+///
+/// ```no_run
+/// let gpu = shade::HeadlessGpu::new().unwrap();
+/// let checker = shade::golden::Checker::new("tests/golden");
+/// let verdict = shade::assert_verified!(checker, gpu, "demo", shade::Scene::demo());
+/// assert!(verdict.passed);
+/// ```
+#[cfg(feature = "gpu")]
+#[macro_export]
+macro_rules! assert_verified {
+    ($checker:expr, $gpu:expr, $name:expr, $scene:expr $(,)?) => {
+        match $crate::golden::Checker::verify(&$checker, &$gpu.device, &$gpu.queue, $name, &$scene)
+        {
+            ::std::result::Result::Ok(verdict) => verdict,
             ::std::result::Result::Err(err) => ::std::panic!("{}", err),
         }
     };

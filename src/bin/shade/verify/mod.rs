@@ -9,14 +9,17 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::Parser;
 use shade::golden::results::{Case, Figures, Results, Status};
 use shade::golden::Tolerance;
-use shade::verify::{verify_with, SceneImages, VerifyError, VerifyOptions};
+use shade::gpu::low_level::WgslFiles;
+use shade::gpu::Program;
+use shade::verify::{verify_with, GpuImages, SceneImages, VerifyError, VerifyOptions, WgslImages};
 
 use crate::check::shard::Shard;
 use crate::check::{github, html, junit, scene_files};
+use crate::exit::BadInput;
 use crate::render;
 
 pub use artefacts::TermImages;
@@ -42,6 +45,28 @@ pub struct VerifyArgs {
     /// Confine every file a scene reads to DIR (as `shade render --root`).
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
+    /// Compose the shaders with WGSL file NAME (e.g. lighting.wgsl) replaced by the text of
+    /// PATH: the mutation tests' hook, to show that verify catches a planted bug (repeatable).
+    #[arg(long, value_name = "NAME=PATH", hide = true)]
+    wgsl: Vec<String>,
+}
+
+/// The WGSL files of `--wgsl NAME=PATH`.
+fn wgsl_files(args: &[String]) -> Result<Option<WgslFiles>> {
+    if args.is_empty() {
+        return Ok(None);
+    }
+    let mut files = WgslFiles::default();
+    for a in args {
+        let Some((name, path)) = a.split_once('=') else {
+            bail!(BadInput(format!("--wgsl {a}: expected NAME=PATH")));
+        };
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {path}"))?;
+        files = files
+            .replace(name, text)
+            .map_err(|e| BadInput(format!("--wgsl {a}: {e}")))?;
+    }
+    Ok(Some(files))
 }
 
 /// The exit-code table of `shade verify --help`.
@@ -73,7 +98,14 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let gpu = crate::exit::device()?;
-    let mut images = SceneImages::new(&gpu.device, &gpu.queue, Default::default())?;
+    let wgsl = wgsl_files(&args.wgsl)?;
+    let mut images: Box<dyn GpuImages> = match wgsl {
+        None => Box::new(SceneImages::new(&gpu.device, &gpu.queue, Program::Lit)?),
+        Some(files) => Box::new(
+            WgslImages::new(&gpu.device, &gpu.queue, Program::Lit, files)
+                .map_err(|e| BadInput(format!("--wgsl: {e}")))?,
+        ),
+    };
     let options = VerifyOptions {
         all_terms: args.all_terms,
         ..VerifyOptions::default()
@@ -86,7 +118,7 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
             scene: path.display().to_string(),
             ..Case::new(name)
         };
-        match verify_with(scene, &options, &mut images) {
+        match verify_with(scene, &options, images.as_mut()) {
             Ok(v) => {
                 let verdict = &v.verdict;
                 case.message = verdict.sentence.clone();

@@ -1,0 +1,321 @@
+//! Golden tests with no stored image: [`Checker::verify`] and
+//! [`assert_verified!`](crate::assert_verified) compare a scene's render with the f64
+//! reference ([`crate::verify`]), and record the case in the checker's output folder
+//! (`<name>.case.json`, `results.json`) as [`Checker::check`] does, so `shade check --merge`
+//! and the HTML report see it.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::checker::Checker;
+use super::record::CASE_SUFFIX;
+use super::results::{Case, Figures, Images, Results, Status};
+use super::tolerance::Tolerance;
+use crate::scene::Scene;
+use crate::verify::{verify_with, GpuImages, SceneImages, Verdict, VerifyError, VerifyOptions};
+
+/// Why [`Checker::verify`] failed.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyFailure {
+    /// The render is not within the reference's bounds.
+    #[error("verify `{name}` failed: {}\n  verdict: {}\n{}", verdict.sentence, verdict_path.display(), artefact_lines(.images))]
+    Failed {
+        /// The case's name.
+        name: String,
+        /// What was found.
+        verdict: Box<Verdict>,
+        /// `<out>/<name>.verdict.json`.
+        verdict_path: PathBuf,
+        /// The images written: the composite's, then each guilty term's.
+        images: Vec<PathBuf>,
+    },
+    /// The scene could not be verified.
+    #[error("verify `{name}`: {source}")]
+    Error {
+        /// The case's name.
+        name: String,
+        /// Why.
+        #[source]
+        source: VerifyError,
+    },
+}
+
+fn artefact_lines(images: &[PathBuf]) -> String {
+    images
+        .iter()
+        .map(|p| format!("  image: {}", p.display()))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A case file, in the shape `record.rs` writes.
+#[derive(Debug, Serialize, Deserialize)]
+struct Record {
+    run: Option<u32>,
+    adapter: Option<String>,
+    backend: Option<String>,
+    refs: String,
+    case: Case,
+}
+
+fn run_id() -> Option<u32> {
+    #[cfg(unix)]
+    {
+        Some(std::os::unix::process::parent_id())
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
+}
+
+impl Checker {
+    /// Verifies `scene`, drawn on the caller's device, against the f64 reference: no stored
+    /// image. On failure, writes the verdict and the images of the composite and of each
+    /// guilty term into the output folder. Either way records the case there.
+    ///
+    /// # Errors
+    /// [`VerifyFailure::Failed`] with the verdict's sentence and the artefacts' paths;
+    /// [`VerifyFailure::Error`] when the scene cannot be verified (a custom shader among them).
+    pub fn verify(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        name: &str,
+        scene: &Scene,
+    ) -> Result<Verdict, VerifyFailure> {
+        self.verify_with(device, queue, name, scene, &VerifyOptions::default())
+    }
+
+    /// [`verify`](Self::verify) under `options`.
+    ///
+    /// # Errors
+    /// As [`verify`](Self::verify).
+    pub fn verify_with(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        name: &str,
+        scene: &Scene,
+        options: &VerifyOptions,
+    ) -> Result<Verdict, VerifyFailure> {
+        match SceneImages::new(device, queue, options.program.clone()) {
+            Ok(mut images) => self.verify_using(name, scene, options, &mut images),
+            Err(e) => {
+                let e = VerifyError::from(e);
+                let mut case = Case::new(name);
+                case.status = Status::Error;
+                case.message = e.to_string();
+                if let Err(io) = self.record_verified(case) {
+                    log::warn!("verify `{name}`: cannot record the case: {io}");
+                }
+                Err(VerifyFailure::Error {
+                    name: name.to_owned(),
+                    source: e,
+                })
+            }
+        }
+    }
+
+    /// [`verify_with`](Self::verify_with) over the GPU images `gpu` gives (e.g. a
+    /// [`WgslImages`](crate::verify::WgslImages) with a planted bug).
+    ///
+    /// # Errors
+    /// As [`verify`](Self::verify).
+    pub fn verify_using(
+        &self,
+        name: &str,
+        scene: &Scene,
+        options: &VerifyOptions,
+        gpu: &mut dyn GpuImages,
+    ) -> Result<Verdict, VerifyFailure> {
+        let start = std::time::Instant::now();
+        let error = |source| VerifyFailure::Error {
+            name: name.to_owned(),
+            source,
+        };
+        let outcome = verify_with(scene, options, gpu);
+        let out = self.output_dir();
+        let mut case = Case::new(name);
+        let result = match outcome {
+            Ok(v) => {
+                case.message = v.verdict.sentence.clone();
+                case.figures = Some(figures(&v.verdict));
+                let verdict_path = out.join(format!("{name}.verdict.json"));
+                let written = std::fs::create_dir_all(out)
+                    .and_then(|()| std::fs::write(&verdict_path, v.verdict.to_json()));
+                if let Err(e) = written {
+                    log::warn!("cannot write {}: {e}", verdict_path.display());
+                }
+                if v.verdict.passed {
+                    Ok(v.verdict)
+                } else {
+                    case.status = Status::Fail;
+                    let (images, paths) = write_images(out, name, &v);
+                    case.images = images;
+                    Err(VerifyFailure::Failed {
+                        name: name.to_owned(),
+                        verdict: Box::new(v.verdict),
+                        verdict_path,
+                        images: paths,
+                    })
+                }
+            }
+            Err(e) => {
+                case.status = Status::Error;
+                case.message = e.to_string();
+                Err(error(e))
+            }
+        };
+        case.seconds = start.elapsed().as_secs_f64();
+        if let Err(e) = self.record_verified(case) {
+            log::warn!("verify `{name}`: cannot record the case: {e}");
+        }
+        result
+    }
+
+    fn record_verified(&self, case: Case) -> std::io::Result<()> {
+        let out = self.output_dir();
+        std::fs::create_dir_all(out)?;
+        let record = Record {
+            run: run_id(),
+            adapter: self.adapter_info.clone(),
+            backend: None,
+            refs: String::new(),
+            case,
+        };
+        let path = out.join(format!("{}.{CASE_SUFFIX}", record.case.name));
+        let json = serde_json::to_vec_pretty(&record).map_err(std::io::Error::other)?;
+        crate::output::write_atomically(&path, &json).map_err(std::io::Error::other)?;
+        // Rebuild results.json until a fresh scan finds nothing newer (as record.rs does).
+        for _ in 0..64 {
+            let results = results_of(out, self.adapter_info.as_deref())?;
+            results.write(out).map_err(std::io::Error::other)?;
+            if results_of(out, self.adapter_info.as_deref())? == results {
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The newest run's cases in `out`, in name order.
+fn results_of(out: &Path, adapter: Option<&str>) -> std::io::Result<Results> {
+    let mut records = Vec::new();
+    for entry in std::fs::read_dir(out)? {
+        let entry = entry?;
+        if !entry
+            .file_name()
+            .to_string_lossy()
+            .ends_with(&format!(".{CASE_SUFFIX}"))
+        {
+            continue;
+        }
+        if let Ok(text) = std::fs::read_to_string(entry.path()) {
+            if let Ok(r) = serde_json::from_str::<Record>(&text) {
+                records.push(r);
+            }
+        }
+    }
+    let run = run_id();
+    records.retain(|r| r.run == run);
+    records.sort_by(|a, b| a.case.name.cmp(&b.case.name));
+    let adapter = records
+        .iter()
+        .find_map(|r| r.adapter.clone())
+        .or_else(|| adapter.map(str::to_owned))
+        .unwrap_or_else(|| "unknown".to_owned());
+    let backend = records.iter().find_map(|r| r.backend.clone());
+    let refs = records
+        .iter()
+        .map(|r| r.refs.clone())
+        .find(|r| !r.is_empty());
+    Ok(Results {
+        adapter,
+        backend,
+        refs,
+        tolerance: Tolerance::DEFAULT,
+        shard: None,
+        cases: records.into_iter().map(|r| r.case).collect(),
+    })
+}
+
+/// The golden figures of a verdict's composite.
+fn figures(v: &Verdict) -> Figures {
+    let c = &v.composite;
+    Figures {
+        size: (v.width, v.height),
+        size_mismatch: None,
+        max_delta: c
+            .worst
+            .map_or(0, |w| w.delta.abs().round().clamp(0.0, 255.0) as u8),
+        bad_pixels: c.over,
+        bad_fraction: if c.compared == 0 {
+            0.0
+        } else {
+            c.over as f64 / c.compared as f64
+        },
+        bad_bbox: c.region,
+        worst: c.worst.map(|w| (w.x, w.y)),
+    }
+}
+
+/// Writes a failing case's images (a failure to write is logged: the test fails on the verdict).
+fn write_images(out: &Path, name: &str, v: &crate::verify::Verification) -> (Images, Vec<PathBuf>) {
+    use crate::verify::{heat_map, levels, linear, term_png};
+    let r = &v.reference;
+    let (w, h) = (r.width, r.height);
+    let mut paths = Vec::new();
+    let mut put = |file: String, image: image::RgbaImage| -> Option<String> {
+        let path = out.join(&file);
+        match crate::output::write_png(&image, &path) {
+            Ok(()) => {
+                paths.push(path);
+                Some(file)
+            }
+            Err(e) => {
+                log::warn!("cannot write {}: {e}", path.display());
+                None
+            }
+        }
+    };
+    let images = Images {
+        actual: put(format!("{name}.actual.png"), v.rendered.composite.clone()),
+        reference: put(
+            format!("{name}.reference.png"),
+            term_png(&r.composite.value, w, h, 1.0 / 255.0),
+        ),
+        diff: put(
+            format!("{name}.diff.png"),
+            heat_map(&levels(&v.rendered.composite), &r.composite, w, h, 1.0),
+        ),
+        flip: None,
+    };
+    for stem in &v.verdict.guilty {
+        let Ok(term) = stem.parse::<crate::lighting::Term>() else {
+            continue;
+        };
+        let (Some(image), Some((_, plane))) = (
+            v.rendered.term(term),
+            r.terms.iter().find(|(t, _)| *t == term),
+        ) else {
+            continue;
+        };
+        let values = linear(image);
+        put(
+            format!("{name}.{stem}.gpu.png"),
+            term_png(&values, w, h, 1.0),
+        );
+        put(
+            format!("{name}.{stem}.reference.png"),
+            term_png(&plane.value, w, h, 1.0),
+        );
+        put(
+            format!("{name}.{stem}.heat.png"),
+            heat_map(&values, plane, w, h, 255.0),
+        );
+    }
+    (images, paths)
+}

@@ -1,0 +1,256 @@
+//! `shade verify` and `shade::verify`: the shipped scenes pass against the f64 reference with no
+//! stored image; planted shader bugs (from `shaders/mutations.txt`) fail, and the sentence names
+//! the term they broke; the sentence reaches the terminal, JUnit and the HTML report; a custom
+//! shader is refused; a bad scene is exit 2, naming its file and key.
+
+mod common;
+
+use common::{gpu, output_text, planted, shade, temp_dir};
+use shade::gpu::Program;
+use shade::scene::Scene;
+use shade::verify::{verify, verify_with_wgsl, VerifyError, VerifyOptions};
+
+/// The demo scene, small (the reference's cost grows with pixels), with k_a apart from k_d so
+/// a bug that swaps them shows.
+fn small_demo() -> Scene {
+    let mut s = Scene::demo();
+    s.image.width = 128;
+    s.image.height = 96;
+    for (_, m) in &mut s.materials {
+        m.ka *= 0.4;
+    }
+    s
+}
+
+/// A mutation of `shaders/mutations.txt`, by what it breaks.
+fn mutation(what: &str) -> shade::gpu::low_level::WgslFiles {
+    let list = include_str!("../shaders/mutations.txt");
+    let m = common::parse_mutations(list, "shaders/mutations.txt")
+        .into_iter()
+        .find(|m| m.what == what)
+        .unwrap_or_else(|| panic!("no mutation `{what}`"));
+    planted(&m.file, &m.from, &m.to)
+}
+
+#[test]
+fn the_small_demo_passes() {
+    let gpu = gpu();
+    let v = verify(
+        &gpu.device,
+        &gpu.queue,
+        &small_demo(),
+        &VerifyOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(v.passed, "{}", v.sentence);
+}
+
+#[test]
+fn a_planted_exponent_bug_names_the_specular_term() {
+    let gpu = gpu();
+    let scene = small_demo();
+    let v = verify_with_wgsl(
+        &gpu.device,
+        &gpu.queue,
+        &scene,
+        mutation("the exponent n"),
+        &VerifyOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .verdict;
+    assert!(!v.passed, "the bug passed: {}", v.sentence);
+    assert!(
+        v.sentence.starts_with("specular of light "),
+        "{}",
+        v.sentence
+    );
+    assert!(
+        v.guilty.iter().all(|t| t.starts_with("specular_")),
+        "only specular terms are blamed: {:?}; {}",
+        v.guilty,
+        v.sentence
+    );
+    assert!(
+        v.sentence.contains("diffuse of light 1 (point)"),
+        "{}",
+        v.sentence
+    );
+    assert!(v.sentence.ends_with(" within"), "{}", v.sentence);
+}
+
+#[test]
+fn a_planted_diffuse_bug_names_the_diffuse_term() {
+    let gpu = gpu();
+    let v = verify_with_wgsl(
+        &gpu.device,
+        &gpu.queue,
+        &small_demo(),
+        mutation("k_a instead of k_d in the diffuse term"),
+        &VerifyOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+    .verdict;
+    assert!(!v.passed, "the bug passed: {}", v.sentence);
+    assert!(
+        v.sentence.starts_with("diffuse of light "),
+        "{}",
+        v.sentence
+    );
+    assert!(
+        v.guilty.iter().all(|t| t.starts_with("diffuse_")),
+        "{:?}: {}",
+        v.guilty,
+        v.sentence
+    );
+}
+
+#[test]
+fn a_custom_shader_is_refused_naming_shade_check() {
+    let gpu = gpu();
+    let options = VerifyOptions {
+        program: Program::Custom(
+            "fn user_shade(s: Surface) -> vec3<f32> { return s.normal; }".into(),
+        ),
+        ..VerifyOptions::default()
+    };
+    let e = verify(&gpu.device, &gpu.queue, &small_demo(), &options).unwrap_err();
+    assert!(matches!(e, VerifyError::CustomShader), "{e:?}");
+    assert!(e.to_string().contains("`shade check`"), "{e}");
+}
+
+#[test]
+fn the_shipped_scenes_pass_on_the_command_line() {
+    let out = temp_dir("verify-shipped");
+    let run = shade()
+        .args(["verify", "assets/scenes", "--out"])
+        .arg(&*out)
+        .output()
+        .unwrap();
+    let text = output_text(&run);
+    assert_eq!(run.status.code(), Some(0), "{text}");
+    let scenes = std::fs::read_dir("assets/scenes").unwrap().count();
+    assert_eq!(text.matches(": passed").count(), scenes, "{text}");
+    assert!(out.join("results.json").is_file() && out.join("index.html").is_file());
+}
+
+#[test]
+fn a_failure_reaches_the_terminal_junit_and_html() {
+    let dir = temp_dir("verify-report");
+    let scene = dir.join("plastic.toml");
+    std::fs::write(
+        &scene,
+        "[image]\nwidth = 96\nheight = 72\n\n[[light]]\nkind = \"point\"\nposition = [2.0, 3.0, 4.0]\n\n\
+         [material.plastic]\nka = 0.1\nkd = 0.5\nks = 0.5\nn = 20.0\n\n\
+         [[object]]\nmesh = \"sphere\"\nmaterial = \"plastic\"\n",
+    )
+    .unwrap();
+    let lighting = common::wgsl_file("lighting.wgsl");
+    let m = common::parse_mutations(include_str!("../shaders/mutations.txt"), "mutations")
+        .into_iter()
+        .find(|m| m.what == "the exponent n")
+        .unwrap();
+    let mutated = dir.join("lighting.wgsl");
+    std::fs::write(&mutated, lighting.replacen(&m.from, &m.to, 1)).unwrap();
+    let (out, junit) = (dir.join("out"), dir.join("junit.xml"));
+    let run = shade()
+        .arg("verify")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .arg("--junit")
+        .arg(&junit)
+        .arg(format!("--wgsl=lighting.wgsl={}", mutated.display()))
+        .output()
+        .unwrap();
+    let text = output_text(&run);
+    assert_eq!(run.status.code(), Some(1), "{text}");
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("plastic: failed: specular of light 1 (point): "))
+        .unwrap_or_else(|| panic!("no sentence: {text}"));
+    let sentence = line.trim_start_matches("plastic: failed: ");
+    let escaped = sentence
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains(&escaped), "{xml}");
+    assert!(xml.contains("classname=\"shade.verify\""), "{xml}");
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains(&escaped), "the sentence in the page");
+    for what in ["gpu", "reference", "heat"] {
+        let file = format!("plastic.specular_1.{what}.png");
+        assert!(html.contains(&file), "{file} on the page");
+        assert!(out.join(&file).is_file(), "{file} written");
+    }
+    assert!(
+        !html.contains("accept-command"),
+        "nothing to accept in verify"
+    );
+}
+
+#[test]
+fn a_bad_scene_is_exit_2_naming_its_file_and_key() {
+    let dir = temp_dir("verify-bad");
+    let scene = dir.join("bad.toml");
+    std::fs::write(&scene, "[image]\nwidth = 96\nheigth = 72\n").unwrap();
+    let run = shade()
+        .arg("verify")
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let text = output_text(&run);
+    assert_eq!(run.status.code(), Some(2), "{text}");
+    assert!(
+        text.contains("bad.toml") && text.contains("heigth"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_golden_verify_panics_with_the_sentence_and_records_the_case() {
+    let gpu = gpu();
+    let dir = temp_dir("verify-golden");
+    let checker = shade::golden::Checker::new(dir.join("refs")).output(dir.join("out"));
+    let scene = small_demo();
+    let verdict = shade::assert_verified!(checker, gpu, "demo-small", scene);
+    assert!(verdict.passed);
+    let mut mutated = shade::verify::WgslImages::new(
+        &gpu.device,
+        &gpu.queue,
+        Program::Lit,
+        mutation("the exponent n"),
+    )
+    .unwrap();
+    let e = checker
+        .verify_using(
+            "demo-mutated",
+            &scene,
+            &VerifyOptions::default(),
+            &mut mutated,
+        )
+        .unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.starts_with("verify `demo-mutated` failed: specular of light "),
+        "{message}"
+    );
+    assert!(message.contains("demo-mutated.verdict.json"), "{message}");
+    assert!(message.contains("demo-mutated.specular_"), "{message}");
+    let results = shade::golden::Results::read(&dir.join("out")).unwrap();
+    let names: Vec<(&str, shade::golden::Status)> = results
+        .cases
+        .iter()
+        .map(|c| (c.name.as_str(), c.status))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            ("demo-mutated", shade::golden::Status::Fail),
+            ("demo-small", shade::golden::Status::Pass)
+        ]
+    );
+    assert!(results.cases[0].message.starts_with("specular of light "));
+}
