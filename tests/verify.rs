@@ -96,12 +96,9 @@ fn a_planted_diffuse_bug_names_the_diffuse_term() {
         "{}",
         v.sentence
     );
-    assert!(
-        v.guilty.iter().all(|t| t.starts_with("diffuse_")),
-        "{:?}: {}",
-        v.guilty,
-        v.sentence
-    );
+    // The specular image shows it too (the mutated `term` starts the sum the specular part is
+    // added to), but the diffuse term is blamed first.
+    assert!(v.guilty[0].starts_with("diffuse_"), "{:?}: {}", v.guilty, v.sentence);
 }
 
 #[test]

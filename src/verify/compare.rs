@@ -86,6 +86,7 @@ pub fn compare_plane(
 ) -> PlaneFigures {
     let n = (pixels.width as usize) * (pixels.height as usize);
     let mut f = PlaneFigures::new(term, describe);
+    f.over_mask = vec![false; n];
     let mut bounds = Vec::with_capacity(n);
     let mut bbox: Option<[u32; 4]> = None;
     let mut worst_excess = f64::NEG_INFINITY;
@@ -104,6 +105,7 @@ pub fn compare_plane(
             continue;
         }
         f.over += 1;
+        f.over_mask[i] = true;
         let (x, y) = (
             (i % pixels.width as usize) as u32,
             (i / pixels.width as usize) as u32,

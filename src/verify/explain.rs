@@ -101,12 +101,29 @@ fn list(names: &[&str]) -> String {
     }
 }
 
-/// The terms to blame, worst first: each compared term over its bound; the composite alone when
-/// it fails and no term does.
+/// The terms that fail where the composite fails, most such pixels first (then the worst
+/// delta).
+fn blamed(v: &Verdict) -> Vec<&PlaneFigures> {
+    let mut bad: Vec<&PlaneFigures> = v
+        .terms
+        .iter()
+        .filter(|f| f.over_where_composite_fails > 0)
+        .collect();
+    let worst = |f: &PlaneFigures| f.worst.map_or(0.0, |w| w.delta.abs());
+    bad.sort_by(|a, b| {
+        b.over_where_composite_fails
+            .cmp(&a.over_where_composite_fails)
+            .then(worst(b).total_cmp(&worst(a)))
+    });
+    bad
+}
+
+/// The terms to blame, worst first: each compared term over its bound where the composite is
+/// too, and each shadow-mapped light over its limit; the composite alone when it fails and no
+/// term does.
 #[must_use]
 pub fn guilty(v: &Verdict) -> Vec<String> {
-    let mut bad: Vec<&PlaneFigures> = v.terms.iter().filter(|f| !f.passed()).collect();
-    bad.sort_by(|a, b| b.over.cmp(&a.over));
+    let bad = blamed(v);
     let mut out: Vec<String> = bad.iter().map(|f| f.term.clone()).collect();
     for s in v.shadows.iter().filter(|s| !s.passed()) {
         let stem = crate::lighting::Term::Shadow(s.light).file_stem();
@@ -140,8 +157,7 @@ pub fn sentence(v: &Verdict) -> String {
         return s;
     }
     let mut parts = Vec::new();
-    let mut bad: Vec<&PlaneFigures> = v.terms.iter().filter(|f| !f.passed()).collect();
-    bad.sort_by(|a, b| b.over.cmp(&a.over));
+    let bad = blamed(v);
     parts.extend(bad.iter().map(|f| plane_part(f)));
     parts.extend(v.shadows.iter().filter(|s| !s.passed()).map(shadow_part));
     if parts.is_empty() {
@@ -183,6 +199,7 @@ mod tests {
     fn the_sentence_names_the_guilty_term_and_those_within() {
         let mut spec = PlaneFigures::new("specular_1", "specular of light 1 (spot)");
         spec.over = 3412;
+        spec.over_where_composite_fails = 3000;
         spec.compared = 10_000;
         spec.worst = Some(Worst {
             x: 104,

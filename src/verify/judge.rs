@@ -227,9 +227,15 @@ pub fn judge(
             255.0,
         ));
     }
-    let passed = composite.passed()
-        && terms.iter().all(super::PlaneFigures::passed)
-        && shadows.iter().all(ShadowFigures::passed);
+    for t in &mut terms {
+        t.over_where_composite_fails = t
+            .over_mask
+            .iter()
+            .zip(&composite.over_mask)
+            .filter(|(a, b)| **a && **b)
+            .count() as u64;
+    }
+    let passed = composite.passed() && shadows.iter().all(ShadowFigures::passed);
     let mut verdict = Verdict {
         width: want.0,
         height: want.1,

@@ -32,7 +32,7 @@ pub use explain::{count, plane_part, shadow_part};
 pub use images::{heat_map, term_png};
 pub use judge::{judge, Rendered, WRONG_VISIBILITY};
 pub use shadow_limits::{shadow_limit, ShadowLimit, MEASURED, RESOLUTIONS};
-pub use source::{isolated, GpuImages, SceneImages, WgslImages};
+pub use source::{GpuImages, SceneImages, WgslImages};
 pub use verdict::{FailureKind, PlaneFigures, ShadowFigures, Verdict, Worst};
 
 use crate::gpu::low_level::WgslFiles;

@@ -3,12 +3,13 @@
 
 use std::collections::HashMap;
 
-use glam::DVec3;
-
 use crate::gpu::low_level::{renderer_with_wgsl, WgslFiles};
-use crate::gpu::{FloatTarget, ImageRenderer, Program, RenderError, Renderer, RendererOptions};
+use crate::gpu::{
+    term_scene, FloatTarget, ImageRenderer, Program, RenderError, Renderer, RendererOptions,
+    TermRenderer,
+};
 use crate::lighting::Term;
-use crate::scene::{Ambient, Encoding, Scene, ToneMap};
+use crate::scene::Scene;
 
 /// A source of the GPU's images of a scene.
 pub trait GpuImages {
@@ -30,13 +31,14 @@ pub trait GpuImages {
 }
 
 /// The renderer as shipped, on the caller's device: the composite through an
-/// [`ImageRenderer`] per encoding (kept between scenes), the terms through
-/// [`render_terms`](crate::gpu::render_terms).
+/// [`ImageRenderer`] per encoding, the terms through a [`TermRenderer`] (both kept between
+/// scenes, with their pipelines).
 pub struct SceneImages<'d> {
     device: &'d wgpu::Device,
     queue: &'d wgpu::Queue,
     program: Program,
     renderers: HashMap<RendererOptions, ImageRenderer>,
+    terms: Option<TermRenderer>,
 }
 
 impl<'d> SceneImages<'d> {
@@ -55,6 +57,7 @@ impl<'d> SceneImages<'d> {
             queue,
             program,
             renderers: HashMap::new(),
+            terms: None,
         })
     }
 }
@@ -80,21 +83,30 @@ impl GpuImages for SceneImages<'_> {
         if terms.is_empty() {
             return Ok(Vec::new());
         }
-        let images = crate::gpu::render_terms(self.device, self.queue, scene, terms)?;
-        Ok(terms.iter().copied().zip(images).collect())
+        if self.terms.is_none() {
+            self.terms = Some(TermRenderer::new(self.device, self.queue)?);
+        }
+        let Some(renderer) = self.terms.as_mut() else {
+            return Ok(Vec::new());
+        };
+        terms
+            .iter()
+            .map(|t| Ok((*t, renderer.render(self.device, self.queue, scene, *t)?)))
+            .collect()
     }
 }
 
-/// A renderer whose shaders are composed from `wgsl` (the WGSL mutation tests' planted bugs).
-/// Its term images are the scene with the rest of the equation taken out of the scene itself
-/// (the other lights removed, the other factors zeroed, no tone map), drawn with the same
-/// shaders into a float target, so a bug planted in one term shows in that term's image. It
-/// has no visibility images: the shadow rule is not judged with it.
+/// A renderer whose shaders are composed from `wgsl` (the WGSL mutation tests' planted bugs):
+/// the composite, and each term as [`render_terms`](crate::gpu::render_terms) draws it (the
+/// derived scene of [`term_scene`], visibility through [`Program::Visibility`]), with the same
+/// shaders, so a bug planted in one term shows in that term's image.
 pub struct WgslImages<'d> {
     device: &'d wgpu::Device,
     queue: &'d wgpu::Queue,
     composite: HashMap<RendererOptions, ImageRenderer>,
     float: ImageRenderer,
+    float_options: RendererOptions,
+    visibility: Option<ImageRenderer>,
     program: Program,
     wgsl: WgslFiles,
 }
@@ -117,54 +129,12 @@ impl<'d> WgslImages<'d> {
             queue,
             composite: HashMap::new(),
             float: ImageRenderer::new(device, queue, float),
+            float_options: options,
+            visibility: None,
             program,
             wgsl,
         })
     }
-}
-
-/// `scene` with only `term` left of the equation, untone-mapped and linear; `None` for a term
-/// this cannot isolate (visibility).
-#[must_use]
-pub fn isolated(scene: &Scene, term: Term) -> Option<Scene> {
-    let mut s = scene.clone();
-    s.image.tone_map = ToneMap::None;
-    s.image.encoding = Encoding::Linear;
-    s.image.background = DVec3::ZERO;
-    let keep_ambient = term == Term::Ambient;
-    if !keep_ambient {
-        s.ambient = Ambient {
-            color: DVec3::ZERO,
-            intensity: 0.0,
-        };
-    }
-    match term {
-        Term::Ambient | Term::Emission => s.lights.clear(),
-        Term::Diffuse(i) | Term::Specular(i) => {
-            let light = scene.lights.get(i)?.clone();
-            s.lights = vec![light];
-        }
-        _ => return None,
-    }
-    for (_, m) in &mut s.materials {
-        if term != Term::Emission {
-            m.ke = DVec3::ZERO;
-            m.maps.ke = None;
-        }
-        if !matches!(term, Term::Diffuse(_)) {
-            m.kd = DVec3::ZERO;
-            m.maps.kd = None;
-        }
-        if !matches!(term, Term::Specular(_)) {
-            m.ks = DVec3::ZERO;
-            m.maps.ks = None;
-        }
-        if term != Term::Ambient {
-            m.ka = DVec3::ZERO;
-            m.maps.ka = None;
-        }
-    }
-    Some(s)
 }
 
 impl GpuImages for WgslImages<'_> {
@@ -192,11 +162,22 @@ impl GpuImages for WgslImages<'_> {
     ) -> Result<Vec<(Term, image::Rgba32FImage)>, RenderError> {
         let mut out = Vec::new();
         for t in terms {
-            let Some(s) = isolated(scene, *t) else {
-                // No isolated image (visibility): left out, never a black image to blame.
-                continue;
+            let derived = term_scene(scene, *t)?;
+            let images = if matches!(t, Term::Shadow(_)) {
+                if self.visibility.is_none() {
+                    let r = renderer_with_wgsl(
+                        self.device,
+                        self.float_options,
+                        Program::Visibility,
+                        self.wgsl.clone(),
+                    )?;
+                    self.visibility = Some(ImageRenderer::new(self.device, self.queue, r));
+                }
+                self.visibility.as_mut().unwrap_or(&mut self.float)
+            } else {
+                &mut self.float
             };
-            out.push((*t, self.float.render_f32(self.device, self.queue, &s)?));
+            out.push((*t, images.render_f32(self.device, self.queue, &derived)?));
         }
         Ok(out)
     }

@@ -77,6 +77,12 @@ pub struct PlaneFigures {
     pub region: Option<[u32; 4]>,
     /// What kind of failure it is, when it fails.
     pub kind: Option<FailureKind>,
+    /// Of `over`, those where the composite fails too (for a term; what makes it guilty).
+    #[serde(default)]
+    pub over_where_composite_fails: u64,
+    /// Per pixel: over its bound (not serialised).
+    #[serde(skip)]
+    pub over_mask: Vec<bool>,
 }
 
 impl PlaneFigures {
@@ -96,6 +102,8 @@ impl PlaneFigures {
             max_bound: 0.0,
             region: None,
             kind: None,
+            over_where_composite_fails: 0,
+            over_mask: Vec::new(),
         }
     }
 
@@ -151,7 +159,8 @@ pub struct Verdict {
     pub width: u32,
     /// Image height.
     pub height: u32,
-    /// Whether the scene passes: the composite, every compared term and every shadow rule.
+    /// Whether the scene passes: the composite within its bounds, and every shadow rule. (The
+    /// terms explain a failure; they do not make one.)
     pub passed: bool,
     /// The composite's figures (8-bit levels).
     pub composite: PlaneFigures,
