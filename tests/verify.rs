@@ -98,7 +98,12 @@ fn a_planted_diffuse_bug_names_the_diffuse_term() {
     );
     // The specular image shows it too (the mutated `term` starts the sum the specular part is
     // added to), but the diffuse term is blamed first.
-    assert!(v.guilty[0].starts_with("diffuse_"), "{:?}: {}", v.guilty, v.sentence);
+    assert!(
+        v.guilty[0].starts_with("diffuse_"),
+        "{:?}: {}",
+        v.guilty,
+        v.sentence
+    );
 }
 
 #[test]

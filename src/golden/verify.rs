@@ -38,7 +38,7 @@ pub enum VerifyFailure {
         name: String,
         /// Why.
         #[source]
-        source: VerifyError,
+        source: Box<VerifyError>,
     },
 }
 
@@ -113,7 +113,7 @@ impl Checker {
                 }
                 Err(VerifyFailure::Error {
                     name: name.to_owned(),
-                    source: e,
+                    source: Box::new(e),
                 })
             }
         }
@@ -134,7 +134,7 @@ impl Checker {
         let start = std::time::Instant::now();
         let error = |source| VerifyFailure::Error {
             name: name.to_owned(),
-            source,
+            source: Box::new(source),
         };
         let outcome = verify_with(scene, options, gpu);
         let out = self.output_dir();

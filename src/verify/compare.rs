@@ -90,13 +90,13 @@ pub fn compare_plane(
     let mut bounds = Vec::with_capacity(n);
     let mut bbox: Option<[u32; 4]> = None;
     let mut worst_excess = f64::NEG_INFINITY;
-    for i in 0..n.min(gpu.len()) {
+    for (i, &g) in gpu.iter().enumerate().take(n) {
         if pixels.excluded.get(i).copied().unwrap_or(false) {
             f.excluded += 1;
             continue;
         }
         let coverage = pixels.coverage.get(i).copied().unwrap_or_default();
-        let (e, delta, bound) = judge(plane, coverage, i, gpu[i], scale);
+        let (e, delta, bound) = judge(plane, coverage, i, g, scale);
         f.compared += 1;
         if bound.is_finite() {
             bounds.push(bound);

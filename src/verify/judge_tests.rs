@@ -62,6 +62,7 @@ fn fixture(shadows: bool) -> (Reference, Rendered) {
         coverage: vec![Coverage::Interior; n],
         composite: plane(100.0, 1.0),
         terms,
+        visible: vec![u64::MAX; n],
     };
     let float = |v: f32| Rgba32FImage::from_pixel(W, H, Rgba([v, v, v, 1.0]));
     let mut gpu_terms = vec![

@@ -5,6 +5,7 @@ mod measure;
 mod scaling;
 mod soak;
 mod summary;
+mod verify_cost;
 
 use std::path::{Path, PathBuf};
 
@@ -60,6 +61,10 @@ pub struct BenchArgs {
         value_delimiter = ','
     )]
     pub soak_batch: Vec<usize>,
+    /// Instead of timing frames, time `shade verify`'s work per scene against `shade check`'s
+    /// (without scenes: the shipped assets/scenes), --frames runs of each (at most 5).
+    #[arg(long)]
+    pub verify: bool,
 }
 
 /// The results of one scene (the `--json` object).
@@ -166,6 +171,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(n) = args.soak {
         return run_soak(args, n);
     }
+    if args.verify {
+        return run_verify(args);
+    }
     let paths = if args.scenes.is_empty() {
         default_scenes()?
     } else {
@@ -241,6 +249,64 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 }
 
 /// `shade bench --soak N`.
+#[derive(Debug, Serialize)]
+struct VerifyReport {
+    adapter: String,
+    cpus: usize,
+    runs: usize,
+    verify: Vec<verify_cost::VerifyCost>,
+}
+
+/// `shade bench --verify`.
+fn run_verify(args: &BenchArgs) -> Result<()> {
+    let paths = if args.scenes.is_empty() {
+        scenes_in(SCENES_DIR)?
+    } else {
+        args.scenes.clone()
+    };
+    let scenes: Vec<(PathBuf, Scene)> = paths
+        .iter()
+        .map(|p| {
+            Ok((
+                p.clone(),
+                crate::render::load(Some(p), (None, None), None, Default::default())?,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let gpu = crate::exit::device()?;
+    let tmp = tempfile::Builder::new()
+        .prefix("shade-bench-verify-")
+        .tempdir()
+        .context("cannot create a scratch folder")?;
+    let progress = |what: &str| {
+        if !args.json {
+            eprintln!("  timing {what}");
+        }
+    };
+    let runs = args.frames.min(5);
+    let verify = verify_cost::run(gpu, &scenes, runs, tmp.path(), &progress)?;
+    let report = VerifyReport {
+        adapter: gpu.describe(),
+        cpus: std::thread::available_parallelism().map_or(1, usize::from),
+        runs,
+        verify,
+    };
+    let json = serde_json::to_string_pretty(&report)?;
+    if let Some(out) = &args.output {
+        shade::output::write_atomically(out, json.as_bytes())?;
+    }
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "adapter: {} ({} CPUs), {runs} runs each, medians",
+            report.adapter, report.cpus
+        );
+        verify_cost::print(&report.verify);
+    }
+    Ok(())
+}
+
 fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
     if n < 10 {
         bail!(exit::BadInput(format!(
