@@ -6,9 +6,8 @@
 //! a term's linear values are scaled by 255 (so `+37/255` reads the same for both).
 
 use glam::DVec4;
-use serde::{Deserialize, Serialize};
 
-use super::verdict::{FailureKind, PlaneFigures, Worst};
+use super::verdict::{CoverageName, FailureKind, PlaneFigures, Worst};
 use crate::reference::{Coverage, Hit, Plane};
 
 /// What a comparison needs to know of each pixel beside the plane.
@@ -138,28 +137,6 @@ pub fn compare_plane(
     f.max_bound = bounds.last().copied().unwrap_or(0.0);
     f.kind = f.classify();
     f
-}
-
-/// A pixel's coverage, as the figures name it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CoverageName {
-    /// [`Coverage::Interior`].
-    Interior,
-    /// [`Coverage::Footprint`].
-    Footprint,
-    /// [`Coverage::Edge`].
-    Edge,
-}
-
-impl CoverageName {
-    fn of(c: Coverage) -> CoverageName {
-        match c {
-            Coverage::Interior => CoverageName::Interior,
-            Coverage::Footprint => CoverageName::Footprint,
-            Coverage::Edge => CoverageName::Edge,
-        }
-    }
 }
 
 impl PlaneFigures {

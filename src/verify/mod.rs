@@ -27,13 +27,13 @@ mod shadow_limits;
 mod source;
 mod verdict;
 
-pub use compare::{compare_plane, levels, linear, CoverageName, Pixels};
+pub use compare::{compare_plane, levels, linear, Pixels};
 pub use explain::{count, plane_part, shadow_part};
 pub use images::{heat_map, term_png};
 pub use judge::{judge, Rendered, WRONG_VISIBILITY};
 pub use shadow_limits::{shadow_limit, ShadowLimit, MEASURED, RESOLUTIONS};
 pub use source::{GpuImages, SceneImages, WgslImages};
-pub use verdict::{FailureKind, PlaneFigures, ShadowFigures, Verdict, Worst};
+pub use verdict::{CoverageName, FailureKind, PlaneFigures, ShadowFigures, Verdict, Worst};
 
 use crate::gpu::low_level::WgslFiles;
 use crate::gpu::{Program, RenderError};

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::compare::CoverageName;
 use crate::lighting::Term;
+use crate::reference::Coverage;
 
 /// What kind of failure a plane shows.
 #[non_exhaustive]
@@ -189,5 +189,27 @@ impl Verdict {
     #[must_use]
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+}
+
+/// A pixel's coverage, as the figures name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoverageName {
+    /// [`Coverage::Interior`].
+    Interior,
+    /// [`Coverage::Footprint`].
+    Footprint,
+    /// [`Coverage::Edge`].
+    Edge,
+}
+
+impl CoverageName {
+    pub(crate) fn of(c: Coverage) -> CoverageName {
+        match c {
+            Coverage::Interior => CoverageName::Interior,
+            Coverage::Footprint => CoverageName::Footprint,
+            Coverage::Edge => CoverageName::Edge,
+        }
     }
 }
