@@ -186,7 +186,7 @@ fn a_failure_reaches_the_terminal_junit_and_html() {
         assert!(out.join(&file).is_file(), "{file} written");
     }
     assert!(
-        !html.contains("accept-command"),
+        !html.contains("id=\"accept-command\""),
         "nothing to accept in verify"
     );
 }
