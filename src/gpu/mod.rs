@@ -23,7 +23,7 @@ mod prepared;
 mod readback;
 mod renderer;
 mod shadow_maps;
-mod shadow_views;
+pub(crate) mod shadow_views;
 mod tangents;
 mod terms;
 mod texels;

@@ -88,6 +88,13 @@ pub struct Reference {
     /// the mode evaluates (exact shadow rays; 1 for lights without shadows), for judging
     /// shadow-mapped lights by the fraction of wrongly shadowed pixels. 0 on the background.
     pub visible: Vec<u64>,
+    /// Per pixel: bit `i` set where light `i`'s exact shadow ray (the first 64 lights with
+    /// shadows) first meets the same object's facets next to the evaluated point: the mesh
+    /// shadowing itself at the scale of its facets (the shadow terminator of a smooth-shaded
+    /// mesh, a non-planar polygon's centroid). Exact rays and the shadow map's normal offset
+    /// read visibility there differently by design; verify leaves these pixels out of the
+    /// shadow rule's count (`docs/verify.md`).
+    pub terminator: Vec<u64>,
 }
 
 /// Why a scene has no reference.

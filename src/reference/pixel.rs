@@ -26,6 +26,9 @@ pub(crate) struct Sample {
     pub composite: (DVec4, DVec4),
     pub terms: Vec<(DVec4, DVec4)>,
     pub visible: u64,
+    /// Bit `i` set where light `i` (the first 64) meets the surface at its shadow terminator
+    /// ([`Ctx::terminator`]).
+    pub terminator: u64,
     pub alpha: f64,
     /// The linear (tone-mapped) colour, for blending.
     pub linear: DVec3,
@@ -57,6 +60,60 @@ fn term_value(sh: &Shaded, term: Term) -> (DVec3, DVec3) {
 }
 
 impl Ctx<'_> {
+    /// The lights (bit `i`, the first 64, those with shadows) whose exact shadow ray from a
+    /// point where the mode evaluates the model on triangle `id` (flat: the polygon's centroid;
+    /// Gouraud: each vertex; Phong: the pixel's point at image point (x, y)) first meets the
+    /// same object's own facets next to it: the triangle's polygon, or a triangle sharing a
+    /// vertex with it. That is the polygon mesh shadowing itself at the scale of its facets: at
+    /// the shadow terminator of a smooth-shaded mesh, whose facets block light its shading
+    /// normals face, and at the centroid of a non-planar polygon, which lies off its triangles.
+    /// The shadow map reads those points after the bias rule's normal offset
+    /// (`src/scene/shadows.rs`), which clears the facets next to the point by design, so exact
+    /// rays and the map disagree there for a reason that is neither; `shade verify` leaves
+    /// those pixels out of the shadow rule's count (ray tracing's "shadow terminator problem").
+    fn terminator(&self, id: u32, x: f64, y: f64) -> u64 {
+        let (s, tri) = self.world.triangle(id);
+        let surface = self.world.owner[id as usize].0;
+        let points: Vec<glam::DVec3> = match s.mode {
+            ShadingMode::Flat => vec![s.poly_center[tri.polygon as usize]],
+            ShadingMode::Gouraud => tri.v.iter().map(|&v| s.positions[v as usize]).collect(),
+            _ => vec![raster::at_point(&self.world, &self.screen, id, x, y).0],
+        };
+        let next_to = |j: u32| {
+            let (owner, k) = self.world.owner[j as usize];
+            if owner != surface {
+                return false;
+            }
+            let other = &s.tris[k as usize];
+            other.polygon == tri.polygon || other.v.iter().any(|v| tri.v.contains(v))
+        };
+        let mut bits = 0u64;
+        for (i, light) in self.scene.lights.iter().enumerate().take(64) {
+            if !light.shadows {
+                continue;
+            }
+            let own = points.iter().any(|&e| {
+                let (dir, range) = match light.kind {
+                    crate::scene::LightKind::Directional { direction, .. } => {
+                        (-direction, (1e-9, f64::INFINITY))
+                    }
+                    crate::scene::LightKind::Point { position, .. }
+                    | crate::scene::LightKind::Spot { position, .. } => {
+                        (position - e, (1e-9, 1.0 - 1e-9))
+                    }
+                };
+                self.world
+                    .bvh
+                    .closest_hit(e, dir, range, |_, _| true)
+                    .is_some_and(|(j, _)| next_to(j))
+            });
+            if own {
+                bits |= 1 << i;
+            }
+        }
+        bits
+    }
+
     fn composite_of(&self, sh: &Shaded) -> DVec4 {
         encode_rgba(sh.mapped, 1.0, self.scene.image.encoding)
     }
@@ -123,6 +180,7 @@ impl Ctx<'_> {
             composite: (value, bound),
             terms,
             visible,
+            terminator: self.terminator(id, x, y),
             alpha: sh.alpha,
             linear: sh.mapped,
         }
@@ -148,6 +206,7 @@ impl Ctx<'_> {
                 .map(|_| (DVec4::ZERO, DVec4::new(0.0, 0.0, 0.0, 1.0)))
                 .collect(),
             visible: 0,
+            terminator: 0,
             alpha: 1.0,
             linear: c,
         }
@@ -287,6 +346,7 @@ pub fn render(scene: &Scene, terms: &[Term]) -> Result<Reference, ReferenceError
     let mut term_planes: Vec<Plane> = ctx.terms.iter().map(|_| Plane::default()).collect();
     let mut coverage = Vec::with_capacity(n);
     let mut visible = Vec::with_capacity(n);
+    let mut terminator = Vec::with_capacity(n);
     for (sample, cov, alts) in per {
         composite.value.push(sample.composite.0);
         composite.bound.push(sample.composite.1);
@@ -302,6 +362,7 @@ pub fn render(scene: &Scene, terms: &[Term]) -> Result<Reference, ReferenceError
         }
         coverage.push(cov);
         visible.push(sample.visible);
+        terminator.push(sample.terminator);
     }
     let hits = casts
         .iter()
@@ -327,5 +388,6 @@ pub fn render(scene: &Scene, terms: &[Term]) -> Result<Reference, ReferenceError
         composite,
         terms: ctx.terms.iter().copied().zip(term_planes).collect(),
         visible,
+        terminator,
     })
 }

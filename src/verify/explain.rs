@@ -176,10 +176,35 @@ pub fn sentence(v: &Verdict) -> String {
         .map(|f| f.name.as_str())
         .collect();
     let mut s = parts.join("; ");
-    if !within.is_empty() {
+    if within.len() > WITHIN_BY_NAME {
+        s.push_str(&format!("; {} within", by_kind(&within)));
+    } else if !within.is_empty() {
         s.push_str(&format!("; {} within", list(&within)));
     }
     s
+}
+
+/// Terms named one by one in the "within" part of a sentence; more are counted by kind.
+const WITHIN_BY_NAME: usize = 6;
+
+/// `ambient, 300 diffuse terms and 298 specular terms`: the terms within, counted by kind.
+fn by_kind(within: &[&str]) -> String {
+    let mut kinds: Vec<(String, usize)> = Vec::new();
+    for name in within {
+        let kind = name.split(" of light").next().unwrap_or(name).to_owned();
+        match kinds.iter_mut().find(|(k, _)| *k == kind) {
+            Some((_, n)) => *n += 1,
+            None => kinds.push((kind, 1)),
+        }
+    }
+    let words: Vec<String> = kinds
+        .into_iter()
+        .map(|(kind, n)| match n {
+            1 => kind,
+            n => format!("{} {kind} terms", count(n as u64)),
+        })
+        .collect();
+    list(&words.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
 #[cfg(test)]
@@ -187,6 +212,20 @@ mod tests {
     use super::super::verdict::{FailureKind, Worst};
     use super::super::CoverageName;
     use super::*;
+
+    #[test]
+    fn many_terms_within_are_counted_by_kind() {
+        let mut names = vec!["ambient".to_owned()];
+        for i in 1..=300 {
+            names.push(format!("diffuse of light {i} (point)"));
+            names.push(format!("specular of light {i} (point)"));
+        }
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        assert_eq!(
+            by_kind(&refs),
+            "ambient, 300 diffuse terms and 300 specular terms"
+        );
+    }
 
     #[test]
     fn counts_are_grouped_in_thousands() {

@@ -100,6 +100,8 @@ fn shadow_rule(
         light: i,
         name: Term::Shadow(i).describe(scene),
         judged: 0,
+        terminator: 0,
+        edge_band: 0,
         disagree: 0,
         wrong: 0,
         fraction: 0.0,
@@ -110,23 +112,50 @@ fn shadow_rule(
     let limit = shadow_limit(&scene.lights[i], &scene.shadows);
     f.limit = limit.fraction;
     f.source = limit.source;
+    let occluders = crate::import::occluders(scene).ok();
+    let band = occluders
+        .as_ref()
+        .map(|o| super::shadow_band::Band::new(scene, &scene.lights[i], o));
     let mut mask = vec![false; reference.hits.len()];
     for p in 0..n {
         if reference.hits[p].is_none() {
             continue;
         }
         let dv = (gpu[p].x - exact.value[p].x).abs();
-        let bound = exact.bound.get(p).map_or(0.0, |b| b.x.max(0.0));
-        if dv.is_nan() || dv > bound {
+        // The reference's composite and terms hold exact visibility: where the map's differs
+        // at all (beyond f32 rounding), even within the visibility's own bound (a penumbra's
+        // fringe), their values cannot be compared, and the shadow rule judges the pixel.
+        if dv.is_nan() || dv > f64::from(f32::EPSILON) {
             mask[p] = true;
             f.disagree += 1;
         }
         if reference.coverage.get(p) == Some(&Coverage::Edge) {
             continue;
         }
+        // On the light's shadow terminator the mesh's facets and its shading normals disagree
+        // about the side that faces the light: exact rays and the map's normal offset read it
+        // differently by design (Reference::terminator). Left out of the count, as edges are.
+        if i < 64 && reference.terminator.get(p).is_some_and(|t| t >> i & 1 == 1) {
+            f.terminator += 1;
+            continue;
+        }
         f.judged += 1;
         let matters = !known || (at(&rd, p) + at(&rs, p)).max(at(&gd, p) + at(&gs, p)) > MATTERS;
         if (dv.is_nan() || dv > WRONG_VISIBILITY) && matters {
+            // Within the map's edge band (shadow_band.rs) either side is the map's to give.
+            if let (Some(band), Some(hit)) = (&band, reference.hits[p]) {
+                let (x, y) = (
+                    (p % reference.width as usize) as u32,
+                    (p / reference.width as usize) as u32,
+                );
+                let (eye, dir) = scene
+                    .camera
+                    .pixel_ray(x, y, reference.width, reference.height);
+                if band.holds(eye + dir * hit.depth) {
+                    f.edge_band += 1;
+                    continue;
+                }
+            }
             f.wrong += 1;
             let (x, y) = (
                 (p % reference.width as usize) as u32,

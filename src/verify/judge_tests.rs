@@ -63,6 +63,7 @@ fn fixture(shadows: bool) -> (Reference, Rendered) {
         composite: plane(100.0, 1.0),
         terms,
         visible: vec![u64::MAX; n],
+        terminator: vec![0; n],
     };
     let float = |v: f32| Rgba32FImage::from_pixel(W, H, Rgba([v, v, v, 1.0]));
     let mut gpu_terms = vec![

@@ -23,6 +23,7 @@ mod images;
 mod judge;
 #[cfg(test)]
 mod judge_tests;
+mod shadow_band;
 mod shadow_limits;
 mod source;
 mod verdict;

@@ -127,8 +127,14 @@ pub struct ShadowFigures {
     pub light: usize,
     /// `shadow of light 1 (spot)`.
     pub name: String,
-    /// Pixels judged: those the reference hit (not on an edge).
+    /// Pixels judged: those the reference hit (not on an edge, not on the terminator).
     pub judged: u64,
+    /// Pixels on the light's shadow terminator
+    /// ([`Reference::terminator`](crate::reference::Reference::terminator)), not judged.
+    pub terminator: u64,
+    /// Pixels wrongly shadowed within the map's edge band (`shadow_band.rs`: where the bias
+    /// rule, the filter and the texel grid let the map put the edge), not counted as wrong.
+    pub edge_band: u64,
     /// Pixels where the map's visibility differs from exact visibility beyond its bound: left
     /// out of the value comparisons of the composite and of this light's terms.
     pub disagree: u64,
