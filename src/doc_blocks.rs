@@ -27,6 +27,11 @@ pub struct Library;
 #[doc = include_str!("../docs/golden.md")]
 pub struct Golden;
 
+/// `docs/verify.md`: a verified scene in a Rust test.
+#[cfg(all(feature = "gpu", feature = "scene-files"))]
+#[doc = include_str!("../docs/verify.md")]
+pub struct Verify;
+
 /// `docs/wgsl.md`: a user's shader and its errors.
 #[cfg(feature = "gpu")]
 #[doc = include_str!("../docs/wgsl.md")]

@@ -255,3 +255,25 @@ fn bench_refuses_too_few_frames() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("--frames"), "{}", stderr(&out));
 }
+
+#[test]
+fn bench_verify_times_verify_against_check_per_scene() {
+    let dir = temp_dir("bench-verify");
+    let a = dir.join("tiny.toml");
+    std::fs::write(&a, TINY).unwrap();
+    let out = run(shade()
+        .args(["bench", "--verify", "--frames", "3", "--json"])
+        .arg(&a));
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = printed["verify"].as_array().unwrap();
+    assert_eq!(rows.len(), 1, "{printed}");
+    let row = &rows[0];
+    for field in ["verify_ms", "check_ms", "ratio"] {
+        let v = row[field]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{field} missing: {row}"));
+        assert!(v > 0.0 && v.is_finite(), "{field} = {v}");
+    }
+    assert_eq!(row["passed"], true, "{row}");
+    assert_eq!(printed["runs"], 3);
+}

@@ -191,15 +191,19 @@ mod tests {
 
     #[test]
     fn a_scene_lists_the_terms_it_has() {
-        let scene = Scene::demo();
+        use crate::scene::{Light, MeshSource, Object};
+        let mut shadowed = Light::point(glam::DVec3::new(1.0, 2.0, 3.0));
+        shadowed.shadows = true;
+        let scene = Scene::new()
+            .light(Light::spot(glam::DVec3::Y, glam::DVec3::NEG_Y, 30.0))
+            .light(shadowed)
+            .object(Object::new(MeshSource::sphere(8)));
         let terms = Term::of_scene(&scene);
         assert_eq!(terms[0], Term::Composite);
         assert!(terms.contains(&Term::Diffuse(0)));
-        assert!(!terms.contains(&Term::Shadow(scene.lights.len())));
+        assert!(terms.contains(&Term::Shadow(1)));
+        assert!(!terms.contains(&Term::Shadow(0)));
         let described = Term::Specular(0).describe(&scene);
-        assert!(
-            described.starts_with("specular of light 1 ("),
-            "{described}"
-        );
+        assert_eq!(described, "specular of light 1 (spot)");
     }
 }
