@@ -143,6 +143,20 @@ impl Checker {
         &self.reference_dir
     }
 
+    /// Where a case with no reference image (a verified scene) is recorded, or `None` when
+    /// this checker records nothing ([`record`](Self::record)).
+    pub(super) fn recording(&self) -> Option<Context<'_>> {
+        self.record.then(|| Context {
+            out: &self.output_dir,
+            refs: &self.reference_dir,
+            adapter: self.adapter_info.as_deref(),
+            backend: self.backend.as_deref(),
+            tolerance: self.tolerance,
+            reference: PathBuf::new(),
+            fix: String::new(),
+        })
+    }
+
     /// The folder artefacts are written to.
     pub fn output_dir(&self) -> &Path {
         &self.output_dir

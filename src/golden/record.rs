@@ -152,6 +152,16 @@ fn write(
             case.images.actual = kept("actual.png");
         }
     }
+    write_case(context, case)
+}
+
+/// Writes `case` as a case file of this run in the context's output folder, and rebuilds
+/// `results.json` from the run's case files (the check's, and [`Checker::verify`]'s).
+///
+/// [`Checker::verify`]: super::Checker::verify
+pub(crate) fn write_case(context: &Context<'_>, case: Case) -> Result<(), GoldenError> {
+    let out = context.out;
+    std::fs::create_dir_all(out).map_err(|e| GoldenError::io(out, e))?;
     let refs = absolute(context.refs);
     let record = Record {
         run: run_id(),
@@ -160,7 +170,7 @@ fn write(
         refs: refs.display().to_string(),
         case,
     };
-    let path = out.join(format!("{name}.{CASE_SUFFIX}"));
+    let path = out.join(format!("{}.{CASE_SUFFIX}", record.case.name));
     let json = serde_json::to_vec_pretty(&record)
         .map_err(|e| GoldenError::io(&path, std::io::Error::other(e.to_string())))?;
     crate::output::write_atomically(&path, &json)

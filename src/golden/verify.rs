@@ -6,12 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 use super::checker::Checker;
-use super::record::CASE_SUFFIX;
-use super::results::{Case, Figures, Images, Results, Status};
-use super::tolerance::Tolerance;
+use super::record::write_case;
+use super::results::{Case, Figures, Images, Status};
+use super::GoldenError;
 use crate::scene::Scene;
 use crate::verify::{verify_with, GpuImages, SceneImages, Verdict, VerifyError, VerifyOptions};
 
@@ -48,27 +46,6 @@ fn artefact_lines(images: &[PathBuf]) -> String {
         .map(|p| format!("  image: {}", p.display()))
         .collect::<Vec<_>>()
         .join("\n")
-}
-
-/// A case file, in the shape `record.rs` writes.
-#[derive(Debug, Serialize, Deserialize)]
-struct Record {
-    run: Option<u32>,
-    adapter: Option<String>,
-    backend: Option<String>,
-    refs: String,
-    case: Case,
-}
-
-fn run_id() -> Option<u32> {
-    #[cfg(unix)]
-    {
-        Some(std::os::unix::process::parent_id())
-    }
-    #[cfg(not(unix))]
-    {
-        None
-    }
 }
 
 impl Checker {
@@ -176,70 +153,12 @@ impl Checker {
         result
     }
 
-    fn record_verified(&self, case: Case) -> std::io::Result<()> {
-        let out = self.output_dir();
-        std::fs::create_dir_all(out)?;
-        let record = Record {
-            run: run_id(),
-            adapter: self.adapter_info.clone(),
-            backend: None,
-            refs: String::new(),
-            case,
-        };
-        let path = out.join(format!("{}.{CASE_SUFFIX}", record.case.name));
-        let json = serde_json::to_vec_pretty(&record).map_err(std::io::Error::other)?;
-        crate::output::write_atomically(&path, &json).map_err(std::io::Error::other)?;
-        // Rebuild results.json until a fresh scan finds nothing newer (as record.rs does).
-        for _ in 0..64 {
-            let results = results_of(out, self.adapter_info.as_deref())?;
-            results.write(out).map_err(std::io::Error::other)?;
-            if results_of(out, self.adapter_info.as_deref())? == results {
-                break;
-            }
-        }
-        Ok(())
-    }
-}
-
-/// The newest run's cases in `out`, in name order.
-fn results_of(out: &Path, adapter: Option<&str>) -> std::io::Result<Results> {
-    let mut records = Vec::new();
-    for entry in std::fs::read_dir(out)? {
-        let entry = entry?;
-        if !entry
-            .file_name()
-            .to_string_lossy()
-            .ends_with(&format!(".{CASE_SUFFIX}"))
-        {
-            continue;
-        }
-        if let Ok(text) = std::fs::read_to_string(entry.path()) {
-            if let Ok(r) = serde_json::from_str::<Record>(&text) {
-                records.push(r);
-            }
+    fn record_verified(&self, case: Case) -> Result<(), GoldenError> {
+        match self.recording() {
+            Some(context) => write_case(&context, case),
+            None => Ok(()),
         }
     }
-    let run = run_id();
-    records.retain(|r| r.run == run);
-    records.sort_by(|a, b| a.case.name.cmp(&b.case.name));
-    let adapter = records
-        .iter()
-        .find_map(|r| r.adapter.clone())
-        .or_else(|| adapter.map(str::to_owned))
-        .unwrap_or_else(|| "unknown".to_owned());
-    let backend = records.iter().find_map(|r| r.backend.clone());
-    let refs = records
-        .iter()
-        .map(|r| r.refs.clone())
-        .find(|r| !r.is_empty());
-    Ok(Results {
-        adapter,
-        backend,
-        refs,
-        tolerance: Tolerance::DEFAULT,
-        shard: None,
-        cases: records.into_iter().map(|r| r.case).collect(),
-    })
 }
 
 /// The golden figures of a verdict's composite.

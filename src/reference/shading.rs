@@ -510,7 +510,9 @@ mod tests {
 
     /// The specular part's f32 bound at a point whose `(R·V)` is `base`, for exponent `n`.
     fn bound_at(n: f64, base: f64) -> (f64, f64) {
-        let mut scene = Scene::demo();
+        let mut scene = Scene::new().object(crate::scene::Object::new(
+            crate::scene::MeshSource::sphere(8),
+        ));
         scene.shading.specular = SpecularForm::Phong;
         scene.camera.eye = DVec3::new(0.0, 0.0, 10.0);
         // L at 0.3 rad from the normal +z; the eye turned from its mirror R so that R·V = base.
