@@ -145,6 +145,7 @@ impl Checker {
 
     /// Where a case with no reference image (a verified scene) is recorded, or `None` when
     /// this checker records nothing ([`record`](Self::record)).
+    #[cfg(feature = "gpu")]
     pub(super) fn recording(&self) -> Option<Context<'_>> {
         self.record.then(|| Context {
             out: &self.output_dir,
