@@ -119,7 +119,7 @@ impl Checker {
         let result = match outcome {
             Ok(v) => {
                 case.message = v.verdict.sentence.clone();
-                case.figures = Some(figures(&v.verdict));
+                case.figures = Some(Figures::of_verdict(&v.verdict));
                 let verdict_path = out.join(format!("{name}.verdict.json"));
                 let written = std::fs::create_dir_all(out)
                     .and_then(|()| std::fs::write(&verdict_path, v.verdict.to_json()));
@@ -161,23 +161,27 @@ impl Checker {
     }
 }
 
-/// The golden figures of a verdict's composite.
-fn figures(v: &Verdict) -> Figures {
-    let c = &v.composite;
-    Figures {
-        size: (v.width, v.height),
-        size_mismatch: None,
-        max_delta: c
-            .worst
-            .map_or(0, |w| w.delta.abs().round().clamp(0.0, 255.0) as u8),
-        bad_pixels: c.over,
-        bad_fraction: if c.compared == 0 {
-            0.0
-        } else {
-            c.over as f64 / c.compared as f64
-        },
-        bad_bbox: c.region,
-        worst: c.worst.map(|w| (w.x, w.y)),
+impl Figures {
+    /// The figures of a verified scene's composite, in 8-bit levels, as the golden report
+    /// shows a comparison's: pixels over their bound stand for the pixels beyond the tolerance.
+    #[must_use]
+    pub fn of_verdict(v: &Verdict) -> Figures {
+        let c = &v.composite;
+        Figures {
+            size: (v.width, v.height),
+            size_mismatch: None,
+            max_delta: c
+                .worst
+                .map_or(0, |w| w.delta.abs().round().clamp(0.0, 255.0) as u8),
+            bad_pixels: c.over,
+            bad_fraction: if c.compared == 0 {
+                0.0
+            } else {
+                c.over as f64 / c.compared as f64
+            },
+            bad_bbox: c.region,
+            worst: c.worst.map(|w| (w.x, w.y)),
+        }
     }
 }
 

@@ -122,7 +122,7 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
             Ok(v) => {
                 let verdict = &v.verdict;
                 case.message = verdict.sentence.clone();
-                case.figures = Some(figures(verdict));
+                case.figures = Some(Figures::of_verdict(verdict));
                 artefacts::write_verdict(&args.out, name, verdict)?;
                 if !verdict.passed {
                     case.status = Status::Fail;
@@ -179,24 +179,4 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
     println!("{}; report: {}", results.summary(), index.display());
     github::report_for(&results, &args.out, "shade verify")?;
     Ok(!results.failed())
-}
-
-/// The golden report's figures of a verdict's composite (8-bit levels).
-fn figures(v: &shade::verify::Verdict) -> Figures {
-    let c = &v.composite;
-    Figures {
-        size: (v.width, v.height),
-        size_mismatch: None,
-        max_delta: c
-            .worst
-            .map_or(0, |w| w.delta.abs().round().clamp(0.0, 255.0) as u8),
-        bad_pixels: c.over,
-        bad_fraction: if c.compared == 0 {
-            0.0
-        } else {
-            c.over as f64 / c.compared as f64
-        },
-        bad_bbox: c.region,
-        worst: c.worst.map(|w| (w.x, w.y)),
-    }
 }
