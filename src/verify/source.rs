@@ -64,15 +64,10 @@ impl<'d> SceneImages<'d> {
 
 impl GpuImages for SceneImages<'_> {
     fn composite(&mut self, scene: &Scene) -> Result<image::RgbaImage, RenderError> {
-        let options = RendererOptions::for_encoding(scene.image.encoding);
-        let images = match self.renderers.entry(options) {
-            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(e) => {
-                let r = Renderer::with_program(self.device, options, self.program.clone())?;
-                e.insert(ImageRenderer::new(self.device, self.queue, r))
-            }
-        };
-        images.render(self.device, self.queue, scene)
+        let (device, program) = (self.device, self.program.clone());
+        composite_of(&mut self.renderers, device, self.queue, scene, |options| {
+            Renderer::with_program(device, options, program)
+        })
     }
 
     fn terms(
@@ -139,20 +134,10 @@ impl<'d> WgslImages<'d> {
 
 impl GpuImages for WgslImages<'_> {
     fn composite(&mut self, scene: &Scene) -> Result<image::RgbaImage, RenderError> {
-        let options = RendererOptions::for_encoding(scene.image.encoding);
-        let images = match self.composite.entry(options) {
-            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(e) => {
-                let r = renderer_with_wgsl(
-                    self.device,
-                    options,
-                    self.program.clone(),
-                    self.wgsl.clone(),
-                )?;
-                e.insert(ImageRenderer::new(self.device, self.queue, r))
-            }
-        };
-        images.render(self.device, self.queue, scene)
+        let (device, program, wgsl) = (self.device, self.program.clone(), self.wgsl.clone());
+        composite_of(&mut self.composite, device, self.queue, scene, |options| {
+            renderer_with_wgsl(device, options, program, wgsl)
+        })
     }
 
     fn terms(
@@ -181,4 +166,23 @@ impl GpuImages for WgslImages<'_> {
         }
         Ok(out)
     }
+}
+
+/// `scene`'s composite drawn by the renderer of its encoding in `renderers`, made by `make` on
+/// first use and kept for later scenes.
+fn composite_of(
+    renderers: &mut HashMap<RendererOptions, ImageRenderer>,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    scene: &Scene,
+    make: impl FnOnce(RendererOptions) -> Result<Renderer, RenderError>,
+) -> Result<image::RgbaImage, RenderError> {
+    let options = RendererOptions::for_encoding(scene.image.encoding);
+    let images = match renderers.entry(options) {
+        std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+        std::collections::hash_map::Entry::Vacant(e) => {
+            e.insert(ImageRenderer::new(device, queue, make(options)?))
+        }
+    };
+    images.render(device, queue, scene)
 }
