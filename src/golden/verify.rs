@@ -187,16 +187,14 @@ impl Figures {
 
 /// Writes a failing case's images (a failure to write is logged: the test fails on the verdict).
 fn write_images(out: &Path, name: &str, v: &crate::verify::Verification) -> (Images, Vec<PathBuf>) {
-    use crate::verify::{heat_map, levels, linear, term_png};
-    let r = &v.reference;
-    let (w, h) = (r.width, r.height);
+    let artefacts = v.artefacts(name);
     let mut paths = Vec::new();
-    let mut put = |file: String, image: image::RgbaImage| -> Option<String> {
-        let path = out.join(&file);
-        match crate::output::write_png(&image, &path) {
+    let mut put = |a: &crate::verify::Artefact| -> Option<String> {
+        let path = out.join(&a.file);
+        match crate::output::write_png(&a.image, &path) {
             Ok(()) => {
                 paths.push(path);
-                Some(file)
+                Some(a.file.clone())
             }
             Err(e) => {
                 log::warn!("cannot write {}: {e}", path.display());
@@ -205,40 +203,15 @@ fn write_images(out: &Path, name: &str, v: &crate::verify::Verification) -> (Ima
         }
     };
     let images = Images {
-        actual: put(format!("{name}.actual.png"), v.rendered.composite.clone()),
-        reference: put(
-            format!("{name}.reference.png"),
-            term_png(&r.composite.value, w, h, 1.0 / 255.0),
-        ),
-        diff: put(
-            format!("{name}.diff.png"),
-            heat_map(&levels(&v.rendered.composite), &r.composite, w, h, 1.0),
-        ),
+        actual: put(&artefacts.actual),
+        reference: put(&artefacts.reference),
+        diff: put(&artefacts.diff),
         flip: None,
     };
-    for stem in &v.verdict.guilty {
-        let Ok(term) = stem.parse::<crate::lighting::Term>() else {
-            continue;
-        };
-        let (Some(image), Some((_, plane))) = (
-            v.rendered.term(term),
-            r.terms.iter().find(|(t, _)| *t == term),
-        ) else {
-            continue;
-        };
-        let values = linear(image);
-        put(
-            format!("{name}.{stem}.gpu.png"),
-            term_png(&values, w, h, 1.0),
-        );
-        put(
-            format!("{name}.{stem}.reference.png"),
-            term_png(&plane.value, w, h, 1.0),
-        );
-        put(
-            format!("{name}.{stem}.heat.png"),
-            heat_map(&values, plane, w, h, 255.0),
-        );
+    for t in &artefacts.terms {
+        for a in [&t.gpu, &t.reference, &t.heat] {
+            put(a);
+        }
     }
     (images, paths)
 }

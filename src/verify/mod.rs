@@ -17,6 +17,7 @@
 //! # Ok::<(), shade::verify::VerifyError>(())
 //! ```
 
+mod artefacts;
 mod compare;
 mod explain;
 mod images;
@@ -28,6 +29,7 @@ mod shadow_limits;
 mod source;
 mod verdict;
 
+pub use artefacts::{Artefact, Artefacts, TermArtefacts};
 pub use compare::{compare_plane, levels, linear, Pixels};
 pub use explain::{count, plane_part, shadow_part};
 pub use images::{heat_map, term_png};

@@ -6,8 +6,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use shade::golden::results::Images;
-use shade::lighting::Term;
-use shade::verify::{heat_map, levels, linear, term_png, Verdict, Verification};
+use shade::verify::{Artefact, Verdict, Verification};
 
 use crate::check::junit::escape;
 
@@ -30,11 +29,11 @@ pub fn write_verdict(out: &Path, name: &str, verdict: &Verdict) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-fn png(out: &Path, file: &str, image: &image::RgbaImage) -> Result<String> {
-    let path = out.join(file);
-    shade::output::write_png(image, &path)
+fn png(out: &Path, a: &Artefact) -> Result<String> {
+    let path = out.join(&a.file);
+    shade::output::write_png(&a.image, &path)
         .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(file.to_owned())
+    Ok(a.file.clone())
 }
 
 /// Writes a failing scene's images: its composite's (as the case's images) and each guilty
@@ -44,58 +43,25 @@ pub fn write_failure(
     name: &str,
     v: &Verification,
 ) -> Result<(Images, Vec<TermImages>)> {
-    let r = &v.reference;
-    let (w, h) = (r.width, r.height);
-    let gpu = levels(&v.rendered.composite);
+    let artefacts = v.artefacts(name);
     let images = Images {
-        actual: Some(png(
-            out,
-            &format!("{name}.actual.png"),
-            &v.rendered.composite,
-        )?),
-        reference: Some(png(
-            out,
-            &format!("{name}.reference.png"),
-            &term_png(&r.composite.value, w, h, 1.0 / 255.0),
-        )?),
-        diff: Some(png(
-            out,
-            &format!("{name}.diff.png"),
-            &heat_map(&gpu, &r.composite, w, h, 1.0),
-        )?),
+        actual: Some(png(out, &artefacts.actual)?),
+        reference: Some(png(out, &artefacts.reference)?),
+        diff: Some(png(out, &artefacts.diff)?),
         flip: None,
     };
-    let mut terms = Vec::new();
-    for stem in &v.verdict.guilty {
-        let Ok(term) = stem.parse::<Term>() else {
-            continue;
-        };
-        let (Some(image), Some((_, plane))) = (
-            v.rendered.term(term),
-            r.terms.iter().find(|(t, _)| *t == term),
-        ) else {
-            continue;
-        };
-        let values = linear(image);
-        let name_of = |what: &str| format!("{name}.{stem}.{what}.png");
-        terms.push(TermImages {
-            name: v
-                .verdict
-                .figures(term)
-                .map_or_else(|| term.to_string(), |f| f.name.clone()),
-            gpu: png(out, &name_of("gpu"), &term_png(&values, w, h, 1.0))?,
-            reference: png(
-                out,
-                &name_of("reference"),
-                &term_png(&plane.value, w, h, 1.0),
-            )?,
-            heat: png(
-                out,
-                &name_of("heat"),
-                &heat_map(&values, plane, w, h, 255.0),
-            )?,
-        });
-    }
+    let terms = artefacts
+        .terms
+        .iter()
+        .map(|t| {
+            Ok(TermImages {
+                name: t.name.clone(),
+                gpu: png(out, &t.gpu)?,
+                reference: png(out, &t.reference)?,
+                heat: png(out, &t.heat)?,
+            })
+        })
+        .collect::<Result<_>>()?;
     Ok((images, terms))
 }
 
