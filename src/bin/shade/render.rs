@@ -173,6 +173,19 @@ pub fn load(
     })
 }
 
+/// The scene `shade render` draws from `path`: [`load`] at the arguments' size and model
+/// choice, with their overrides applied.
+pub fn load_for(args: &RenderArgs, path: Option<&Path>) -> Result<Scene> {
+    let mut scene = load(
+        path,
+        (args.width, args.height),
+        args.root.as_deref(),
+        args.model_choice(),
+    )?;
+    apply_overrides(&mut scene, args)?;
+    Ok(scene)
+}
+
 /// Runs `shade render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(dir) = &args.terms {
@@ -207,13 +220,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
             output.display()
         ))),
     };
-    let mut scene = load(
-        scene_path,
-        (args.width, args.height),
-        args.root.as_deref(),
-        args.model_choice(),
-    )?;
-    apply_overrides(&mut scene, args)?;
+    let scene = load_for(args, scene_path)?;
     let mut stats = stats::Stats::new(start);
     stats.lap("load_ms");
     let gpu = exit::device()?;
@@ -370,13 +377,7 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 out.display()
             )));
         }
-        let mut scene = load(
-            Some(path),
-            (args.width, args.height),
-            args.root.as_deref(),
-            args.model_choice(),
-        )?;
-        apply_overrides(&mut scene, args)?;
+        load_for(args, Some(path))?;
         jobs.push((path, out));
     }
     drop(names);
@@ -402,14 +403,7 @@ fn render_batch(args: &RenderArgs) -> Result<()> {
                 gpu.device.destroy();
             }
             let mut stats = stats::Stats::new(Instant::now());
-            let scene = match load(
-                Some(path),
-                (args.width, args.height),
-                args.root.as_deref(),
-                args.model_choice(),
-            )
-            .and_then(|mut s| apply_overrides(&mut s, args).map(|()| s))
-            {
+            let scene = match load_for(args, Some(path)) {
                 Ok(scene) => scene,
                 Err(e) => {
                     result =

@@ -19,7 +19,7 @@ use shade::scene::Encoding;
 use shade::texture::ColorSpace;
 use shade::Renderer;
 
-use super::{apply_overrides, load, png_options, program, RenderArgs};
+use super::{load_for, png_options, program, RenderArgs};
 use crate::exit;
 
 /// The file format of term images.
@@ -71,13 +71,7 @@ pub fn run(args: &RenderArgs, dir: &Path) -> Result<()> {
         )));
     }
     let scene_path = args.scenes.first().map(PathBuf::as_path);
-    let mut scene = load(
-        scene_path,
-        (args.width, args.height),
-        args.root.as_deref(),
-        args.model_choice(),
-    )?;
-    apply_overrides(&mut scene, args)?;
+    let scene = load_for(args, scene_path)?;
     let mut terms: Vec<Term> = if args.term.is_empty() {
         Term::of_scene(&scene)
     } else {
