@@ -122,9 +122,9 @@ impl Report {
         }
         if !within(self.bad_fraction, tol.max_bad_fraction) {
             out.push(format!(
-                "bad-pixel fraction {:.4} % ({} pixels with delta > {}) exceeds max_bad_fraction {:.4} %",
+                "bad-pixel fraction {:.4} % ({} with delta > {}) exceeds max_bad_fraction {:.4} %",
                 self.bad_fraction * 100.0,
-                self.bad_pixels,
+                pixels(self.bad_pixels),
                 tol.per_channel,
                 tol.max_bad_fraction * 100.0
             ));
@@ -298,7 +298,12 @@ mod tests {
         assert_eq!(f.len(), 3, "{f:?}");
         assert!(f[0].contains("size mismatch") && f[0].contains("11x10"));
         assert!(f[1].contains("hard_max 32"));
-        assert!(f[2].contains("max_bad_fraction"));
+        assert!(f[2].contains("max_bad_fraction") && f[2].contains("(50 pixels with"));
+        // One pixel is one pixel, as CI's logs read it.
+        r.bad_pixels = 1;
+        r.judge();
+        let f = r.failures();
+        assert!(f[2].contains("(1 pixel with delta > 2)"), "{f:?}");
     }
 
     #[test]
