@@ -4,8 +4,7 @@
 mod common;
 
 use common::*;
-use glam::{DVec3, Vec3Swizzles};
-use shade::lighting::shade_clamped;
+use glam::DVec3;
 use shade::mesh::Mesh;
 use shade::scene::{
     Ambient, BuiltinMesh, Light, Material, MeshSource, Object, Scene, ShadingMode, SpecularForm,
@@ -36,24 +35,20 @@ fn small_plane(mode: ShadingMode, segments: u32) -> Scene {
     s
 }
 
-fn oracle(s: &Scene, p: DVec3, n: DVec3) -> DVec3 {
-    shade_clamped(
-        &shade::lighting::Model {
-            ambient: &s.ambient,
-            lights: &s.lights,
-            material: &s.materials[0].1,
-            form: s.shading.specular,
-        },
-        p,
-        n,
-        s.camera.eye,
-    )
+/// The tolerance (1/255) these tests held pixels to when they had an oracle of their own.
+const TOLERANCE: f64 = 2.0;
+
+/// Asserts that `image` of `s` matches the reference ([`Matched`]), with more than `interior`
+/// pixels held to [`TOLERANCE`] of its value.
+fn assert_reference(what: &str, image: &image::RgbaImage, s: &Scene, interior: usize) {
+    assert_matched(what, image, s, TOLERANCE, interior);
 }
 
-fn byte_delta(pixel: &image::Rgba<u8>, want: DVec3) -> f64 {
-    (0..3)
-        .map(|i| (f64::from(pixel[i]) - want[i] * 255.0).abs())
-        .fold(0.0, f64::max)
+/// Asserts that `image` of `s` lies within the reference's bound everywhere (a test that held
+/// no pixel to a tolerance of its own).
+fn assert_within(what: &str, image: &image::RgbaImage, s: &Scene) {
+    let f = against(image, &reference_of(s));
+    assert!(f.passed(), "{what}: {}", figures(&f));
 }
 
 #[test]
@@ -61,35 +56,9 @@ fn flat_evaluates_the_model_once_per_polygon_at_its_centroid() {
     for segments in [1, 2] {
         let s = small_plane(ShadingMode::Flat, segments);
         let image = render(&s);
-        let mesh = Mesh::builtin(BuiltinMesh::Plane, segments);
-        let centroids: Vec<DVec3> = mesh
-            .polygons()
-            .map(|p| shade::mesh::polygon_centroid(&mesh.positions, p) * 4.0)
-            .collect();
-        let mut distinct = std::collections::BTreeSet::new();
-        for (x, y, px) in image.enumerate_pixels() {
-            let hit = plane_hit(&s, x, y);
-            // The polygon under the pixel: the quad whose centroid is nearest (a regular grid).
-            let c = centroids
-                .iter()
-                .min_by(|a, b| {
-                    (hit - **a)
-                        .xz()
-                        .length()
-                        .total_cmp(&(hit - **b).xz().length())
-                })
-                .unwrap();
-            let half = 4.0 / f64::from(segments);
-            let inside = ((hit - *c).x.abs() < half - 0.1) && ((hit - *c).z.abs() < half - 0.1);
-            if inside {
-                let want = oracle(&s, *c, DVec3::Y);
-                assert!(
-                    byte_delta(px, want) <= 2.0,
-                    "segments {segments} pixel {x},{y}: {px:?} vs {want}"
-                );
-            }
-            distinct.insert(px.0);
-        }
+        // The reference evaluates the model once per polygon, at its centroid.
+        assert_reference(&format!("segments {segments}"), &image, &s, 5000);
+        let distinct: std::collections::BTreeSet<_> = image.pixels().map(|p| p.0).collect();
         assert!(
             distinct.len() <= (segments * segments) as usize + 2,
             "flat has {} colours",
@@ -102,46 +71,14 @@ fn flat_evaluates_the_model_once_per_polygon_at_its_centroid() {
 fn gouraud_interpolates_vertex_colours() {
     let s = small_plane(ShadingMode::Gouraud, 1);
     let image = render(&s);
-    let mesh = Mesh::builtin(BuiltinMesh::Plane, 1);
-    let corners: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3() * 4.0).collect();
-    let colours: Vec<DVec3> = corners.iter().map(|p| oracle(&s, *p, DVec3::Y)).collect();
-    let mut compared = 0;
-    for (x, y, px) in image.enumerate_pixels() {
-        let hit = plane_hit(&s, x, y).xz();
-        for [a, b, c] in mesh.triangles() {
-            let (pa, pb, pc) = (
-                corners[a as usize].xz(),
-                corners[b as usize].xz(),
-                corners[c as usize].xz(),
-            );
-            let area = (pb - pa).perp_dot(pc - pa);
-            let wa = (pb - hit).perp_dot(pc - hit) / area;
-            let wb = (pc - hit).perp_dot(pa - hit) / area;
-            let wc = 1.0 - wa - wb;
-            // Away from the shared diagonal, where either triangle may own the pixel.
-            if wa > 0.01 && wb > 0.01 && wc > 0.01 {
-                let want =
-                    colours[a as usize] * wa + colours[b as usize] * wb + colours[c as usize] * wc;
-                assert!(
-                    byte_delta(px, want) <= 2.0,
-                    "pixel {x},{y}: {px:?} vs {want}"
-                );
-                compared += 1;
-            }
-        }
-    }
-    assert!(compared > 5000, "{compared}");
+    // The reference interpolates the model's values at the vertices.
+    assert_reference("Gouraud", &image, &s, 5000);
     // Per-pixel evaluation gives a different picture (the highlight inside the quad).
     let phong = render(&small_plane(ShadingMode::Phong, 1));
     let differing = phong
         .pixels()
         .zip(image.pixels())
-        .filter(|(a, b)| {
-            byte_delta(
-                a,
-                DVec3::from_array([0, 1, 2].map(|i| f64::from(b[i]) / 255.0)),
-            ) > 8.0
-        })
+        .filter(|(a, b)| (0..3).any(|i| a[i].abs_diff(b[i]) > 8))
         .count();
     assert!(
         differing > 500,
@@ -201,13 +138,17 @@ fn depth_test_hides_farther_surfaces_in_any_draw_order() {
     swapped.objects.reverse();
     let b = render(&swapped);
     assert_eq!(a, b, "draw order changed the image");
-    // The centre pixel shows the nearer, green sphere.
-    let c = a.get_pixel(60, 45);
-    assert_eq!((c[0], c[1]), (0, 204), "{c:?}");
+    // The reference's depth test: the centre shows the nearer, green sphere, and the red one
+    // shows beside it; the image matches it.
+    let r = reference_of(&s);
+    let centre = r.hits[(45 * s.image.width + 60) as usize].map(|h| h.object);
+    assert_eq!(centre, Some(1), "the centre does not show the green sphere");
     assert!(
-        a.pixels().any(|p| p[0] == 204),
+        r.hits.iter().flatten().any(|h| h.object == 0),
         "the red sphere is hidden completely"
     );
+    let f = against(&a, &r);
+    assert!(f.passed(), "{}", figures(&f));
 }
 
 #[test]
@@ -220,14 +161,18 @@ fn back_faces_are_lit_two_sided() {
         DVec3::ONE,
         [1.0, 0.0, 0.0],
     )];
+    let centre = (36 * s.image.width + 48) as usize;
     for mode in ShadingMode::ALL {
         s.shading.mode = mode;
-        let image = render(&s);
-        let centre = image.get_pixel(48, 36);
         // Ambient alone would give 0.03 · 255 ≈ 8.
-        assert!(centre[0] > 40, "{mode:?}: underside not lit: {centre:?}");
+        let lit = reference_of(&s).composite.value[centre].x;
+        assert!(
+            lit > 40.0,
+            "{mode:?}: the reference leaves the underside dark: {lit}"
+        );
+        assert_reference(&format!("{mode:?}, light below"), &render(&s), &s, 5000);
     }
-    // A light above does not shine through: only ambient (0.1 · 0.3) remains.
+    // A light above does not shine through: the reference is that of no light at all.
     s.lights = vec![point(
         DVec3::new(0.5, 1.5, 0.2),
         DVec3::ONE,
@@ -235,10 +180,16 @@ fn back_faces_are_lit_two_sided() {
     )];
     for mode in ShadingMode::ALL {
         s.shading.mode = mode;
-        let image = render(&s);
-        for p in image.pixels() {
-            assert!(byte_delta(p, DVec3::splat(0.03)) <= 2.0, "{mode:?}: {p:?}");
-        }
+        let dark = Scene {
+            lights: vec![],
+            ..s.clone()
+        };
+        assert_eq!(
+            reference_of(&s).composite.value,
+            reference_of(&dark).composite.value,
+            "{mode:?}: the light above reaches the underside in the reference"
+        );
+        assert_reference(&format!("{mode:?}, light above"), &render(&s), &s, 5000);
     }
 }
 
@@ -254,8 +205,10 @@ fn mirroring_scale_keeps_normals_outward() {
     )];
     s.objects = vec![sphere(DVec3::ZERO, 0, Some(ShadingMode::Phong))];
     let plain = render(&s);
+    assert_within("plain", &plain, &s);
     s.objects[0].transform.scale = DVec3::new(-1.0, 1.0, 1.0);
     let mirrored = render(&s);
+    assert_within("mirrored", &mirrored, &s);
     let max = plain
         .pixels()
         .zip(mirrored.pixels())
@@ -285,7 +238,9 @@ fn modes_differ_on_a_low_poly_sphere() {
                 shape: BuiltinMesh::Sphere,
                 segments: 10,
             };
-            render(&s)
+            let image = render(&s);
+            assert_within(&format!("{m:?}"), &image, &s);
+            image
         })
         .collect();
     for i in 0..3 {
@@ -406,39 +361,46 @@ fn every_shipped_scene_renders() {
 
 #[test]
 fn vertex_colours_tint_ka_and_kd_in_every_mode() {
-    // A quad facing the camera whose four vertices are orange, k_a = 0.5, k_d = 0.6: ambient
-    // only, I = I_a · k_a · colour; under a light straight down and no ambient,
-    // I = I_p · k_d · colour (L·N = 1).
-    let orange = DVec3::new(1.0, 0.5, 0.0);
-    let mut mesh = Mesh::builtin(BuiltinMesh::Plane, 1);
-    mesh.colors = Some(vec![orange.as_vec3(); mesh.positions.len()]);
+    // A quad facing the camera whose four vertices are orange, k_a = 0.5, k_d = 0.6, lit by
+    // ambient only, then by a light straight down and no ambient: the colour tints k_a, then
+    // k_d, in every mode.
+    let quad = |colour: DVec3| {
+        let mut mesh = Mesh::builtin(BuiltinMesh::Plane, 1);
+        mesh.colors = Some(vec![colour.as_vec3(); mesh.positions.len()]);
+        MeshSource::Shared(shade::scene::SharedMesh::new(mesh))
+    };
     let mut s = plane_scene(
         vec![],
         material(0.5, 0.6, 0.0, 1.0),
         SpecularForm::Phong,
         ShadingMode::Phong,
     );
-    s.objects[0].mesh = MeshSource::Shared(shade::scene::SharedMesh::new(mesh));
+    s.objects[0].mesh = quad(DVec3::new(1.0, 0.5, 0.0));
     let ambient = Ambient {
         color: DVec3::ONE,
         intensity: 1.0,
     };
     let light = Light::directional(-DVec3::Y);
-    for (what, ambient, lights, k) in [
-        ("ambient: k_a", ambient, vec![], 0.5),
-        ("a light: k_d", Ambient::default(), vec![light], 0.6),
+    for (what, ambient, lights) in [
+        ("ambient: k_a", ambient, vec![]),
+        ("a light: k_d", Ambient::default(), vec![light]),
     ] {
         s.ambient = ambient;
         s.lights = lights;
-        let want = (orange * k * 255.0).to_array();
         for mode in ShadingMode::ALL {
             s.shading.mode = mode;
+            // Held to 1/255 at the centre before: to the bound (0.6) now, on every pixel.
             let image = render(&s);
-            let c = image.get_pixel(48, 36);
-            let delta = (0..3)
-                .map(|i| (f64::from(c[i]) - want[i]).abs())
-                .fold(0.0, f64::max);
-            assert!(delta <= 1.0, "{what}, {mode:?}: {c:?}, want {want:?}");
+            assert_matched(&format!("{what}, {mode:?}"), &image, &s, 1.0, 5000);
         }
+        // The tint is seen: the reference of white vertices is far from the image.
+        let mut white = s.clone();
+        white.objects[0].mesh = quad(DVec3::ONE);
+        let f = against(&render(&s), &reference_of(&white));
+        assert!(
+            f.over > 6000,
+            "{what}: the tint is not seen: {}",
+            figures(&f)
+        );
     }
 }

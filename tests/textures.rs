@@ -1,7 +1,7 @@
-//! Texture maps against the f64 reference: a textured plane (a checker and a gradient) under
-//! light whose value is known at every pixel, for every wrap mode, filter, map slot, shading
-//! mode and both interpolations; and the wrong references a renderer could match instead (a
-//! wrong texture coordinate, a swapped map, a missing sRGB decode) are shown not to match.
+//! Texture maps against the f64 reference (`shade::reference`): a textured plane (a checker and
+//! a gradient) under light, for every wrap mode, filter, map slot, shading mode and both
+//! interpolations; and the wrong references a renderer could match instead (a wrong texture
+//! coordinate, a swapped map, a missing sRGB decode) are shown not to match.
 
 mod common;
 
@@ -10,12 +10,11 @@ use std::sync::Arc;
 use common::*;
 use glam::{DVec2, DVec3};
 use shade::scene::{Ambient, Interpolation, Light, ShadingMode, SpecularForm};
-use shade::texture::{
-    lod, sample, ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap,
-};
+use shade::texture::{ColorSpace, Filter, Sampler, TextureImage, TextureMap, UvTransform, Wrap};
 use shade::Scene;
 
-/// Interior pixels within 2/255 of the reference, as the other probes.
+/// The tolerance (1/255) this file's own oracle held interior pixels to, kept beside the
+/// reference's bound (texture filtering's derived bound is looser than it in places).
 const TOLERANCE: f64 = 2.0;
 
 /// `n`×`n` texels, cells of one texel alternating between two colours.
@@ -109,75 +108,26 @@ fn textured(map: TextureMap, slot: Slot, mode: ShadingMode) -> Scene {
     scene
 }
 
-/// The built-in plane's texture coordinates at `p` (scaled by `PLANE_HALF`).
-fn plane_uv(p: DVec3) -> DVec2 {
-    DVec2::new(p.x / PLANE_HALF + 1.0, p.z / PLANE_HALF + 1.0) * 0.5
+/// `image` against the reference of `want` (the scene drawn, or one made otherwise: in code
+/// for a scene file, or deliberately wrong), with the tolerance.
+fn matched(image: &image::RgbaImage, want: &Scene) -> Matched {
+    Matched::of(image, &reference_of(want), TOLERANCE)
 }
 
-/// The f64 reference of a textured [`plane_scene`]: per pixel the plane's point and texture
-/// coordinates, the level of detail from the coordinates' differences between neighbouring
-/// pixels (through the map's transform), each map sampled by the reference sampler and
-/// multiplied into its factor, and the equation per pixel. `None` pixels miss the plane.
-fn reference(scene: &Scene) -> Vec<DVec3> {
-    let (w, h) = (scene.image.width, scene.image.height);
-    let m = scene.materials[0].1;
-    let hit = |x: i64, y: i64| {
-        let (x, y) = (x.clamp(0, i64::from(w) - 1), y.clamp(0, i64::from(h) - 1));
-        plane_hit(scene, x as u32, y as u32)
-    };
-    (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let (xi, yi) = (i64::from(x), i64::from(y));
-            let p = hit(xi, yi);
-            let (_, d) = scene.camera.pixel_ray(x, y, w, h);
-            if d.y >= 0.0 || p.x.abs().max(p.z.abs()) > PLANE_HALF {
-                return scene.image.background;
-            }
-            let uv = plane_uv(p);
-            let dx = (plane_uv(hit(xi + 1, yi)) - plane_uv(hit(xi - 1, yi))) * 0.5;
-            let dy = (plane_uv(hit(xi, yi + 1)) - plane_uv(hit(xi, yi - 1))) * 0.5;
-            let value = |slot: Option<usize>| {
-                slot.map_or(DVec3::ONE, |t| {
-                    let t: &TextureMap = &scene.textures[t];
-                    let linear = t.transform.matrix();
-                    let along = |d: DVec2| (linear * d.extend(0.0)).truncate();
-                    let lambda = lod(along(dx), along(dy), t.image.width(), t.image.height());
-                    sample(t, uv, lambda).truncate()
-                })
-            };
-            let mut mapped = m;
-            mapped.ka *= value(m.maps.ka);
-            mapped.kd *= value(m.maps.kd);
-            mapped.ks *= value(m.maps.ks);
-            shade::lighting::shade_clamped(
-                &shade::lighting::Model {
-                    ambient: &scene.ambient,
-                    lights: &scene.lights,
-                    material: &mapped,
-                    form: scene.shading.specular,
-                },
-                p,
-                DVec3::Y,
-                scene.camera.eye,
-            )
-        })
-        .collect()
-}
-
+/// The GPU matches the reference: within its bound everywhere, within [`TOLERANCE`] of its
+/// value on more than 2000 interior pixels.
 fn assert_matches(name: &str, scene: &Scene) {
-    let image = render(scene);
-    let c = compare_linear(&image, &reference(scene), TOLERANCE);
-    assert!(c.compared > 2000, "{name}: too few pixels compared: {c:?}");
-    assert_eq!(c.over, 0, "{name}: {c:?}");
+    assert_matched(name, &render(scene), scene, TOLERANCE, 2000);
 }
 
+/// The GPU's image of `scene` lies beyond the bound of the reference of `wrong` on more than
+/// 100 pixels.
 fn assert_differs(name: &str, scene: &Scene, wrong: &Scene) {
-    let image = render(scene);
-    let c = compare_linear(&image, &reference(wrong), TOLERANCE);
+    let f = against(&render(scene), &reference_of(wrong));
     assert!(
-        c.over > 100,
-        "{name}: a wrong reference was not detected: {c:?}"
+        f.over > 100,
+        "{name}: a wrong reference was not detected: {}",
+        figures(&f)
     );
 }
 
@@ -273,11 +223,14 @@ fn receding(interpolation: Interpolation) -> Scene {
 fn screen_interpolation_differs_on_a_receding_plane_and_agrees_facing_the_camera() {
     let perspective = receding(Interpolation::Perspective);
     assert_matches("receding, perspective", &perspective);
-    let screen = render(&receding(Interpolation::Screen));
-    let c = compare_linear(&screen, &reference(&perspective), TOLERANCE);
+    let f = against(
+        &render(&receding(Interpolation::Screen)),
+        &reference_of(&perspective),
+    );
     assert!(
-        c.over > 500,
-        "screen interpolation matched perspective: {c:?}"
+        f.over > 500,
+        "screen interpolation matched perspective: {}",
+        figures(&f)
     );
 
     // Facing the camera, screen space is linear in the plane: the two agree.
@@ -353,8 +306,12 @@ fn scene_files_name_maps_relative_to_themselves() {
         ShadingMode::Phong,
     );
     probe.materials[0].1.ka = DVec3::splat(0.9);
-    let c = compare_linear(&render(&scene), &reference(&probe), TOLERANCE);
-    assert!(c.compared > 2000 && c.over == 0, "{c:?}");
+    let m = matched(&render(&scene), &probe);
+    assert!(
+        m.over() == 0 && m.tolerance.compared > 2000,
+        "{}",
+        m.describe()
+    );
 
     // `map_color_space = "linear"` reads the bytes as values, on the GPU as in the reference;
     // the sRGB reference does not match it.
@@ -366,10 +323,14 @@ fn scene_files_name_maps_relative_to_themselves() {
     image.color = ColorSpace::Linear;
     raw.textures[0].image = Arc::new(image);
     let drawn = render(&scene);
-    let c = compare_linear(&drawn, &reference(&raw), TOLERANCE);
-    assert!(c.compared > 2000 && c.over == 0, "linear: {c:?}");
-    let c = compare_linear(&drawn, &reference(&probe), TOLERANCE);
-    assert!(c.over > 100, "linear drawn as sRGB: {c:?}");
+    let m = matched(&drawn, &raw);
+    assert!(
+        m.over() == 0 && m.tolerance.compared > 2000,
+        "linear: {}",
+        m.describe()
+    );
+    let f = against(&drawn, &reference_of(&probe));
+    assert!(f.over > 100, "linear drawn as sRGB: {}", figures(&f));
 
     // A bad sampler name is an error naming the key and the choices.
     let bad = text.replace("ks = 0\n", "ks = 0\n        map_wrap = \"tile\"\n");
@@ -481,15 +442,20 @@ fn maps_on_model_files_placed_by_a_scene_file_are_drawn_in_every_mode() {
             let mut probe = textured(map(gradient(16), Sampler::default(), 30.0), Slot::Kd, mode);
             probe.materials[0].1.ka = DVec3::splat(0.9);
             let image = render(&scene);
-            let c = compare_linear(&image, &reference(&probe), TOLERANCE);
-            assert!(c.compared > 2000 && c.over == 0, "{kind} {mode:?}: {c:?}");
+            let m = matched(&image, &probe);
+            assert!(
+                m.over() == 0 && m.tolerance.compared > 2000,
+                "{kind} {mode:?}: {}",
+                m.describe()
+            );
             // The reference without the map is far from it: a dropped map fails here.
             let mut plain = probe.clone();
             plain.materials[0].1.maps.kd = None;
-            let c = compare_linear(&image, &reference(&plain), TOLERANCE);
+            let f = against(&image, &reference_of(&plain));
             assert!(
-                c.over > 1000,
-                "{kind} {mode:?}: the map is not drawn: {c:?}"
+                f.over > 1000,
+                "{kind} {mode:?}: the map is not drawn: {}",
+                figures(&f)
             );
         }
     }

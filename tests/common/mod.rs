@@ -5,6 +5,11 @@
 use std::sync::OnceLock;
 
 pub mod gltf_quads;
+mod reference;
+
+// Each test binary uses some of the helpers, some none of these.
+#[allow(unused_imports)]
+pub use reference::*;
 
 use glam::DVec3;
 use shade::scene::{BuiltinMesh, ShadingMode};
