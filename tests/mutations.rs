@@ -30,9 +30,6 @@ pub struct Probe {
     pub name: &'static str,
     pub scene: Scene,
     pub program: Program,
-    /// The vertex colour of its quad; the reference reads the mesh's colours themselves.
-    #[allow(dead_code)]
-    pub tint: glam::DVec3,
 }
 
 /// Pixels of `image` beyond the reference's bound, or beyond [`TOLERANCE`] of its value on an

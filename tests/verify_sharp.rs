@@ -12,7 +12,6 @@ mod probes;
 
 use std::path::Path;
 
-use glam::DVec3;
 use shade::gpu::low_level::WgslFiles;
 use shade::gpu::Program;
 use shade::scene::Scene;
@@ -25,8 +24,6 @@ pub struct Probe {
     pub name: &'static str,
     pub scene: Scene,
     pub program: Program,
-    #[allow(dead_code)]
-    pub tint: DVec3,
 }
 
 /// For a mutation whose description contains the first text, the term the sentence must name

@@ -152,7 +152,6 @@ pub fn probes() -> Vec<Probe> {
         name: "",
         scene: s,
         program: Program::Lit,
-        tint: DVec3::ONE,
     };
     let p = |x, y, z| DVec3::new(x, y, z);
     let mut out = Vec::new();
@@ -399,13 +398,7 @@ pub fn probes() -> Vec<Probe> {
             mode,
             2,
         );
-        add(
-            name,
-            Probe {
-                tint,
-                ..phong(tinted(s, tint))
-            },
-        );
+        add(name, phong(tinted(s, tint)));
     }
     for (name, mode) in [
         ("back face, Phong", ShadingMode::Phong),
