@@ -255,4 +255,61 @@ fn a_golden_verify_panics_with_the_sentence_and_records_the_case() {
         ]
     );
     assert!(results.cases[0].message.starts_with("specular of light "));
+    // Both cases are marked verified: the verdict of each, the guilty terms' images of the
+    // failure.
+    let failed = results.cases[0].verified.as_ref().expect("marked verified");
+    assert_eq!(failed.verdict.as_deref(), Some("demo-mutated.verdict.json"));
+    assert!(!failed.terms.is_empty() && failed.terms[0].name.starts_with("specular of light"));
+    assert!(results.cases[1].verified.is_some());
+
+    // A merge of the Rust side's run keeps the verdict and the term images, shows them, and
+    // offers nothing of it to accept (no stored image): accept and review say so.
+    let merged = dir.join("merged");
+    let run = shade()
+        .args(["check", "--merge"])
+        .arg(dir.join("out"))
+        .arg("--out")
+        .arg(&merged)
+        .arg("--junit")
+        .arg(dir.join("junit.xml"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1), "{}", output_text(&run));
+    let term = &failed.terms[0];
+    for file in [&term.gpu, &term.reference, &term.heat] {
+        assert!(merged.join(file).is_file(), "{file} copied");
+    }
+    assert!(merged.join("demo-mutated.verdict.json").is_file());
+    let html = std::fs::read_to_string(merged.join("index.html")).unwrap();
+    assert!(
+        html.contains(&format!("src=\"{}\"", term.heat)),
+        "term images shown"
+    );
+    assert!(!html.contains("class=\"accept-pick\""), "nothing to tick");
+    assert!(
+        !html.contains("Tolerance: deltas up to"),
+        "no stored-image tolerance"
+    );
+    let xml = std::fs::read_to_string(dir.join("junit.xml")).unwrap();
+    assert!(!xml.contains("file=\"\""), "{xml}");
+    for how in ["--accept", "--review"] {
+        let run = shade().args(["check", how]).arg(&merged).output().unwrap();
+        let text = output_text(&run);
+        assert_eq!(run.status.code(), Some(1), "{how}: {text}");
+        assert!(
+            text.contains("nothing to accept: every case of the run in")
+                && text.contains("no stored image"),
+            "{how}: {text}"
+        );
+    }
+    let named = shade()
+        .args(["check", "--accept"])
+        .arg(&merged)
+        .arg("demo-mutated")
+        .arg("--refs")
+        .arg(dir.join("refs"))
+        .output()
+        .unwrap();
+    assert_eq!(named.status.code(), Some(1), "{}", output_text(&named));
+    assert!(!dir.join("refs").join("demo-mutated.png").exists());
 }

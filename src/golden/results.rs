@@ -90,9 +90,10 @@ impl Figures {
     #[must_use]
     pub fn summary(&self) -> String {
         format!(
-            "max delta {}, {} bad pixels ({:.4} %)",
+            "max delta {}, {} bad pixel{} ({:.4} %)",
             self.max_delta,
             self.bad_pixels,
+            if self.bad_pixels == 1 { "" } else { "s" },
             self.bad_fraction * 100.0
         )
     }
@@ -152,6 +153,48 @@ pub struct Case {
     /// How to act on a failure: the accept or bless command that fits where it ran.
     #[serde(default)]
     pub fix: Option<String>,
+    /// A case verified against the f64 reference (`shade verify`, [`Checker::verify`]) rather
+    /// than compared with a stored image: what it left besides its composite's images. Such a
+    /// case has no reference to accept.
+    ///
+    /// [`Checker::verify`]: super::Checker::verify
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verified: Option<Verified>,
+}
+
+/// What a verified case left: its verdict and the images of each guilty term, as paths
+/// relative to the folder of the results file.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Verified {
+    /// `NAME.verdict.json`: the figures of every term.
+    pub verdict: Option<String>,
+    /// The images of each term blamed for a failure.
+    #[serde(default)]
+    pub terms: Vec<TermFiles>,
+}
+
+/// The three images of one guilty term of a verified case.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TermFiles {
+    /// The term in words ("specular of light 1 (spot)").
+    pub name: String,
+    /// The GPU's image of the term.
+    pub gpu: String,
+    /// The reference's.
+    pub reference: String,
+    /// Their heat map against the term's bound.
+    pub heat: String,
+}
+
+impl Verified {
+    /// Each file named, mutably.
+    pub fn files_mut(&mut self) -> impl Iterator<Item = &mut String> {
+        self.verdict.iter_mut().chain(
+            self.terms
+                .iter_mut()
+                .flat_map(|t| [&mut t.gpu, &mut t.reference, &mut t.heat]),
+        )
+    }
 }
 
 impl Case {
@@ -168,7 +211,16 @@ impl Case {
             seconds: 0.0,
             reference: None,
             fix: None,
+            verified: None,
         }
+    }
+
+    /// Every file the case names (its images, and a verified case's verdict and term images),
+    /// mutably: what a merge copies.
+    pub fn files_mut(&mut self) -> impl Iterator<Item = &mut String> {
+        self.images
+            .iter_mut()
+            .chain(self.verified.iter_mut().flat_map(Verified::files_mut))
     }
 }
 

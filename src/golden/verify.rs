@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::checker::Checker;
 use super::record::write_case;
-use super::results::{Case, Figures, Images, Status};
+use super::results::{Case, Figures, Images, Status, TermFiles, Verified};
 use super::GoldenError;
 use crate::scene::Scene;
 use crate::verify::{verify_with, GpuImages, SceneImages, Verdict, VerifyError, VerifyOptions};
@@ -50,8 +50,9 @@ fn artefact_lines(images: &[PathBuf]) -> String {
 
 impl Checker {
     /// Verifies `scene`, drawn on the caller's device, against the f64 reference: no stored
-    /// image. On failure, writes the verdict and the images of the composite and of each
-    /// guilty term into the output folder. Either way records the case there.
+    /// image. Writes the verdict (`NAME.verdict.json`) into the output folder, and on failure
+    /// the images of the composite and of each guilty term too; either way records the case
+    /// there, marked as verified (nothing of it can be accepted as a reference).
     ///
     /// # Errors
     /// [`VerifyFailure::Failed`] with the verdict's sentence and the artefacts' paths;
@@ -120,18 +121,27 @@ impl Checker {
             Ok(v) => {
                 case.message = v.verdict.sentence.clone();
                 case.figures = Some(Figures::of_verdict(&v.verdict));
-                let verdict_path = out.join(format!("{name}.verdict.json"));
+                let verdict_file = format!("{name}.verdict.json");
+                let verdict_path = out.join(&verdict_file);
                 let written = std::fs::create_dir_all(out)
                     .and_then(|()| std::fs::write(&verdict_path, v.verdict.to_json()));
+                let mut verified = Verified {
+                    verdict: Some(verdict_file),
+                    terms: Vec::new(),
+                };
                 if let Err(e) = written {
                     log::warn!("cannot write {}: {e}", verdict_path.display());
+                    verified.verdict = None;
                 }
                 if v.verdict.passed {
+                    case.verified = Some(verified);
                     Ok(v.verdict)
                 } else {
                     case.status = Status::Fail;
-                    let (images, paths) = write_images(out, name, &v);
+                    let (images, terms, paths) = write_images(out, name, &v);
                     case.images = images;
+                    verified.terms = terms;
+                    case.verified = Some(verified);
                     Err(VerifyFailure::Failed {
                         name: name.to_owned(),
                         verdict: Box::new(v.verdict),
@@ -185,8 +195,13 @@ impl Figures {
     }
 }
 
-/// Writes a failing case's images (a failure to write is logged: the test fails on the verdict).
-fn write_images(out: &Path, name: &str, v: &crate::verify::Verification) -> (Images, Vec<PathBuf>) {
+/// Writes a failing case's images (a failure to write is logged: the test fails on the verdict):
+/// the composite's, each guilty term's whose three were written, and every path written.
+fn write_images(
+    out: &Path,
+    name: &str,
+    v: &crate::verify::Verification,
+) -> (Images, Vec<TermFiles>, Vec<PathBuf>) {
     let artefacts = v.artefacts(name);
     let mut paths = Vec::new();
     let mut put = |a: &crate::verify::Artefact| -> Option<String> {
@@ -208,10 +223,18 @@ fn write_images(out: &Path, name: &str, v: &crate::verify::Verification) -> (Ima
         diff: put(&artefacts.diff),
         flip: None,
     };
-    for t in &artefacts.terms {
-        for a in [&t.gpu, &t.reference, &t.heat] {
-            put(a);
-        }
-    }
-    (images, paths)
+    let terms = artefacts
+        .terms
+        .iter()
+        .filter_map(|t| {
+            let [gpu, reference, heat] = [&t.gpu, &t.reference, &t.heat].map(&mut put);
+            Some(TermFiles {
+                name: t.name.clone(),
+                gpu: gpu?,
+                reference: reference?,
+                heat: heat?,
+            })
+        })
+        .collect();
+    (images, terms, paths)
 }

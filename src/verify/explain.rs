@@ -27,8 +27,11 @@ fn figure(x: f64) -> String {
         format!("{x:.0}")
     } else if a >= 1.0 {
         format!("{x:.1}")
-    } else {
+    } else if a >= 0.005 || a == 0.0 {
         format!("{x:.2}")
+    } else {
+        // A term's bound where the term is near zero: not "0.00", which reads as no bound.
+        format!("{x:.1e}")
     }
 }
 
@@ -58,7 +61,8 @@ fn pixels(n: u64) -> String {
 /// bound 1.6, in (90, 50)–(130, 80), shading`.
 #[must_use]
 pub fn plane_part(f: &PlaneFigures) -> String {
-    let mut s = format!("{}: {} over their bound", f.name, pixels(f.over));
+    let their = if f.over == 1 { "its" } else { "their" };
+    let mut s = format!("{}: {} over {their} bound", f.name, pixels(f.over));
     if let Some(w) = f.worst {
         s.push_str(&format!(
             ", worst {}/255 at ({}, {}), bound {}",
@@ -225,6 +229,26 @@ mod tests {
             by_kind(&refs),
             "ambient, 300 diffuse terms and 300 specular terms"
         );
+    }
+
+    #[test]
+    fn one_pixel_has_its_bound_and_a_tiny_bound_is_not_zero() {
+        let mut f = PlaneFigures::new("diffuse_1", "diffuse of light 1 (point)");
+        f.over = 1;
+        f.worst = Some(Worst {
+            x: 35,
+            y: 11,
+            delta: -0.4,
+            bound: 5.7e-11,
+            coverage: CoverageName::Interior,
+        });
+        assert_eq!(
+            plane_part(&f),
+            "diffuse of light 1 (point): 1 pixel over its bound, worst −0.40/255 at (35, 11), \
+             bound 5.7e-11"
+        );
+        assert_eq!(figure(0.0), "0.00");
+        assert_eq!(figure(0.006), "0.01");
     }
 
     #[test]

@@ -125,8 +125,30 @@ impl Run {
     }
 }
 
+/// Why a verified case is never accepted.
+const NOTHING_TO_ACCEPT: &str = "verified against the f64 reference, with no stored image to \
+     accept (its verdict names the term that is wrong: fix the renderer or the scene)";
+
+/// For a run whose every case was verified (`shade verify --out`), says there is nothing to
+/// accept and gives whether it passed; `None` for any other run (or one that cannot be read,
+/// which [`open`] then reports).
+fn verified_only(run_dir: &Path) -> Option<bool> {
+    let results = Results::read(run_dir).ok()?;
+    if results.cases.is_empty() || results.cases.iter().any(|c| c.verified.is_none()) {
+        return None;
+    }
+    println!(
+        "nothing to accept: every case of the run in {} was {NOTHING_TO_ACCEPT}",
+        run_dir.display()
+    );
+    Some(!results.failed())
+}
+
 /// Accepts the named cases of the run in `run_dir`, or its failed and missing ones.
 pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
+    if let Some(passed) = verified_only(run_dir) {
+        return Ok(passed);
+    }
     let run = open(args, run_dir)?;
     let names: Vec<String> = args
         .scenes
@@ -140,6 +162,10 @@ pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
             .iter()
             .filter(|c| matches!(c.status, Status::Fail | Status::Missing))
             .filter(|c| {
+                if c.verified.is_some() {
+                    println!("left `{}`: {NOTHING_TO_ACCEPT}", c.name);
+                    return false;
+                }
                 let rejected = decided.get(&c.name) == Some(Decision::Rejected);
                 if rejected {
                     println!(
@@ -161,6 +187,9 @@ pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
                     known.join(", ")
                 )));
             };
+            if case.verified.is_some() {
+                bail!(BadInput(format!("`{name}`: {NOTHING_TO_ACCEPT}")));
+            }
             chosen.push(case);
         }
         chosen
@@ -192,13 +221,26 @@ pub fn accept(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
 /// Steps through the failures of the run in `run_dir`: accept, reject or skip each. `Ok(true)`
 /// when every failure was accepted.
 pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
+    if let Some(passed) = verified_only(run_dir) {
+        return Ok(passed);
+    }
     let run = open(args, run_dir)?;
     let mut decided = Decisions::read(run_dir);
+    let failed = |c: &&Case| matches!(c.status, Status::Fail | Status::Missing);
+    let verified_failures = run
+        .results
+        .cases
+        .iter()
+        .filter(failed)
+        .filter(|c| c.verified.is_some())
+        .inspect(|c| println!("left `{}`: {NOTHING_TO_ACCEPT}", c.name))
+        .count();
     let all_failing = run
         .results
         .cases
         .iter()
-        .filter(|c| matches!(c.status, Status::Fail | Status::Missing));
+        .filter(failed)
+        .filter(|c| c.verified.is_none());
     let failing: Vec<&Case> = all_failing
         .clone()
         .filter(|c| decided.get(&c.name).is_none())
@@ -217,7 +259,7 @@ pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
             if earlier > 0 { "more " } else { "" },
             run_dir.display()
         );
-        return Ok(!decided.0.values().any(|d| *d == Decision::Rejected));
+        return Ok(verified_failures == 0 && !decided.0.values().any(|d| *d == Decision::Rejected));
     }
     let absolute = |rel: &Option<String>| {
         rel.as_ref().map(|r| {
@@ -311,7 +353,7 @@ pub fn review(args: &CheckArgs, run_dir: &Path) -> Result<bool> {
         }
     );
     let any_rejected = decided.0.values().any(|d| *d == Decision::Rejected);
-    Ok(accepted == failing.len() && !any_rejected)
+    Ok(verified_failures == 0 && accepted == failing.len() && !any_rejected)
 }
 
 /// What a review decided of a case.

@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::junit::escape;
-use shade::golden::results::{Case, Results, Status};
+use shade::golden::results::{Case, Results, Status, TermFiles};
 
 /// How many times the zoom magnifies, and the side of the region it shows, in image pixels.
 const ZOOM: u32 = 8;
@@ -133,8 +133,6 @@ pub struct Flavour<'a> {
     pub intro: Option<&'a str>,
     /// Whether failing cases may be accepted as references (the accept box and ticks).
     pub accept: bool,
-    /// More HTML for a shown case, after its images (verify's term images).
-    pub extra: &'a dyn Fn(&Case) -> String,
 }
 
 impl Flavour<'_> {
@@ -143,7 +141,6 @@ impl Flavour<'_> {
         tool: "shade check",
         intro: None,
         accept: true,
-        extra: &|_| String::new(),
     };
 }
 
@@ -163,8 +160,15 @@ pub fn page(results: &Results, out: &Path, flavour: &Flavour<'_>) -> String {
     );
     if let Some(intro) = flavour.intro {
         let _ = writeln!(h, "<p>{intro} Adapter: {}.</p>", escape(&results.adapter));
-    } else {
+    } else if results.cases.iter().any(|c| c.verified.is_none()) {
         tolerance_legend(&mut h, results);
+    }
+    if flavour.intro.is_none() && results.cases.iter().any(|c| c.verified.is_some()) {
+        h.push_str(
+            "<p>Cases marked <em>verified</em> were compared with shade's f64 reference within \
+             its derived bounds (<code>shade verify</code>), not with a stored image and the \
+             tolerance: there is nothing of theirs to accept.</p>\n",
+        );
     }
     if flavour.accept {
         accept_box(&mut h, results, out);
@@ -227,22 +231,32 @@ fn body(h: &mut String, results: &Results, flavour: &Flavour<'_>) {
         for case in passed {
             let _ = writeln!(
                 h,
-                "<li class=\"case-passed\" data-name=\"{}\" data-status=\"pass\">{} <small>({}; {}{})</small></li>",
+                "<li class=\"case-passed\" data-name=\"{}\" data-status=\"pass\">{} <small>({})</small></li>",
                 escape(&case.name),
                 escape(&case.name),
-                escape(&case.scene),
-                case.figures
-                    .as_ref()
-                    .map(|f| f.summary())
-                    .unwrap_or_default(),
-                case.reference
-                    .as_ref()
-                    .map(|r| format!("; reference <code>{}</code>", escape(r)))
-                    .unwrap_or_default()
+                passed_details(case)
             );
         }
         h.push_str("</ul></details>\n");
     }
+}
+
+/// What a passed case's line says after its name: its scene, figures and reference (or that it
+/// was verified), each where known.
+fn passed_details(case: &Case) -> String {
+    let mut parts = Vec::new();
+    if !case.scene.is_empty() {
+        parts.push(escape(&case.scene));
+    }
+    if case.verified.is_some() {
+        parts.push("verified".to_owned());
+    } else if let Some(f) = &case.figures {
+        parts.push(f.summary());
+    }
+    if let Some(r) = &case.reference {
+        parts.push(format!("reference <code>{}</code>", escape(r)));
+    }
+    parts.join("; ")
 }
 
 /// A failing, missing or blessed case, shown open.
@@ -331,12 +345,40 @@ fn shown_case(h: &mut String, case: &Case, flavour: &Flavour<'_>) {
             zoom(h, case, (x, y), reference, actual);
         }
     }
-    h.push_str(&(flavour.extra)(case));
+    if let Some(verified) = &case.verified {
+        term_images(h, &verified.terms);
+    }
     h.push_str("</section>\n");
+}
+
+/// A verified case's guilty terms: each one's GPU image, reference and heat map.
+fn term_images(h: &mut String, terms: &[TermFiles]) {
+    for t in terms {
+        let name = escape(&t.name);
+        let _ = writeln!(
+            h,
+            "<h3 class=\"term\">{name}</h3>\n<div class=\"row term-images\">"
+        );
+        for (label, src) in [
+            ("GPU", &t.gpu),
+            ("reference", &t.reference),
+            ("heat map", &t.heat),
+        ] {
+            let _ = writeln!(
+                h,
+                "<figure><figcaption>{label}</figcaption><img src=\"{}\" alt=\"{label} of {name}\"></figure>",
+                escape(src)
+            );
+        }
+        h.push_str("</div>\n");
+    }
 }
 
 /// Whether `case` may be accepted (its actual image made its reference), and ticked at first.
 fn acceptable(case: &Case) -> Option<bool> {
+    if case.verified.is_some() {
+        return None;
+    }
     match case.status {
         Status::Fail | Status::Missing => Some(true),
         Status::Error if case.images.actual.is_some() => Some(false),

@@ -40,9 +40,13 @@ pub fn junit_for(results: &Results, out: &Path, tool: &str) -> String {
     for case in &results.cases {
         let _ = write!(
             x,
-            "    <testcase classname=\"{class}\" name=\"{}\" file=\"{}\" time=\"{:.3}\"",
+            "    <testcase classname=\"{class}\" name=\"{}\"{} time=\"{:.3}\"",
             escape(&case.name),
-            escape(&case.scene),
+            if case.scene.is_empty() {
+                String::new()
+            } else {
+                format!(" file=\"{}\"", escape(&case.scene))
+            },
             case.seconds
         );
         match case.status {

@@ -501,7 +501,7 @@ fn merge(args: &CheckArgs) -> Result<Results> {
         // (An image that is not there keeps its path, relative to the merged folder.)
         let prefix = shade::golden::results::relative_path(&args.out, dir)?;
         for case in &mut part.cases {
-            for image in case.images.iter_mut() {
+            for image in case.files_mut() {
                 let from = dir.join(&*image);
                 let name = from.file_name().map(|n| n.to_string_lossy().into_owned());
                 let Some(name) = name.filter(|_| from.is_file()) else {

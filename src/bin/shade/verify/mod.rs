@@ -5,13 +5,12 @@
 
 mod artefacts;
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use shade::golden::results::{Case, Figures, Results, Status};
+use shade::golden::results::{Case, Figures, Results, Status, Verified};
 use shade::golden::Tolerance;
 use shade::gpu::low_level::WgslFiles;
 use shade::gpu::Program;
@@ -21,8 +20,6 @@ use crate::check::shard::Shard;
 use crate::check::{github, html, junit, scene_files};
 use crate::exit::BadInput;
 use crate::render;
-
-pub use artefacts::TermImages;
 
 #[derive(Parser)]
 pub struct VerifyArgs {
@@ -111,7 +108,6 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
         ..VerifyOptions::default()
     };
     let mut cases = Vec::with_capacity(loaded.len());
-    let mut shown: HashMap<String, Vec<TermImages>> = HashMap::new();
     for (name, path, scene) in &loaded {
         let start = Instant::now();
         let mut case = Case {
@@ -123,13 +119,17 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
                 let verdict = &v.verdict;
                 case.message = verdict.sentence.clone();
                 case.figures = Some(Figures::of_verdict(verdict));
-                artefacts::write_verdict(&args.out, name, verdict)?;
+                let mut verified = Verified {
+                    verdict: Some(artefacts::write_verdict(&args.out, name, verdict)?),
+                    terms: Vec::new(),
+                };
                 if !verdict.passed {
                     case.status = Status::Fail;
                     let (images, terms) = artefacts::write_failure(&args.out, name, &v)?;
                     case.images = images;
-                    shown.insert(name.clone(), terms);
+                    verified.terms = terms;
                 }
+                case.verified = Some(verified);
             }
             Err(VerifyError::Render(e)) => {
                 return Err(anyhow::Error::new(e)
@@ -162,12 +162,10 @@ pub fn run(args: &VerifyArgs) -> Result<bool> {
     };
     results.write(&args.out)?;
     let index = args.out.join("index.html");
-    let extra = |case: &Case| artefacts::html(shown.get(&case.name).map_or(&[][..], Vec::as_slice));
     let flavour = html::Flavour {
         tool: "shade verify",
         intro: Some(INTRO),
         accept: false,
-        extra: &extra,
     };
     shade::output::write_atomically(&index, html::page(&results, &args.out, &flavour).as_bytes())
         .with_context(|| format!("cannot write {}", index.display()))?;
