@@ -433,3 +433,57 @@ fn the_embed_example_writes_frames_that_move_and_match_the_headless_path() {
         );
     }
 }
+
+/// A device on the application's adapter with exactly `limits`, and wgpu's own handler of
+/// uncaptured errors (which panics), as an application that sets none has.
+fn device_with(limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
+    let (adapter, _, _) = app();
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .expect("a device within the adapter's limits")
+}
+
+#[test]
+fn shade_draws_and_verifies_on_a_device_with_just_its_required_limits() {
+    let (device, queue) = device_with(shade::gpu::required_limits());
+    shade::gpu::check_device(&device).unwrap();
+    // Shadow maps too: their table is the second storage buffer of the fragment stage.
+    let mut scene = Scene::load(Path::new("assets/scenes/demo-shadows.toml")).unwrap();
+    scene.image.width = 160;
+    scene.image.height = 120;
+    let v = shade::verify::verify(&device, &queue, &scene, &Default::default()).unwrap();
+    assert!(v.passed, "{}", v.sentence);
+}
+
+#[test]
+fn a_device_too_weak_for_shade_is_told_which_limit_it_lacks() {
+    let (device, queue) = device_with(wgpu::Limits::downlevel_webgl2_defaults());
+    let lacking = "max_storage_buffers_per_shader_stage: needs 2, the device has 0";
+    let e = shade::gpu::check_device(&device).unwrap_err().to_string();
+    assert!(
+        e.contains(lacking) && e.contains("required_limits()"),
+        "{e}"
+    );
+    // Every fallible way in returns the error; none reaches wgpu's panicking handler.
+    let scene = demo(64, 48);
+    let e = shade::render_image(&device, &queue, &scene).unwrap_err();
+    assert!(matches!(e, shade::RenderError::DeviceLimits { .. }), "{e}");
+    let e = shade::verify::verify(&device, &queue, &scene, &Default::default()).unwrap_err();
+    assert!(e.to_string().contains(lacking), "{e}");
+    let e = Renderer::with_program(
+        &device,
+        RendererOptions::default(),
+        shade::gpu::Program::Lit,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains(lacking), "{e}");
+    // The infallible constructor panics with the same words (its documented panic).
+    let panic = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        Renderer::new(&device, RendererOptions::default())
+    }))
+    .expect_err("Renderer::new panics on a device too weak");
+    let said = panic.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(said.contains(lacking), "{said}");
+}

@@ -64,6 +64,15 @@ pub enum RenderError {
         /// What went wrong.
         message: String,
     },
+    /// The caller's device lacks limits shade needs ([`required_limits`](super::required_limits)).
+    #[error(
+        "the device is too weak for shade: {lacking} (request `shade::gpu::required_limits()` \
+         when creating it, or use `shade::HeadlessGpu`)"
+    )]
+    DeviceLimits {
+        /// Each limit lacking, with what shade needs and what the device has.
+        lacking: String,
+    },
     /// An image is larger than the device allows.
     #[error("{field} = {value} exceeds the device limit {limit}")]
     TooLarge {

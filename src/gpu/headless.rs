@@ -27,7 +27,8 @@ pub fn render_image(
     queue: &wgpu::Queue,
     scene: &Scene,
 ) -> Result<image::RgbaImage, RenderError> {
-    let renderer = Renderer::new(device, RendererOptions::for_encoding(scene.image.encoding));
+    let options = RendererOptions::for_encoding(scene.image.encoding);
+    let renderer = Renderer::with_program(device, options, Program::Lit)?;
     ImageRenderer::new(device, queue, renderer).render(device, queue, scene)
 }
 
@@ -82,6 +83,7 @@ pub fn render_image_f32(
     queue: &wgpu::Queue,
     scene: &Scene,
 ) -> Result<image::Rgba32FImage, RenderError> {
-    let renderer = Renderer::new(device, FloatTarget::best(device)?.options());
+    let renderer =
+        Renderer::with_program(device, FloatTarget::best(device)?.options(), Program::Lit)?;
     ImageRenderer::new(device, queue, renderer).render_f32(device, queue, scene)
 }

@@ -91,6 +91,7 @@ impl PipelineCache {
         program: Program,
         wgsl: WgslFiles,
     ) -> Result<Self, RenderError> {
+        super::limits::check_device(device)?;
         if let Program::Custom(user) = &program {
             check_user_wgsl(&wgsl, "user shader", user).map_err(|message| RenderError::Shader {
                 name: "user shader".into(),

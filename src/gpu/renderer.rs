@@ -37,11 +37,16 @@ pub struct Renderer {
 
 impl Renderer {
     /// A renderer of the illumination model ([`Program::Lit`]) into targets of `options`.
+    ///
+    /// # Panics
+    /// On a device without shade's [`required_limits`](super::required_limits) (an
+    /// embedder's own device), naming the limits it lacks. [`check_device`](super::check_device)
+    /// tells beforehand, and [`with_program`](Self::with_program) returns the error instead.
     #[must_use]
     pub fn new(device: &wgpu::Device, options: RendererOptions) -> Self {
-        Self {
-            cache: PipelineCache::new(device, options, Program::Lit, WgslFiles::default())
-                .expect("the lit program has no user code to reject"),
+        match Self::with_program(device, options, Program::Lit) {
+            Ok(renderer) => renderer,
+            Err(e) => panic!("{e}"),
         }
     }
 
