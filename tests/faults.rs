@@ -8,7 +8,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use shade::gpu::ImageRenderer;
-use shade::{HeadlessGpu, RenderError, Renderer, RendererOptions, Scene};
+use shade::{RenderError, Renderer, RendererOptions, Scene};
 
 fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes")
@@ -66,7 +66,7 @@ fn a_batch_whose_device_is_lost_recreates_it_and_writes_every_image() {
 
 #[test]
 fn a_destroyed_device_is_a_typed_error_and_a_new_one_goes_on() {
-    let gpu = HeadlessGpu::new().unwrap();
+    let gpu = common::new_gpu();
     let mut scene = Scene::demo();
     (scene.image.width, scene.image.height) = (64, 48);
     let options = RendererOptions::default();
@@ -77,7 +77,7 @@ fn a_destroyed_device_is_a_typed_error_and_a_new_one_goes_on() {
     let err = images.render(&gpu.device, &gpu.queue, &scene).unwrap_err();
     assert!(matches!(err, RenderError::DeviceLost { .. }), "{err}");
     // The caller makes a new device and renderer and goes on.
-    let gpu = HeadlessGpu::new().unwrap();
+    let gpu = common::new_gpu();
     let mut images =
         ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options));
     assert_eq!(

@@ -55,6 +55,8 @@ impl HeadlessGpu {
 
     /// A device with those of `wanted` the adapter has.
     fn with_features(wanted: wgpu::Features) -> Result<Self, RenderError> {
+        #[cfg(test)]
+        super::environment::set_shader_cache_for_unit_tests();
         let backends = backends_from_env()?;
         let adapter =
             pollster::block_on(pick_adapter(backends)).ok_or_else(|| RenderError::NoAdapter {

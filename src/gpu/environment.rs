@@ -145,6 +145,23 @@ pub(crate) fn warn_if_shared(adapter: &wgpu::AdapterInfo) {
     }
 }
 
+/// Sets [`headless_environment`]'s shader cache variables once, before the first device of the
+/// crate's own unit tests (src/report's): a test binary is a process of its own, and at a forced
+/// width it must not load the default width's cached code either (`tests/common` does the same
+/// for the integration tests). Every device of the crate comes from `HeadlessGpu`, which calls
+/// this first, so no driver thread reads the environment while it is written.
+#[cfg(test)]
+pub(crate) fn set_shader_cache_for_unit_tests() {
+    static SET: std::sync::Once = std::sync::Once::new();
+    SET.call_once(|| {
+        for (name, value) in headless_environment() {
+            if name.starts_with("MESA_SHADER_CACHE") {
+                std::env::set_var(name, value);
+            }
+        }
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,10 +15,35 @@ use shade::HeadlessGpu;
 pub fn gpu() -> &'static HeadlessGpu {
     static GPU: OnceLock<HeadlessGpu> = OnceLock::new();
     GPU.get_or_init(|| {
-        let gpu = HeadlessGpu::new().unwrap_or_else(|e| panic!("{e}"));
+        let gpu = new_gpu();
         eprintln!("adapter: {}", gpu.describe());
         gpu
     })
+}
+
+/// A device of its own (a test that destroys one), in [`shader_cache_environment`].
+pub fn new_gpu() -> HeadlessGpu {
+    shader_cache_environment();
+    HeadlessGpu::new().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Gives this process Mesa's shader cache folder for the llvmpipe width in force, as `shade`
+/// gives itself (`shade::gpu::headless_environment`), once and before its first GPU instance:
+/// Mesa 22.3 keys that cache without the width, and a test binary at
+/// `LP_NATIVE_VECTOR_WIDTH=128` that loaded vertex code a default-width run had cached aborted
+/// (`malloc(): invalid next size`; tests/narrow_cache.rs). Every device of a test binary comes
+/// from [`gpu`] or [`new_gpu`], which call this first, so no driver thread reads the
+/// environment while it is written. `NODEVICE_SELECT` is left to each `shade` process: set
+/// here, the children would inherit it and tests of `shade`'s own set-up would prove nothing.
+pub fn shader_cache_environment() {
+    static SET: std::sync::Once = std::sync::Once::new();
+    SET.call_once(|| {
+        for (name, value) in shade::gpu::headless_environment() {
+            if name.starts_with("MESA_SHADER_CACHE") {
+                std::env::set_var(name, value);
+            }
+        }
+    });
 }
 
 /// Renders `scene` headless.
