@@ -1,13 +1,16 @@
 //! # shade
 //!
 //! A GPU renderer of the classic local illumination model on wgpu:
-//! `I = I_a k_a + Σ_i I_pi f_at,i [k_d (L_i·N) + k_s (R_i·V)^n]` with ambient, point, spot and
-//! directional lights, Phong or Blinn-Phong specular, and flat, Gouraud or Phong shading.
+//! `I = I_a k_a + k_e + Σ_i I_pi f_at,i S_i [k_d (L_i·N) + k_s (R_i·V)^n]` (emission k_e, a
+//! spotlight's cone factor S_i) with ambient, point, spot and directional lights, Phong or
+//! Blinn-Phong specular, and flat, Gouraud or Phong shading.
 //!
 //! - [`Scene`]: the plain-Rust scene model and its TOML reader ([`scene`]).
 //! - [`Renderer`]: pipelines on the caller's `wgpu::Device`, drawing into the caller's pass.
 //! - [`render_image`]: the headless path to an RGBA8 image; [`HeadlessGpu`] makes a device for it.
-//! - [`lighting`]: the equation in f64, the oracle that GPU output is tested against.
+//! - [`lighting`]: the equation in f64, the oracle that GPU output is tested against;
+//!   [`reference`] renders whole scenes with it, and `verify` compares a render with it
+//!   (golden tests with no stored image).
 //!
 //! ```no_run
 //! let gpu = shade::HeadlessGpu::new()?;
