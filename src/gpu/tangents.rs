@@ -1,67 +1,17 @@
-//! The tangents of a smooth mesh's vertices for normal maps: MikkTSpace, the rule glTF gives for
-//! meshes without `TANGENT` (`bevy_mikktspace`, a port of the reference implementation), over
-//! the vertices split at texture seams, with the normals the renderer draws. `TANGENT` itself
-//! is not read (the import names it where a file has it).
+//! The tangents of a smooth mesh's vertices for normal maps: MikkTSpace
+//! (`crate::mesh::tangents`, which the f64 reference uses too), over the vertices split at
+//! texture seams, with the normals the renderer draws. `TANGENT` itself is not read (the import
+//! names it where a file has it).
 
 use super::uniforms::SmoothVertex;
-
-/// The triangles of `indices` over `vertices` with coordinates `uvs`, as MikkTSpace reads them,
-/// and the tangent of each corner as it writes them.
-struct Triangles<'a> {
-    vertices: &'a [SmoothVertex],
-    uvs: &'a [[f32; 2]],
-    indices: &'a [u32],
-    corners: Vec<[f32; 4]>,
-}
-
-impl Triangles<'_> {
-    fn at(&self, face: usize, vert: usize) -> usize {
-        self.indices[face * 3 + vert] as usize
-    }
-}
-
-impl bevy_mikktspace::Geometry for Triangles<'_> {
-    fn num_faces(&self) -> usize {
-        self.indices.len() / 3
-    }
-
-    fn num_vertices_of_face(&self, _face: usize) -> usize {
-        3
-    }
-
-    fn position(&self, face: usize, vert: usize) -> [f32; 3] {
-        self.vertices[self.at(face, vert)].position
-    }
-
-    fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
-        self.vertices[self.at(face, vert)].normal
-    }
-
-    fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
-        // MikkTSpace as the tools that write glTF's TANGENT run it: on v upward (1 − v), so that
-        // a normal map's +y (green) is the image's up (glTF's texture coordinates run down).
-        let [u, v] = self.uvs[self.at(face, vert)];
-        [u, 1.0 - v]
-    }
-
-    fn set_tangent(
-        &mut self,
-        tangent_space: Option<bevy_mikktspace::TangentSpace>,
-        face: usize,
-        vert: usize,
-    ) {
-        if let Some(t) = tangent_space {
-            self.corners[face * 3 + vert] = t.tangent_encoded();
-        }
-    }
-}
+use crate::mesh::tangents::corner_tangents;
 
 /// The smooth form with tangents: MikkTSpace's tangent of every corner (xyz, and w the
 /// bitangent's sign, ±1), and each vertex split where its corners got different tangents (a
 /// mirrored seam: coordinates shared across a mirror line, the bitangent's sign opposite). A
-/// corner MikkTSpace gives none (only degenerate triangles around it) gets +x, sign +1. Takes
-/// and returns the vertices, their coordinates, the triangle indices and each vertex's position
-/// index, with the tangents.
+/// corner MikkTSpace gives none (only degenerate triangles around it) gets
+/// `mesh::tangents::DEFAULT_TANGENT`. Takes and returns the vertices, their coordinates, the
+/// triangle indices and each vertex's position index, with the tangents.
 #[must_use]
 pub(crate) fn split_by_tangents(form: SmoothForm) -> (SmoothForm, Vec<[f32; 4]>) {
     let SmoothForm {
@@ -70,20 +20,10 @@ pub(crate) fn split_by_tangents(form: SmoothForm) -> (SmoothForm, Vec<[f32; 4]>)
         indices,
         origin,
     } = form;
-    let mut t = Triangles {
-        vertices: &vertices,
-        uvs: &uvs,
-        indices: &indices,
-        corners: vec![[1.0, 0.0, 0.0, 1.0]; indices.len()],
-    };
-    // The only error is a mesh of more faces than MikkTSpace indexes; the default tangents stay.
-    if bevy_mikktspace::generate_tangents(&mut t).is_err() {
-        log::warn!(
-            "MikkTSpace could not take a mesh of {} triangles; normal maps on it use +x tangents",
-            indices.len() / 3
-        );
-    }
-    let corners = t.corners;
+    let corners = corner_tangents(indices.len() / 3, |i| {
+        let k = indices[i] as usize;
+        (vertices[k].position, vertices[k].normal, uvs[k])
+    });
     let mut seen: std::collections::HashMap<(u32, [u32; 4]), u32> =
         std::collections::HashMap::with_capacity(vertices.len());
     let (mut v, mut c, mut o, mut tangents) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -189,6 +129,33 @@ mod tests {
             );
             // The image's up is +y here: the bitangent n × t = +y, sign +1.
             assert_eq!(w, 1.0, "{tangent:?}");
+        }
+    }
+
+    #[test]
+    fn the_references_corner_tangents_are_the_vertex_buffers() {
+        // The f64 reference takes `mesh::tangents::smooth_tangents` per triangle corner; the
+        // renderer's split vertices must carry the same tangent at every corner, on a mesh
+        // with seams (the sphere's) and another weighting.
+        use crate::mesh::tangents::smooth_tangents;
+        use crate::mesh::NormalWeighting;
+        for (mesh, weighting) in [
+            (crate::mesh::sphere(12), NormalWeighting::default()),
+            (crate::mesh::torus(10), NormalWeighting::Area),
+        ] {
+            let (v, uvs, indices, origin) =
+                super::super::mesh_buffers::smooth_vertices_with_uvs(&mesh, weighting);
+            let (f, t) = split_by_tangents(SmoothForm {
+                vertices: v,
+                uvs,
+                indices,
+                origin,
+            });
+            let corners = smooth_tangents(&mesh, weighting).expect("the mesh has coordinates");
+            assert_eq!(corners.len(), f.indices.len());
+            for (corner, &index) in f.indices.iter().enumerate() {
+                assert_eq!(t[index as usize], corners[corner], "corner {corner}");
+            }
         }
     }
 }

@@ -10,6 +10,7 @@ mod builtin;
 pub mod locality;
 pub mod normals;
 pub mod shapes;
+pub mod tangents;
 
 pub use builtin::BuiltinMesh;
 pub use normals::{

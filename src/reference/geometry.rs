@@ -5,7 +5,7 @@
 //! polygon's mean), the texture coordinates per corner (the smooth form splits at seams, so a
 //! corner's coordinate is the one its vertex carries), and which faces are culled.
 
-use glam::{DMat4, DVec2, DVec3};
+use glam::{DMat4, DVec2, DVec3, DVec4};
 
 use super::ReferenceError;
 use crate::lighting::Bvh;
@@ -19,6 +19,8 @@ pub(crate) struct Tri {
     pub v: [u32; 3],
     pub corners: [u32; 3],
     pub polygon: u32,
+    /// Its index in its surface's `tris` (and `Mesh::triangles`).
+    pub index: u32,
 }
 
 /// One object, ready to be hit and shaded.
@@ -29,7 +31,8 @@ pub(crate) struct Surface {
     pub mode: ShadingMode,
     /// Back faces (the side the normals do not point to) are not drawn.
     pub cull_back: bool,
-    /// The model matrix flips winding: the front face is clockwise on screen.
+    /// The model matrix flips winding: the front face is clockwise on screen (the GPU's
+    /// `object.facing`, which `shows_front` reads on culled and two-sided meshes alike).
     pub mirrored: bool,
     /// Gouraud lights back faces with the negated normal (`two_sided`); without it (a culled
     /// mesh) the back colour is the front's.
@@ -39,6 +42,11 @@ pub(crate) struct Surface {
     pub normals: Vec<DVec3>,
     pub colors: Option<Vec<DVec3>>,
     pub uvs: Option<Vec<DVec2>>,
+    /// With a normal map drawn (Phong, texture coordinates): per triangle corner (corner k of
+    /// triangle i at `3 i + k`), MikkTSpace's tangent of the smooth form the GPU draws
+    /// (`mesh::tangents`) carried as the vertex shader carries it: xyz through the model
+    /// matrix and made unit, w (the bitangent's sign) turned where the model matrix mirrors.
+    pub tangents: Option<Vec<DVec4>>,
     pub tris: Vec<Tri>,
     /// Per polygon: world normal (unit or zero), world centroid, mean vertex colour.
     pub poly_normal: Vec<DVec3>,
@@ -116,7 +124,7 @@ fn surface(scene: &Scene, index: usize, object: &Object) -> Result<Surface, Refe
     let cull_back = !two_sided;
     let model: DMat4 = object.transform.matrix();
     let normal_matrix = object.transform.normal_matrix();
-    let mirrored = cull_back && model.determinant() < 0.0;
+    let mirrored = model.determinant() < 0.0;
     let positions: Vec<DVec3> = mesh
         .positions
         .iter()
@@ -136,6 +144,21 @@ fn surface(scene: &Scene, index: usize, object: &Object) -> Result<Surface, Refe
         .as_ref()
         .filter(|u| u.len() == mesh.corner_count())
         .map(|u| u.iter().map(|u| u.as_dvec2()).collect());
+    let normal_mapped = material.maps.normal.is_some()
+        && uvs.is_some()
+        && scene.mode_of(object) == ShadingMode::Phong;
+    let tangents = normal_mapped
+        .then(|| crate::mesh::tangents::smooth_tangents(&mesh, scene.shading.normals))
+        .flatten()
+        .map(|t| {
+            let facing = if model.determinant() < 0.0 { -1.0 } else { 1.0 };
+            t.iter()
+                .map(|t| {
+                    let xyz = model.transform_vector3(glam::Vec3::from_slice(t).as_dvec3());
+                    safe_normalize(xyz).extend(f64::from(t[3]) * facing)
+                })
+                .collect()
+        });
     let mut tris = Vec::with_capacity(mesh.triangle_count());
     let (mut poly_normal, mut poly_center, mut poly_color) = (vec![], vec![], vec![]);
     let mut at = 0u32;
@@ -145,6 +168,7 @@ fn surface(scene: &Scene, index: usize, object: &Object) -> Result<Surface, Refe
                 v: [polygon[0], polygon[k], polygon[k + 1]],
                 corners: [at, at + k as u32, at + k as u32 + 1],
                 polygon: pi as u32,
+                index: tris.len() as u32,
             });
         }
         // The faceted form holds the normal and centroid as f32 (FacetVertex).
@@ -182,6 +206,7 @@ fn surface(scene: &Scene, index: usize, object: &Object) -> Result<Surface, Refe
         normals,
         colors,
         uvs,
+        tangents,
         tris,
         poly_normal,
         poly_center,

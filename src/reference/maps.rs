@@ -193,3 +193,18 @@ pub(crate) fn values(
     }
     Some(out)
 }
+
+/// The normal map of surface `s` at texture coordinates `uv` (`None`: none drawn there): its
+/// texel (linear RGB, as `textureSample` returns it before `2 t − 1`) and the spread of each
+/// channel over what a conforming texture unit may return, by the same LOD and filter rules
+/// as the colour maps.
+pub(crate) fn normal_texel(
+    scene: &Scene,
+    s: &Surface,
+    uv: Option<DVec2>,
+    duv: &[(DVec2, DVec2); 2],
+) -> Option<(DVec3, DVec3)> {
+    let map = s.material.maps.normal.and_then(|i| scene.textures.get(i))?;
+    let (v, spread) = sampled(map, uv?, duv);
+    Some((v.truncate(), spread.truncate()))
+}

@@ -17,6 +17,7 @@ mod context;
 mod coverage;
 mod geometry;
 mod maps;
+mod normal_map;
 mod pixel;
 mod raster;
 mod shading;

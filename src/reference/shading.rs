@@ -12,6 +12,7 @@ use glam::{DVec2, DVec3};
 
 use super::geometry::{safe_normalize, Surface, Tri};
 use super::maps::{self, MapValues};
+use super::normal_map;
 use crate::lighting::{light_contribution, tone_map, Occluders};
 use crate::scene::{LightKind, Material, Scene, ShadingMode};
 
@@ -101,13 +102,16 @@ struct LightParts {
 
 /// The f32 error of one light's parts at `p` with normal `n`, as rule (b) of docs/verify.md
 /// derives it: relative errors of the diffuse chain, and the specular power's sensitivity
-/// `n·b^(n−1)·δb` plus `pow = exp2(n·log2 b)`'s own table entries.
+/// `n·b^(n−1)·δb` plus `pow = exp2(n·log2 b)`'s own table entries. `dn` is how far the GPU's
+/// unit normal may lie from `n` beyond its own normalize (a normal map's, `normal_map::turned`;
+/// 0 without one): L·N moves by at most `dn` (L unit), Blinn–Phong's N·H too; Phong's
+/// R = 2(L·N)N − L is L mirrored in N, which turns by twice N's angle θ (`dn = 2 sin(θ/2)`), so
+/// R moves by `2 sin θ ≤ 2 dn`, and R·V by as much (V unit).
 fn light_error(
     scene: &Scene,
     light: &crate::scene::Light,
     m: &Material,
-    p: DVec3,
-    n: DVec3,
+    (p, n, dn): (DVec3, DVec3, f64),
     parts: (DVec3, DVec3),
 ) -> (DVec3, DVec3) {
     let eye = scene.camera.eye;
@@ -143,7 +147,7 @@ fn light_error(
     };
     let scale = light_contribution(light, &unit_material, scene.shading.specular, p, l, eye);
     // L·N's absolute error el + en, where the term is lit or within that error of it.
-    let dot_error = el + en + 3.0 * ULP;
+    let dot_error = el + en + dn + 3.0 * ULP;
     let lit = l.dot(n) > -dot_error;
     let diffuse_error = parts.0.abs() * rel_d
         + if lit {
@@ -160,7 +164,11 @@ fn light_error(
         parts.1.abs() * rel_d
     } else {
         // δb: R = 2(L·N)N − L and R·V from unit vectors with errors el, en, ev.
-        let db = 3.0 * en + 3.0 * el + ev + 8.0 * ULP;
+        let turned = match scene.shading.specular {
+            crate::scene::SpecularForm::Phong => 2.0 * dn,
+            crate::scene::SpecularForm::BlinnPhong => dn,
+        };
+        let db = 3.0 * en + 3.0 * el + ev + 8.0 * ULP + turned;
         let b = base.clamp(1e-30, 1.0);
         let x = shininess * b.log2();
         // log2: absolute 2^-21 on [0.5, 2], else 3 ULP; the product n·log2 b: 1 ULP;
@@ -230,8 +238,7 @@ fn parts_at(
     scene: &Scene,
     occluders: &Occluders,
     m: &Material,
-    p: DVec3,
-    n: DVec3,
+    (p, n, dn): (DVec3, DVec3, f64),
 ) -> Vec<LightParts> {
     let eye = scene.camera.eye;
     let form = scene.shading.specular;
@@ -254,7 +261,7 @@ fn parts_at(
             } else {
                 light_contribution(light, &specular_only, form, p, n, eye) * visibility
             };
-            let error = light_error(scene, light, m, p, n, (d, s));
+            let error = light_error(scene, light, m, (p, n, dn), (d, s));
             LightParts {
                 diffuse: d,
                 specular: s,
@@ -276,20 +283,20 @@ struct Unmapped {
     light_error: Vec<(DVec3, DVec3)>,
 }
 
+/// `pn`: the point, its unit normal and the normal's uncertainty (`light_error`'s `dn`).
 fn unmapped(
     scene: &Scene,
     occluders: &Occluders,
     m: &Material,
     tint: DVec3,
-    p: DVec3,
-    n: DVec3,
+    pn: (DVec3, DVec3, f64),
 ) -> Unmapped {
     let tinted = Material {
         ka: m.ka * tint,
         kd: m.kd * tint,
         ..*m
     };
-    let parts = parts_at(scene, occluders, &tinted, p, n);
+    let parts = parts_at(scene, occluders, &tinted, pn);
     Unmapped {
         ambient: scene.ambient.radiance() * tinted.ka,
         diffuse: parts.iter().map(|l| l.diffuse).collect(),
@@ -369,19 +376,13 @@ pub(crate) fn shade(
             } else {
                 DVec3::ONE
             };
-            (unmapped(scene, occluders, m, tint, c, n), true)
+            (unmapped(scene, occluders, m, tint, (c, n, 0.0)), true)
         }
         ShadingMode::Gouraud => {
             let vertex = |v: u32, sign: f64| {
                 let tint = s.colors.as_ref().map_or(DVec3::ONE, |c| c[v as usize]);
-                unmapped(
-                    scene,
-                    occluders,
-                    m,
-                    tint,
-                    s.positions[v as usize],
-                    s.normals[v as usize] * sign,
-                )
+                let n = s.normals[v as usize] * sign;
+                unmapped(scene, occluders, m, tint, (s.positions[v as usize], n, 0.0))
             };
             let sign = if at.shows_front || !s.two_sided {
                 1.0
@@ -426,12 +427,16 @@ pub(crate) fn shade(
                     n = at.geometric;
                 }
             }
+            // A normal map turns whichever normal that is (`mapped_normal` after
+            // `phong_normal`), with its uncertainty.
+            let pn = normal_map::turned(scene, s, tri, (w, uv, &at.duv), n, at.shows_front)
+                .map_or((p, n, 0.0), |(n, dn)| (p, n, dn));
             let tint = s
                 .colors
                 .as_ref()
                 .map_or(DVec3::ONE, |c| lerp(&|v| c[v as usize]));
             let tex = match &maps {
-                Some(mv) => TexError::of(&unmapped(scene, occluders, m, tint, p, n), ke, Some(mv)),
+                Some(mv) => TexError::of(&unmapped(scene, occluders, m, tint, pn), ke, Some(mv)),
                 None => TexError::of(&Unmapped::default(), ke, None),
             };
             let mut mapped_material = *m;
@@ -440,7 +445,7 @@ pub(crate) fn shade(
                 mapped_material.kd *= mv.kd;
                 mapped_material.ks *= mv.ks;
             }
-            let u = unmapped(scene, occluders, &mapped_material, tint, p, n);
+            let u = unmapped(scene, occluders, &mapped_material, tint, pn);
             let ke = ke * maps.as_ref().map_or(DVec3::ONE, |mv| mv.ke);
             let sum =
                 u.ambient + ke + u.diffuse.iter().sum::<DVec3>() + u.specular.iter().sum::<DVec3>();
@@ -529,7 +534,7 @@ mod tests {
         };
         let (p, normal) = (DVec3::ZERO, DVec3::Z);
         let s = light_contribution(&light, &m, SpecularForm::Phong, p, normal, scene.camera.eye);
-        let (_, e) = light_error(&scene, &light, &m, p, normal, (DVec3::ZERO, s));
+        let (_, e) = light_error(&scene, &light, &m, (p, normal, 0.0), (DVec3::ZERO, s));
         (s.x, e.x)
     }
 
