@@ -109,3 +109,22 @@ pub fn smooth_tangents(mesh: &Mesh, weighting: NormalWeighting) -> Option<Vec<[f
         )
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plane_mapped_straight_gets_the_u_direction_and_no_coordinates_none() {
+        // The built-in plane lies in XZ facing +y, u along +x: every corner's tangent is +x.
+        let mesh = crate::mesh::plane(2);
+        let t = smooth_tangents(&mesh, NormalWeighting::default()).expect("coordinates");
+        assert_eq!(t.len(), mesh.triangle_count() * 3);
+        for [x, y, z, w] in t {
+            assert!((x - 1.0).abs() < 1e-6 && y.abs() < 1e-6 && z.abs() < 1e-6);
+            assert_eq!(w.abs(), 1.0);
+        }
+        let bare = Mesh::new(mesh.positions.clone(), mesh.polygons().map(<[u32]>::to_vec));
+        assert!(smooth_tangents(&bare, NormalWeighting::default()).is_none());
+    }
+}
