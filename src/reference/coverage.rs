@@ -8,7 +8,7 @@
 //! far side): a neighbour's hit lying off the centre's triangle plane by more than that plane's
 //! own depth change over the pixel.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 use super::context::Ctx;
 use super::raster::Cast;
@@ -96,7 +96,14 @@ pub(crate) fn classify(
     if let Some(other) = coplanar(ctx, centre, x, y) {
         others.push(other);
     }
-    if footprint {
+    // An edge within the snapping of the centre: one of the centre's triangle's own edges
+    // comes within the reach (any other triangle whose projection comes that near lies across
+    // one of them), or a discontinuity lies in the footprint (the background's pixels have no
+    // triangle of their own).
+    let near_edge = centre
+        .hit
+        .is_some_and(|(id, _)| boundary_distance(ctx, id, x, y) <= edge_reach());
+    if footprint || near_edge {
         others.extend(edge_owners(ctx, centre, px, py));
     }
     let coverage = if !others.is_empty() {
@@ -140,45 +147,76 @@ fn distance_to(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
         .min(segment(q[2], q[0]))
 }
 
-/// The key of triangle `id` (as [`key`] gives it for a ray that hits it).
-fn key_of(ctx: &Ctx<'_>, id: u32) -> Key {
-    let (s, tri) = ctx.world.triangle(id);
-    let polygon = if s.mode == ShadingMode::Flat {
-        tri.polygon
-    } else {
-        u32::MAX
-    };
-    let (front, _) = super::raster::facing(&ctx.world, id, ctx.screen.eye);
-    (s.object, polygon, front)
+/// Whether triangle `b` shares a corner (a world position, same object) with `a`: a triangle
+/// of `a`'s own sheet around a vertex near the centre.
+fn shares_corner(ctx: &Ctx<'_>, a: u32, b: u32) -> bool {
+    let (sa, _) = ctx.world.triangle(a);
+    let (sb, _) = ctx.world.triangle(b);
+    let (ca, cb) = (ctx.world.corners(a), ctx.world.corners(b));
+    sa.object == sb.object && ca.iter().any(|p| cb.contains(p))
 }
 
-/// Whether triangles `a` and `b` are one continuous surface across a shared edge: the same
-/// object, an edge shared by vertex index (shared normals and colours) with the same texture
-/// coordinates at both ends, and the same key (side seen, flat polygon).
-fn joined(ctx: &Ctx<'_>, a: u32, b: u32) -> bool {
-    let (sa, ta) = ctx.world.triangle(a);
-    let (sb, tb) = ctx.world.triangle(b);
-    if sa.object != sb.object || key_of(ctx, a) != key_of(ctx, b) {
+/// Whether triangle `o` continues triangle `a`'s sheet across `a`'s edge from world point `p`
+/// to `q`: the same object, both ends among `o`'s corners, and `o`'s third corner on the other
+/// side of the edge on screen. A triangle folded back onto `a`'s side (a silhouette of a
+/// two-sided or open mesh) shares the edge but covers nothing beyond it: snapping may move the
+/// edge past the centre and leave it to neither.
+fn continues_across(ctx: &Ctx<'_>, a: u32, o: u32, p: DVec3, q: DVec3) -> bool {
+    let (sa, _) = ctx.world.triangle(a);
+    let (so, _) = ctx.world.triangle(o);
+    let (ca, co) = (ctx.world.corners(a), ctx.world.corners(o));
+    if sa.object != so.object || !co.contains(&p) || !co.contains(&q) {
         return false;
     }
-    let same_uv = |k: usize| -> bool {
-        let v = ta.v[k];
-        let Some(m) = tb.v.iter().position(|w| *w == v) else {
-            return false;
-        };
-        sa.uvs
-            .as_ref()
-            .is_none_or(|u| u[ta.corners[k] as usize] == u[tb.corners[m] as usize])
+    let third = |c: &[DVec3; 3]| c.iter().copied().find(|v| *v != p && *v != q);
+    let screen = &ctx.screen;
+    let (Some(ta), Some(to)) = (third(&ca), third(&co)) else {
+        return false;
     };
-    (0..3).filter(|&k| same_uv(k)).count() >= 2
+    let pr = |v: DVec3| screen.project(v).map(|v| v.0);
+    let (Some(p2), Some(q2), Some(a2), Some(o2)) = (pr(p), pr(q), pr(ta), pr(to)) else {
+        return false;
+    };
+    let side = |v: DVec2| (q2 - p2).perp_dot(v - p2);
+    side(a2) * side(o2) < 0.0
+}
+
+/// The distance (pixels) from image point (x, y) to the boundary of triangle `id`'s
+/// projection (0 where a corner lies behind the eye: the conservative answer).
+fn boundary_distance(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
+    let c = ctx.world.corners(id);
+    let mut q = [DVec2::ZERO; 3];
+    for (k, p) in c.iter().enumerate() {
+        match ctx.screen.project(*p) {
+            Some((v, _)) => q[k] = v,
+            None => return 0.0,
+        }
+    }
+    let p = DVec2::new(x, y);
+    segment_distance(q[0], q[1], p)
+        .min(segment_distance(q[1], q[2], p))
+        .min(segment_distance(q[2], q[0], p))
 }
 
 /// The other surfaces that may own pixel (px, py) because an edge lies within the snapping of
 /// its centre. The candidates are every triangle whose projection may come within the reach
-/// (a BVH query around the centre's ray); of them, those drawn at the centre (on their plane)
-/// whose projection does come within the reach, and that either lie in front of the centre's
-/// surface or lie beyond one of its discontinuity edges within the reach (an edge not shared
-/// with a [`joined`] triangle); the background beyond such an edge as well.
+/// (a BVH query around the centre's ray); of them, those whose projection does come within the
+/// reach, evaluated at the centre on their own plane (as the GPU's plane equations give a
+/// fragment there: the rasteriser decides coverage on the snapped vertices, while depth and
+/// attributes are interpolated at the sample from the triangle's plane, so a triangle that
+/// owns the sample while its exact projection misses it is extrapolated to it):
+///
+/// - a triangle of the centre's own sheet ([`shares_corner`]): the snapped fan gives the centre
+///   to one of them, and its value there is its own plane's, with its own texture
+///   derivatives (a different LOD) and, for a sliver whose extent across the edge is below the
+///   snapping, weights and depth far outside [0, 1] (a triangle 0.0005 px tall extrapolated
+///   0.002 px has weights near ±4). Where such a triangle owns the centre but its fragment
+///   lies behind the centre's surface, the depth test keeps any other surface in front of
+///   that fragment; where its fragment is not drawn (culled, clipped), any surface there,
+///   and the background;
+/// - another surface in front of the centre's;
+/// - where an edge of the centre's triangle within the reach is open (no triangle of its sheet
+///   shares it: a silhouette or a hole), any surface drawn there, and the background.
 fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
     let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
     let reach = edge_reach();
@@ -190,9 +228,9 @@ fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
     let per_px = 2.0 / (screen.view_proj.y_axis.y.abs().max(1e-300) * screen.height);
     let candidates = ctx.world.bvh.near_ray(eye, dir, 2.0 * reach * per_px);
     let a = centre.hit;
-    // The centre's discontinuity edges within the reach.
-    let a_edge = a.is_some_and(|(a, _)| {
-        let (sa, ta) = ctx.world.triangle(a);
+    // The centre's open edges within the reach: no candidate of its sheet continues across
+    // them.
+    let a_open = a.is_some_and(|(a, _)| {
         let c = ctx.world.corners(a);
         (0..3).any(|e| {
             let (i, j) = (e, (e + 1) % 3);
@@ -200,39 +238,58 @@ fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
                 (Some((p, _)), Some((q, _))) => segment_distance(p, q, DVec2::new(x, y)) <= reach,
                 _ => true,
             };
-            near && !candidates.iter().any(|&o| {
-                let (so, to) = ctx.world.triangle(o);
-                o != a
-                    && so.object == sa.object
-                    && to.v.contains(&ta.v[i])
-                    && to.v.contains(&ta.v[j])
-                    && joined(ctx, a, o)
-            })
+            near && !candidates
+                .iter()
+                .any(|&o| o != a && continues_across(ctx, a, o, c[i], c[j]))
         })
     });
     let a_depth = a.map(|(_, t)| screen.depth(eye + dir * t));
     let mut out: Vec<Cast> = Vec::new();
+    // Other sheets' triangles drawn within the reach, with their depth at the centre.
+    let mut others: Vec<(u32, f64, f64)> = Vec::new();
+    // The deepest depth a fragment of the centre's sheet may have at the centre (`None`: the
+    // sheet may leave the centre uncovered).
+    let mut sheet_depth = a_depth;
+    let mut uncovered = a_open;
     for &b in &candidates {
-        if a.is_some_and(|(a, _)| a == b || joined(ctx, a, b)) {
+        if a.is_some_and(|(a, _)| a == b) {
             continue;
         }
         let (pb, _) = super::raster::at_point(&ctx.world, screen, b, x, y);
         let (sb, _) = ctx.world.triangle(b);
-        if sb.material.alpha_mode.blends()
-            || !super::raster::drawn(&ctx.world, screen, b, pb)
-            || distance_to(ctx, b, x, y) > reach
-        {
+        if sb.material.alpha_mode.blends() || distance_to(ctx, b, x, y) > reach {
             continue;
         }
-        let in_front = a_depth.is_none_or(|z| screen.depth(pb) >= z);
-        if in_front || a_edge {
+        let drawn = super::raster::drawn(&ctx.world, screen, b, pb);
+        let zb = screen.depth(pb);
+        if a.is_some_and(|(a, _)| shares_corner(ctx, a, b)) {
+            if drawn {
+                out.push(Cast {
+                    hit: Some((b, pb.distance(eye))),
+                    layers: centre.layers.clone(),
+                });
+                sheet_depth = sheet_depth.map(|z| z.min(zb));
+            } else {
+                uncovered = true;
+            }
+        } else if drawn {
+            others.push((b, zb, pb.distance(eye)));
+        }
+    }
+    for (b, zb, tb) in others {
+        // Reversed depth: greater is nearer. In front of the centre's surface, or of the
+        // deepest fragment its sheet may give the centre, or anywhere where the sheet may
+        // leave the centre uncovered.
+        let kept =
+            uncovered || a_depth.is_none_or(|z| zb >= z) || sheet_depth.is_some_and(|z| zb >= z);
+        if kept {
             out.push(Cast {
-                hit: Some((b, pb.distance(eye))),
+                hit: Some((b, tb)),
                 layers: centre.layers.clone(),
             });
         }
     }
-    if a_edge {
+    if uncovered {
         out.push(Cast {
             hit: None,
             layers: Vec::new(),
