@@ -32,6 +32,9 @@ const EVER_FAILED: &[&str] = &[
     // A joined neighbour owning the centre with its own texture derivatives (another LOD).
     "khronos-sample-assets/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf",
     "khronos-sample-assets/LightsPunctualLamp/glTF/LightsPunctualLamp.gltf",
+    // On GL: a background pixel 0.0004 px from a pole triangle of 10^-5 px², whose f32 plane
+    // extrapolates to no particular value (coverage.rs, `min_height`).
+    "khronos-sample-assets/MetalRoughSpheresNoTextures/glTF-Binary/MetalRoughSpheresNoTextures.glb",
     "khronos-sample-assets/Box With Spaces/glTF/Box With Spaces.gltf",
     "tinyobjloader/models/issue-295-trianguation-failure.obj",
 ];

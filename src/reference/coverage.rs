@@ -181,6 +181,27 @@ fn continues_across(ctx: &Ctx<'_>, a: u32, o: u32, p: DVec3, q: DVec3) -> bool {
     side(a2) * side(o2) < 0.0
 }
 
+/// The smallest height (pixels) of triangle `id`'s projection: twice its area over its longest
+/// edge (0 where a corner lies behind the eye).
+fn min_height(ctx: &Ctx<'_>, id: u32) -> f64 {
+    let c = ctx.world.corners(id);
+    let mut q = [DVec2::ZERO; 3];
+    for (k, p) in c.iter().enumerate() {
+        match ctx.screen.project(*p) {
+            Some((v, _)) => q[k] = v,
+            None => return 0.0,
+        }
+    }
+    let longest = q[0]
+        .distance(q[1])
+        .max(q[1].distance(q[2]))
+        .max(q[2].distance(q[0]));
+    if longest <= 0.0 {
+        return 0.0;
+    }
+    (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / longest
+}
+
 /// The distance (pixels) from image point (x, y) to the boundary of triangle `id`'s
 /// projection (0 where a corner lies behind the eye: the conservative answer).
 fn boundary_distance(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
@@ -260,6 +281,20 @@ fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
         if sb.material.alpha_mode.blends() || distance_to(ctx, b, x, y) > reach {
             continue;
         }
+        // Each vertex may lie `reach` from its exact place (the snapping and f32 rounding):
+        // where a corner lies within twice that of the opposite edge, the rounded triangle may
+        // be degenerate or flipped, and the plane equations built from it give the sample
+        // weights and a depth with no bound (in f32, a plane through a triangle of 10^-5 px²
+        // extrapolated 0.0004 px has weights off by more than their size). Its fragment, and
+        // whether it hides what lies behind, may be anything.
+        if min_height(ctx, b) <= 2.0 * reach {
+            out.push(Cast {
+                hit: Some((b, pb.distance(eye))),
+                layers: centre.layers.clone(),
+                undetermined: true,
+            });
+            continue;
+        }
         let drawn = super::raster::drawn(&ctx.world, screen, b, pb);
         let zb = screen.depth(pb);
         if a.is_some_and(|(a, _)| shares_corner(ctx, a, b)) {
@@ -267,6 +302,7 @@ fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
                 out.push(Cast {
                     hit: Some((b, pb.distance(eye))),
                     layers: centre.layers.clone(),
+                    undetermined: false,
                 });
                 sheet_depth = sheet_depth.map(|z| z.min(zb));
             } else {
@@ -286,6 +322,7 @@ fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
             out.push(Cast {
                 hit: Some((b, tb)),
                 layers: centre.layers.clone(),
+                undetermined: false,
             });
         }
     }
@@ -293,6 +330,7 @@ fn edge_owners(ctx: &Ctx<'_>, centre: &Cast, px: u32, py: u32) -> Vec<Cast> {
         out.push(Cast {
             hit: None,
             layers: Vec::new(),
+            undetermined: false,
         });
     }
     out
@@ -352,5 +390,6 @@ fn coplanar(ctx: &Ctx<'_>, centre: &Cast, x: f64, y: f64) -> Option<Cast> {
     Some(Cast {
         hit: Some(found),
         layers: centre.layers.clone(),
+        undetermined: false,
     })
 }

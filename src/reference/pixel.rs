@@ -214,6 +214,14 @@ impl Ctx<'_> {
 
     /// The whole pixel: the opaque surface's sample, with the blended layers over it.
     pub fn pixel(&self, cast: &Cast, px: u32, py: u32) -> Sample {
+        if cast.undetermined {
+            // Any value (coverage.rs: a sliver the snapping may collapse or flip).
+            let any = (DVec4::ZERO, DVec4::splat(f64::INFINITY));
+            let mut s = self.background();
+            s.composite = any;
+            s.terms = self.terms.iter().map(|_| any).collect();
+            return s;
+        }
         let mut out = match cast.hit {
             Some((id, _)) => self.sample(id, px, py),
             None => self.background(),

@@ -157,6 +157,9 @@ fn barycentric2(c: [DVec2; 3], p: DVec2) -> Option<DVec3> {
 pub(crate) struct Cast {
     pub hit: Option<(u32, f64)>,
     pub layers: Vec<(u32, f64)>,
+    /// The hit's plane at the sample is not determined by the rasteriser's rules (a sliver
+    /// the snapping may collapse or flip, `coverage.rs`): any value may show.
+    pub undetermined: bool,
 }
 
 /// The rasteriser's rules for one candidate: inside the clip volume, not culled.
@@ -208,5 +211,6 @@ pub(crate) fn cast(
     Cast {
         hit,
         layers: layers.into_iter().map(|(id, t, _)| (id, t)).collect(),
+        undetermined: false,
     }
 }
