@@ -341,3 +341,27 @@ fn blended_masked_emissive_and_normal_mapped_frames_hold_steady() {
             .unwrap();
     });
 }
+
+#[test]
+fn verifying_scene_after_scene_holds_steady() {
+    // `shade verify` over a suite: one set of renderers, a new scene each time (the camera
+    // moves), the reference and every term image made for each, as `--all-terms` does.
+    use shade::verify::{verify_with, SceneImages, VerifyOptions};
+    let _serial = lock();
+    let gpu = common::gpu();
+    let mut scene = demo_in(ShadingMode::Phong);
+    scene.image.width = 48;
+    scene.image.height = 32;
+    let options = VerifyOptions {
+        all_terms: true,
+        ..VerifyOptions::default()
+    };
+    let mut images = SceneImages::new(&gpu.device, &gpu.queue, options.program.clone()).unwrap();
+    let eye = scene.camera.eye;
+    holds_steady("verify with every term, scene after scene", |i| {
+        scene.camera.eye = eye + glam::DVec3::X * (i as f64 * 0.1).sin() * 0.5;
+        let v = verify_with(&scene, &options, &mut images).unwrap();
+        assert!(v.verdict.passed, "{}", v.verdict.sentence);
+        assert!(v.verdict.terms.len() >= 3, "every term compared");
+    });
+}

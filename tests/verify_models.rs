@@ -43,10 +43,6 @@ const EVER_FAILED: &[&str] = &[
 /// sound"). Each must still fail: remove it here when it passes.
 const KNOWN_FAILURES: &[(&str, &str)] = &[
     (
-        "khronos-sample-assets/Box With Spaces/glTF/Box With Spaces.gltf",
-        "a normal map, which the reference does not reproduce yet",
-    ),
-    (
         "tinyobjloader/models/issue-295-trianguation-failure.obj",
         "coordinates near 14 678 transformed in f32 on the GPU: the vertices move by about \
          1/1000 of a unit, more than the snapping the reference allows",
