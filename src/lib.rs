@@ -9,7 +9,7 @@
 //! - [`Renderer`]: pipelines on the caller's `wgpu::Device`, drawing into the caller's pass.
 //! - [`render_image`]: the headless path to an RGBA8 image; [`HeadlessGpu`] makes a device for it.
 //! - [`lighting`]: the equation in f64, the oracle that GPU output is tested against;
-//!   [`reference`] renders whole scenes with it, and `verify` compares a render with it
+//!   [`reference`](mod@reference) renders whole scenes with it, and `verify` compares a render with it
 //!   (golden tests with no stored image).
 //!
 //! ```no_run
