@@ -181,42 +181,69 @@ fn continues_across(ctx: &Ctx<'_>, a: u32, o: u32, p: DVec3, q: DVec3) -> bool {
     side(a2) * side(o2) < 0.0
 }
 
-/// The smallest height (pixels) of triangle `id`'s projection: twice its area over its longest
-/// edge (0 where a corner lies behind the eye).
-fn min_height(ctx: &Ctx<'_>, id: u32) -> f64 {
-    let c = ctx.world.corners(id);
-    let mut q = [DVec2::ZERO; 3];
-    for (k, p) in c.iter().enumerate() {
-        match ctx.screen.project(*p) {
-            Some((v, _)) => q[k] = v,
-            None => return 0.0,
+/// Triangle `id` as the rasteriser receives it: clipped in clip space against the near and far
+/// planes (reversed depth: NDC z = 1 near, 0 far, so `w − z ≥ 0` and `z ≥ 0` inside), as the
+/// GPU clips it, and projected to the image (pixels). Empty where nothing of it is inside; a
+/// triangle wholly inside is its three projected corners.
+fn screen_polygon(ctx: &Ctx<'_>, id: u32) -> Vec<DVec2> {
+    let mut poly: Vec<glam::DVec4> = ctx.world.corners(id).map(|p| ctx.screen.clip(p)).to_vec();
+    let planes: [fn(&glam::DVec4) -> f64; 2] = [|c| c.w - c.z, |c| c.z];
+    for inside in planes {
+        let mut kept = Vec::with_capacity(poly.len() + 1);
+        for i in 0..poly.len() {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            let (da, db) = (inside(&a), inside(&b));
+            if da >= 0.0 {
+                kept.push(a);
+            }
+            if (da >= 0.0) != (db >= 0.0) {
+                kept.push(a + (b - a) * (da / (da - db)));
+            }
         }
+        poly = kept;
     }
-    let longest = q[0]
-        .distance(q[1])
-        .max(q[1].distance(q[2]))
-        .max(q[2].distance(q[0]));
-    if longest <= 0.0 {
+    let (w, h) = (ctx.screen.width, ctx.screen.height);
+    poly.iter()
+        .filter(|c| c.w > 0.0)
+        .map(|c| DVec2::new((c.x / c.w + 1.0) * 0.5 * w, (1.0 - c.y / c.w) * 0.5 * h))
+        .collect()
+}
+
+/// The smallest width (pixels) of triangle `id`'s projection ([`screen_polygon`]): over its
+/// edges, the farthest corner's distance from the edge's line (for a triangle, twice its area
+/// over its longest edge). Below twice the snapping, the rounded primitive may be degenerate
+/// or flipped; 0 for nothing drawn.
+fn min_height(ctx: &Ctx<'_>, id: u32) -> f64 {
+    let q = screen_polygon(ctx, id);
+    if q.len() < 3 {
         return 0.0;
     }
-    (q[1] - q[0]).perp_dot(q[2] - q[0]).abs() / longest
+    let n = q.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (q[i], q[(i + 1) % n]);
+            let len = a.distance(b);
+            if len <= 0.0 {
+                return 0.0;
+            }
+            q.iter()
+                .map(|p| (b - a).perp_dot(*p - a).abs() / len)
+                .fold(0.0, f64::max)
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The distance (pixels) from image point (x, y) to the boundary of triangle `id`'s
-/// projection (0 where a corner lies behind the eye: the conservative answer).
+/// projection, clipped as the GPU clips it ([`screen_polygon`]); 0 where nothing is drawn.
 fn boundary_distance(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
-    let c = ctx.world.corners(id);
-    let mut q = [DVec2::ZERO; 3];
-    for (k, p) in c.iter().enumerate() {
-        match ctx.screen.project(*p) {
-            Some((v, _)) => q[k] = v,
-            None => return 0.0,
-        }
+    let q = screen_polygon(ctx, id);
+    if q.len() < 3 {
+        return 0.0;
     }
     let p = DVec2::new(x, y);
-    segment_distance(q[0], q[1], p)
-        .min(segment_distance(q[1], q[2], p))
-        .min(segment_distance(q[2], q[0], p))
+    (0..q.len())
+        .map(|i| segment_distance(q[i], q[(i + 1) % q.len()], p))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The other surfaces that may own pixel (px, py) because an edge lies within the snapping of
