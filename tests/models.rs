@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use common::{base64, temp_dir};
+use common::{base64, model_files, temp_dir};
 use glam::{DVec3, Vec3};
 use shade::import::{load_file, load_scene, load_scene_with, ImportError, ImportOptions, Limits};
 use shade::scene::{Light, MeshSource, Scene};
@@ -28,25 +28,6 @@ fn data() -> PathBuf {
 
 fn asset(rel: &str) -> PathBuf {
     data().join(rel)
-}
-
-/// Every .gltf, .glb and .obj under `dir`, sorted.
-fn model_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            model_files(&p, out);
-        } else if matches!(
-            p.extension().and_then(|e| e.to_str()),
-            Some("gltf" | "glb" | "obj")
-        ) {
-            out.push(p);
-        }
-    }
 }
 
 /// `path<TAB>text` lines of a list in tests/data ('#' starts a comment line).

@@ -11,7 +11,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+use common::model_files;
 use std::time::Instant;
 
 use shade::verify::{verify, VerifyOptions};
@@ -49,25 +51,6 @@ const KNOWN_FAILURES: &[(&str, &str)] = &[(
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
-}
-
-/// Every .gltf, .glb and .obj under `dir`, sorted (as tests/models.rs walks them).
-fn model_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            model_files(&p, out);
-        } else if matches!(
-            p.extension().and_then(|e| e.to_str()),
-            Some("gltf" | "glb" | "obj")
-        ) {
-            out.push(p);
-        }
-    }
 }
 
 /// The paths (relative to `tests/data`) that must fail to load.

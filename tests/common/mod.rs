@@ -2,6 +2,7 @@
 //! of the f64 reference for scenes whose visible surface is known analytically.
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 pub mod gltf_quads;
@@ -184,6 +185,16 @@ pub struct Comparison {
 /// neighbourhood in the reference has no jump (hard spot edges are excluded: at a discontinuity
 /// f32 and f64 may fall on different sides).
 pub fn compare_linear(image: &image::RgbaImage, reference: &[DVec3], tolerance: f64) -> Comparison {
+    compare_linear_where(image, reference, tolerance, |_, _| true)
+}
+
+/// [`compare_linear`] over the interior pixels that `keep(x, y)` also keeps.
+pub fn compare_linear_where(
+    image: &image::RgbaImage,
+    reference: &[DVec3],
+    tolerance: f64,
+    keep: impl Fn(u32, u32) -> bool,
+) -> Comparison {
     let (w, h) = image.dimensions();
     let at = |x: u32, y: u32| reference[(y * w + x) as usize];
     let mut c = Comparison {
@@ -203,7 +214,7 @@ pub fn compare_linear(image: &image::RgbaImage, reference: &[DVec3], tolerance: 
                         .max_element()
                 })
                 .fold(0.0, f64::max);
-            if jump > 0.1 {
+            if jump > 0.1 || !keep(x, y) {
                 continue;
             }
             c.compared += 1;
@@ -493,4 +504,24 @@ pub fn browser_dom(page: &std::path::Path, fragment: &str) -> Option<String> {
         .unwrap();
     assert!(out.status.success(), "{}", output_text(&out));
     Some(String::from_utf8(out.stdout).unwrap())
+}
+
+/// Every .gltf, .glb and .obj under `dir`, sorted (as tests/models.rs and tests/verify_models.rs
+/// walk tests/data).
+pub fn model_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            model_files(&p, out);
+        } else if matches!(
+            p.extension().and_then(|e| e.to_str()),
+            Some("gltf" | "glb" | "obj")
+        ) {
+            out.push(p);
+        }
+    }
 }

@@ -2,6 +2,7 @@
 //! reference, within the reference's bound (as `shade verify` compares), and within the
 //! tolerance a test held pixels to when it had an oracle of its own.
 
+use glam::DVec3;
 use shade::reference::{Coverage, Reference};
 use shade::scene::Scene;
 
@@ -51,40 +52,16 @@ pub fn within_tolerance(
     reference: &Reference,
     tolerance: f64,
 ) -> Comparison {
-    let (w, h) = (reference.width, reference.height);
-    let at = |x: u32, y: u32| reference.composite.value[(y * w + x) as usize].truncate() / 255.0;
-    let mut c = Comparison {
-        compared: 0,
-        max_delta: 0.0,
-        worst: (0, 0),
-        over: 0,
-    };
-    for y in 1..h - 1 {
-        for x in 1..w - 1 {
-            let interior = reference.coverage[(y * w + x) as usize] == Coverage::Interior;
-            let r = at(x, y);
-            let jump = (y - 1..=y + 1)
-                .flat_map(|j| (x - 1..=x + 1).map(move |i| (i, j)))
-                .map(|(i, j)| (at(i, j) - r).abs().max_element())
-                .fold(0.0, f64::max);
-            if !interior || jump > 0.1 {
-                continue;
-            }
-            c.compared += 1;
-            let p = image.get_pixel(x, y);
-            let delta = (0..3)
-                .map(|i| (f64::from(p[i]) - r[i] * 255.0).abs())
-                .fold(0.0, f64::max);
-            if delta > c.max_delta {
-                c.max_delta = delta;
-                c.worst = (x, y);
-            }
-            if delta > tolerance {
-                c.over += 1;
-            }
-        }
-    }
-    c
+    let w = reference.width;
+    let values: Vec<DVec3> = reference
+        .composite
+        .value
+        .iter()
+        .map(|v| v.truncate() / 255.0)
+        .collect();
+    super::compare_linear_where(image, &values, tolerance, |x, y| {
+        reference.coverage[(y * w + x) as usize] == Coverage::Interior
+    })
 }
 
 /// How `image` compares with `reference`: within its bound ([`against`]), and within
