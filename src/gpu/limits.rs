@@ -7,7 +7,7 @@ use super::error::RenderError;
 /// The limits shade draws with: WebGL 2's defaults (`wgpu::Limits::downlevel_webgl2_defaults`),
 /// plus the storage buffers the light table and the shadow maps' table are read from (two in the
 /// fragment stage) at the size `wgpu::Limits::downlevel_defaults` gives them.
-/// `tests/embed.rs` draws and verifies a shadowed scene on a device with exactly these limits.
+/// `tests/device_limits.rs` draws and verifies a shadowed scene on a device with exactly these limits.
 /// Larger images and scenes are checked against the device's own limits where they are made
 /// ([`RenderError::TooLarge`], [`RenderError::OverBudget`]).
 #[must_use]
