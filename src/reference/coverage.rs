@@ -116,35 +116,21 @@ pub(crate) fn classify(
     (coverage, others)
 }
 
-/// The screen distance (pixels) from (x, y) to triangle `id`'s projection: 0 inside it, and 0
-/// (the conservative answer) where a corner lies behind the eye.
+/// The screen distance (pixels) from (x, y) to triangle `id`'s projection, clipped as the GPU
+/// clips it ([`screen_polygon`]): 0 inside it, and 0 where nothing of it is drawn.
 fn distance_to(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
-    let c = ctx.world.corners(id);
-    let mut q = [DVec2::ZERO; 3];
-    for (k, p) in c.iter().enumerate() {
-        match ctx.screen.project(*p) {
-            Some((v, _)) => q[k] = v,
-            None => return 0.0,
-        }
-    }
-    let p = DVec2::new(x, y);
-    let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
-    let s = [side(q[0], q[1]), side(q[1], q[2]), side(q[2], q[0])];
-    if s.iter().all(|v| *v >= 0.0) || s.iter().all(|v| *v <= 0.0) {
+    let q = screen_polygon(ctx, id);
+    if q.len() < 3 {
         return 0.0;
     }
-    let segment = |a: DVec2, b: DVec2| {
-        let d = b - a;
-        let t = if d.length_squared() > 0.0 {
-            ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + d * t).distance(p)
-    };
-    segment(q[0], q[1])
-        .min(segment(q[1], q[2]))
-        .min(segment(q[2], q[0]))
+    let p = DVec2::new(x, y);
+    let sides: Vec<f64> = (0..q.len())
+        .map(|i| (q[(i + 1) % q.len()] - q[i]).perp_dot(p - q[i]))
+        .collect();
+    if sides.iter().all(|v| *v >= 0.0) || sides.iter().all(|v| *v <= 0.0) {
+        return 0.0;
+    }
+    outline_distance(&q, p)
 }
 
 /// Whether triangle `b` shares a corner (a world position, same object) with `a`: a triangle
@@ -202,10 +188,9 @@ fn screen_polygon(ctx: &Ctx<'_>, id: u32) -> Vec<DVec2> {
         }
         poly = kept;
     }
-    let (w, h) = (ctx.screen.width, ctx.screen.height);
     poly.iter()
         .filter(|c| c.w > 0.0)
-        .map(|c| DVec2::new((c.x / c.w + 1.0) * 0.5 * w, (1.0 - c.y / c.w) * 0.5 * h))
+        .map(|c| ctx.screen.image_of(*c))
         .collect()
 }
 
@@ -240,7 +225,11 @@ fn boundary_distance(ctx: &Ctx<'_>, id: u32, x: f64, y: f64) -> f64 {
     if q.len() < 3 {
         return 0.0;
     }
-    let p = DVec2::new(x, y);
+    outline_distance(&q, DVec2::new(x, y))
+}
+
+/// The distance from `p` to the outline of polygon `q`.
+fn outline_distance(q: &[DVec2], p: DVec2) -> f64 {
     (0..q.len())
         .map(|i| segment_distance(q[i], q[(i + 1) % q.len()], p))
         .fold(f64::INFINITY, f64::min)

@@ -56,14 +56,15 @@ impl Screen {
         if c.w <= 0.0 {
             return None;
         }
-        let ndc = c.truncate() / c.w;
-        Some((
-            DVec2::new(
-                (ndc.x + 1.0) * 0.5 * self.width,
-                (1.0 - ndc.y) * 0.5 * self.height,
-            ),
-            ndc.z,
-        ))
+        Some((self.image_of(c), c.z / c.w))
+    }
+
+    /// Image position (pixels) of clip-space point `c` (`c.w > 0`).
+    pub fn image_of(&self, c: DVec4) -> DVec2 {
+        DVec2::new(
+            (c.x / c.w + 1.0) * 0.5 * self.width,
+            (1.0 - c.y / c.w) * 0.5 * self.height,
+        )
     }
 
     /// The NDC depth of world point `p` (reversed: 1 at the near plane, 0 at the far one), or
