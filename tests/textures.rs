@@ -210,6 +210,11 @@ fn receding(interpolation: Interpolation) -> Scene {
         sampler(Wrap::Repeat, Filter::Nearest, None),
         6.0,
     );
+    receding_with(t, interpolation)
+}
+
+/// [`receding`] with map `t`.
+fn receding_with(t: TextureMap, interpolation: Interpolation) -> Scene {
     let mut scene = textured(t, Slot::Kd, ShadingMode::Phong);
     // Looking down at about 40°: the top rows meet the plane some 30 units away.
     scene.camera.eye = DVec3::new(0.0, 2.5, 2.5);
@@ -223,6 +228,19 @@ fn receding(interpolation: Interpolation) -> Scene {
 fn screen_interpolation_differs_on_a_receding_plane_and_agrees_facing_the_camera() {
     let perspective = receding(Interpolation::Perspective);
     assert_matches("receding, perspective", &perspective);
+    // The plane reaches behind the eye: the near plane clips it, and screen-linear values on
+    // the clipped polygon are the affine function of image position of the unclipped corners
+    // (a corner behind the eye projected through it). Drawn screen-linearly the checker aliases
+    // into texel noise, so the reference is held to a smooth, mipmapped map here.
+    let smooth = map(gradient(16), Sampler::default(), 1.0);
+    let screen = receding_with(smooth, Interpolation::Screen);
+    assert_matched(
+        "receding, screen",
+        &render(&screen),
+        &screen,
+        TOLERANCE,
+        1000,
+    );
     let f = against(
         &render(&receding(Interpolation::Screen)),
         &reference_of(&perspective),

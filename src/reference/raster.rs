@@ -59,7 +59,8 @@ impl Screen {
         Some((self.image_of(c), c.z / c.w))
     }
 
-    /// Image position (pixels) of clip-space point `c` (`c.w > 0`).
+    /// Image position (pixels) of clip-space point `c` (`c.w ≠ 0`; behind the eye, `c.w < 0`,
+    /// the point projects through the eye to the far side).
     pub fn image_of(&self, c: DVec4) -> DVec2 {
         DVec2::new(
             (c.x / c.w + 1.0) * 0.5 * self.width,
@@ -106,9 +107,19 @@ pub(crate) fn at_point(world: &World, screen: &Screen, id: u32, x: f64, y: f64) 
     };
     let p = screen.eye + dir * t;
     let bary = barycentric(c, p);
-    // Screen-linear weights: the 2-D barycentrics of (x, y) among the projected corners.
-    let projected = c.map(|q| screen.project(q).map_or(DVec2::ZERO, |v| v.0));
-    let screen_w = barycentric2(projected, DVec2::new(x, y)).unwrap_or(bary);
+    // Screen-linear weights: the 2-D barycentrics of (x, y) among the projected corners. A
+    // corner behind the eye (w < 0) projects through it to the far side of the image: the
+    // values stay the affine function of image position that the three projected corners
+    // define, which is what the clipper gives the vertices it makes on the near plane (Vulkan,
+    // "Clipping Shader Outputs": a NoPerspective output's t is adjusted to vary linearly in
+    // framebuffer space; Mesa's draw_pipe_clip.c computes that t from the corners divided by
+    // their own w). A corner on the eye plane (w = 0) has no image: perspective weights then.
+    let clips = c.map(|q| screen.clip(q));
+    let screen_w = if clips.iter().all(|q| q.w != 0.0) {
+        barycentric2(clips.map(|q| screen.image_of(q)), DVec2::new(x, y)).unwrap_or(bary)
+    } else {
+        bary
+    };
     let mut geometric = safe_normalize(g);
     if geometric.dot(screen.eye - p) < 0.0 {
         geometric = -geometric;
