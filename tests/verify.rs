@@ -45,6 +45,48 @@ fn the_small_demo_passes() {
     assert!(v.passed, "{}", v.sentence);
 }
 
+/// The small demo with its objects' meshes moved `by` in their own model coordinates (in f32,
+/// as a surveyed model file holds them) and their transforms moving them back.
+fn far_from_model_origin(by: f32) -> Scene {
+    let mut s = small_demo();
+    for o in &mut s.objects {
+        let shade::scene::MeshSource::Builtin { shape, segments } = o.mesh else {
+            panic!("the demo's meshes are built-in");
+        };
+        let mut far = shade::mesh::Mesh::builtin(shape, segments);
+        for p in &mut far.positions {
+            *p += glam::Vec3::splat(by);
+        }
+        // Moved back in the model's own frame: model · T(−by).
+        let shift = o
+            .transform
+            .matrix()
+            .transform_vector3(glam::DVec3::splat(f64::from(by)));
+        o.transform.translate -= shift;
+        o.mesh = shade::scene::MeshSource::Shared(shade::scene::SharedMesh::new(far));
+    }
+    s
+}
+
+/// A mesh whose coordinates lie far from its model-space origin (as in a surveyed OBJ near
+/// 14 678) draws the triangles its f32 coordinates say: the renderer uploads it relative to an
+/// origin of its own, exactly, and places it in f64. Multiplied by the model matrix in f32 at
+/// 10⁵ the vertices moved by some 10⁻² units, and verify failed.
+#[test]
+fn meshes_far_from_their_model_origin_pass() {
+    let gpu = gpu();
+    for by in [1.0e4_f32, 1.0e5] {
+        let v = verify(
+            &gpu.device,
+            &gpu.queue,
+            &far_from_model_origin(by),
+            &VerifyOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert!(v.passed, "{by:e}: {}", v.sentence);
+    }
+}
+
 #[test]
 fn a_planted_exponent_bug_names_the_specular_term() {
     let gpu = gpu();

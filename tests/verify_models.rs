@@ -43,11 +43,7 @@ const EVER_FAILED: &[&str] = &[
 
 /// Models verify still fails on, with the reason (`docs/verify.md`, "Where verify is not yet
 /// sound"). Each must still fail: remove it here when it passes.
-const KNOWN_FAILURES: &[(&str, &str)] = &[(
-    "tinyobjloader/models/issue-295-trianguation-failure.obj",
-    "coordinates near 14 678 transformed in f32 on the GPU: the vertices move by about \
-         1/1000 of a unit, more than the snapping the reference allows",
-)];
+const KNOWN_FAILURES: &[(&str, &str)] = &[];
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")

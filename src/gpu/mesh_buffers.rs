@@ -3,6 +3,7 @@
 //! flat shading). Only the forms that some object of the scene uses are built.
 
 use super::error::RenderError;
+use super::mesh_origin::shift;
 use super::uniforms::{arr, FacetVertex, SmoothVertex};
 use crate::mesh::{locality, normals, Mesh};
 use crate::scene::{MeshSource, NormalWeighting, Scene};
@@ -90,6 +91,10 @@ pub struct MeshInfo {
     /// needs no geometric-normal fallback. Measured by [`MeshInfo::of_smooth`] and when the
     /// smooth form is uploaded; `false` from [`MeshInfo::of`].
     pub normals_face_out: bool,
+    /// The origin its vertices are uploaded relative to (`mesh_origin::upload_origin`): zero
+    /// unless the mesh lies far from the model-space origin; the object's model matrix is
+    /// `mesh_origin::placed` by it.
+    pub origin: glam::Vec3,
 }
 
 impl MeshInfo {
@@ -137,6 +142,7 @@ impl MeshInfo {
             has_colors: mesh.colors.is_some(),
             has_uvs: mesh.uvs.is_some(),
             normals_face_out: false,
+            origin: super::mesh_origin::upload_origin(&mesh.positions),
         }
     }
 }
@@ -426,6 +432,9 @@ impl GpuMesh {
         check_limits(device, mesh, smooth, faceted)?;
         let textured = textured && mesh.uvs.is_some();
         let mut normals_face_out = false;
+        // Normals, tangents and draw order come from the mesh's own coordinates; only the
+        // uploaded positions are relative to the origin (exactly: `mesh_origin`).
+        let mesh_origin = super::mesh_origin::upload_origin(&mesh.positions);
         let mut gpu = Self {
             smooth: smooth.then(|| {
                 let colors = |origin: Option<&[u32]>| {
@@ -452,6 +461,8 @@ impl GpuMesh {
                         (v, uvs, i, origin, None)
                     };
                     let colors = colors(Some(&origin));
+                    let mut v = v;
+                    shift(v.iter_mut().map(|v| &mut v.position), mesh_origin);
                     return upload(
                         device,
                         queue,
@@ -463,7 +474,8 @@ impl GpuMesh {
                 }
                 let (v, i) = smooth_vertices(mesh, weighting);
                 normals_face_out = normals_agree(&v, &i);
-                let (v, i, colors) = in_draw_order(&mesh.positions, v, i, colors(None));
+                let (mut v, i, colors) = in_draw_order(&mesh.positions, v, i, colors(None));
+                shift(v.iter_mut().map(|v| &mut v.position), mesh_origin);
                 upload(
                     device,
                     queue,
@@ -474,7 +486,11 @@ impl GpuMesh {
                 )
             }),
             faceted: faceted.then(|| {
-                let (v, i) = facet_vertices(mesh);
+                let (mut v, i) = facet_vertices(mesh);
+                let points = v
+                    .iter_mut()
+                    .flat_map(|v| [&mut v.position, &mut v.face_center]);
+                shift(points, mesh_origin);
                 let colors = mesh.colors.as_ref().map(|c| facet_colors(mesh, c));
                 let uvs = textured
                     .then(|| {

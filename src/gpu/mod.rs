@@ -18,6 +18,7 @@ mod image_renderer;
 mod limits;
 mod map_uploads;
 mod mesh_buffers;
+mod mesh_origin;
 mod mesh_sources;
 mod pipeline_cache;
 mod prepared;
@@ -74,6 +75,7 @@ pub mod low_level {
     pub use super::mesh_buffers::{
         facet_vertices, is_closed, smooth_vertices, Forms, GpuMesh, MeshInfo,
     };
+    pub use super::mesh_origin::{placed, upload_origin};
     pub use super::readback::padded_row_bytes;
     pub use super::tiles::{TilePlan, BAND_BUDGET};
     /// Pod twins of the WGSL structs and vertex layouts (`shaders/lighting.wgsl`, `mesh.wgsl`).

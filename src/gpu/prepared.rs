@@ -364,8 +364,14 @@ impl PreparedScene {
         let scratch = &mut self.object_bytes;
         scratch.clear();
         let stride = self.object_stride as usize;
-        for o in &scene.objects {
-            let raw = ObjectRaw::new(o, scene.material_of(o), &scene.textures, eye);
+        for (i, o) in scene.objects.iter().enumerate() {
+            // One draw per object, in the objects' order.
+            debug_assert_eq!(self.draws.get(i).map(|d| d.object), Some(i));
+            let origin = self
+                .draws
+                .get(i)
+                .map_or(glam::Vec3::ZERO, |d| self.meshes[d.mesh].info.origin);
+            let raw = ObjectRaw::new(o, scene.material_of(o), &scene.textures, eye, origin);
             scratch.extend_from_slice(bytemuck::bytes_of(&raw));
             let padded = scratch.len().next_multiple_of(stride);
             scratch.resize(padded, 0);

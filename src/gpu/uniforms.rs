@@ -297,17 +297,20 @@ impl LightRaw {
 }
 
 impl ObjectRaw {
-    /// An object's transform (made camera-relative in f64) and material, whose maps index
-    /// `textures`.
+    /// An object's transform (made camera-relative in f64, for vertices uploaded relative to
+    /// `mesh_origin`: [`MeshInfo::origin`](crate::gpu::low_level::MeshInfo::origin)) and
+    /// material, whose maps index `textures`.
     #[must_use]
     pub fn new(
         object: &Object,
         material: &Material,
         textures: &[crate::texture::TextureMap],
         eye: DVec3,
+        mesh_origin: Vec3,
     ) -> Self {
         let model = object.transform.matrix();
-        let relative = DMat4::from_translation(-eye) * model;
+        let relative =
+            DMat4::from_translation(-eye) * super::mesh_origin::placed(model, mesh_origin);
         let n = object.transform.normal_matrix();
         let normal_matrix = Mat4::from_cols(
             n.x_axis.as_vec3().extend(0.0),

@@ -230,7 +230,7 @@ fn objects_carry_their_factors_and_map_transforms() {
     material.maps.kd = Some(1);
     material.maps.ks = Some(0);
     let object = Object::new(crate::scene::MeshSource::cube());
-    let raw = ObjectRaw::new(&object, &material, &textures, DVec3::ZERO);
+    let raw = ObjectRaw::new(&object, &material, &textures, DVec3::ZERO, glam::Vec3::ZERO);
     assert_eq!(raw.ka, [0.1, 0.2, 0.3, 0.0]);
     assert_eq!(raw.kd, [0.4, 0.5, 0.6, 0.0]);
     assert_eq!(raw.ks, [0.7, 0.8, 0.9]);
