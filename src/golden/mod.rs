@@ -64,6 +64,8 @@ mod defaults;
 mod error;
 #[cfg(feature = "flip")]
 mod flip;
+#[cfg(all(feature = "gpu", feature = "scene-files"))]
+mod folder;
 mod heatmap;
 mod legend;
 mod record;
@@ -87,6 +89,8 @@ pub use defaults::default_output_dir;
 pub use error::GoldenError;
 #[cfg(feature = "flip")]
 pub use flip::{flip_map, flip_score};
+#[cfg(all(feature = "gpu", feature = "scene-files"))]
+pub use folder::{check_folder, FolderCheck, FolderError};
 pub use heatmap::{diff_image, diff_image_with};
 pub use references::Provenance;
 pub use report::{FlipScore, PixelDiff, Report, WORST_PIXELS};

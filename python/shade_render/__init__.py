@@ -1,0 +1,303 @@
+"""shade_render: shade's GPU renderer of the classic local illumination model, from Python.
+
+Render a scene (a file path, TOML text or a dict with a scene file's keys) to an ``(H, W, 4)``
+``uint8`` numpy array, compare images with golden references, verify a render against shade's
+f64 reference, check a folder of scenes as ``shade check`` does, and write golden tests in
+pytest with the ``shade_golden`` fixture (the plugin this wheel registers).
+
+>>> import shade_render
+>>> image = shade_render.render("assets/scenes/demo.toml", width=64, height=48)  # doctest: +SKIP
+>>> image.shape, image.dtype  # doctest: +SKIP
+((48, 64, 4), dtype('uint8'))
+
+The GPU device is created on first use and kept for the life of the process; renders release
+the GIL, and threads may render at once. The distribution is ``shade-render``; the import name
+``shade_render``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _shade
+
+# The drivers' environment, before any of them loads (shade::gpu::headless_environment: one
+# Mesa shader cache per llvmpipe width; Mesa's device-select layer left out where it can only
+# print errors). Only variables the process has not set are added.
+for _name, _value in _shade.headless_environment():
+    os.environ.setdefault(_name, _value)
+
+from ._shade import (  # noqa: E402
+    MAX_IMAGE_SIDE,
+    BlessRefusedError,
+    GoldenError,
+    GpuError,
+    InternalError,
+    MismatchError,
+    MissingReferenceError,
+    SceneError,
+    ShadeError,
+)
+
+__all__ = [
+    "MAX_IMAGE_SIDE",
+    "BlessRefusedError",
+    "Comparison",
+    "GoldenError",
+    "GpuError",
+    "Image",
+    "InternalError",
+    "MismatchError",
+    "MissingReferenceError",
+    "SceneError",
+    "ShadeError",
+    "Verdict",
+    "adapter",
+    "backend",
+    "check",
+    "check_image",
+    "compare",
+    "render",
+    "render_f32",
+    "verify",
+]
+
+__version__ = "0.1.0"
+
+#: What ``render`` and the other functions take as a scene: a path (``str`` without a newline
+#: or ``=``, or any ``os.PathLike``), TOML text (a ``str`` with a newline or ``=``), or a dict
+#: with the keys of a scene file.
+SceneLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+#: A tolerance: a preset name (``"exact"``, ``"default"``, ``"loose"``), or a dict of fields
+#: (``per_channel``, ``max_bad_fraction``, ``hard_max``, ``max_bad_pixels``) set over a preset
+#: (``"preset"``, by default ``"default"``).
+ToleranceLike = Union[str, Mapping[str, Any]]
+
+_MODEL_SUFFIXES = (".gltf", ".glb", ".obj")
+
+
+class Image(np.ndarray):
+    """An ``(H, W, 4)`` ``uint8`` RGBA image: a numpy array that Jupyter displays as a picture.
+
+    It is an ``np.ndarray`` subclass, so everything numpy takes it as it is; ``np.asarray(image)``
+    gives the plain array.
+    """
+
+    def __new__(cls, array: Any) -> "Image":
+        return np.asarray(array).view(cls)
+
+    def _repr_png_(self) -> Optional[bytes]:
+        """The image as PNG, as ``shade render`` writes it (``None`` unless ``(H, W, 4)`` uint8)."""
+        if self.ndim != 3 or self.shape[2] != 4 or self.dtype != np.uint8:
+            return None
+        pixels = np.ascontiguousarray(self).tobytes()
+        return _shade.encode_png(pixels, self.shape[1], self.shape[0])
+
+
+def _scene(scene: SceneLike) -> Tuple[str, Any]:
+    """The kind (``path``, ``toml``, ``table``) and value the Rust module takes."""
+    if isinstance(scene, os.PathLike):
+        scene = os.fspath(scene)
+        if not isinstance(scene, str):
+            raise TypeError("a scene path must be a str path, not bytes")
+        kind = "path"
+    elif isinstance(scene, Mapping):
+        return "table", dict(scene)
+    elif isinstance(scene, str):
+        kind = "toml" if ("\n" in scene or "=" in scene) else "path"
+    else:
+        raise TypeError(
+            f"a scene is a path, TOML text or a dict, not {type(scene).__name__}"
+        )
+    if kind == "path" and scene.lower().endswith(_MODEL_SUFFIXES):
+        raise ShadeError(
+            f"{scene}: model files (.gltf, .glb, .obj) are rendered by the CLI "
+            "(`shade render`), not yet by shade_render; give a scene file (.toml)"
+        )
+    return kind, scene
+
+
+def render(
+    scene: SceneLike,
+    *,
+    width: Optional[int] = None,
+    height: Optional[int] = None,
+    mode: Optional[str] = None,
+) -> Image:
+    """Render ``scene`` to an ``(H, W, 4)`` ``uint8`` RGBA array, encoded as the scene says.
+
+    ``scene`` is a scene file path, TOML text or a dict with the same keys. ``width`` and
+    ``height`` override the image size and ``mode`` (``"flat"``, ``"gouraud"``, ``"phong"``)
+    the shading mode of every object, as ``shade render --width --height --mode`` do. For a
+    scene file the pixels are those of ``shade render SCENE -o X.png``, byte for byte.
+
+    Raises ``SceneError`` for a bad scene (the CLI's message: file, line, column, key and
+    range), ``GpuError`` when the GPU fails.
+    """
+    kind, value = _scene(scene)
+    data, h, w = _shade.render(kind, value, width, height, mode)
+    return Image(np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4))
+
+
+def render_f32(
+    scene: SceneLike,
+    *,
+    width: Optional[int] = None,
+    height: Optional[int] = None,
+    mode: Optional[str] = None,
+) -> np.ndarray:
+    """Render ``scene`` into a float target: ``(H, W, 4)`` ``float32``, linear values after the
+    scene's tone map (``tone_map = "none"`` keeps values above 1). Options as ``render``."""
+    kind, value = _scene(scene)
+    data, h, w = _shade.render_f32(kind, value, width, height, mode)
+    return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
+
+
+def adapter() -> str:
+    """The adapter shade renders on, in one line (creating the device if need be)."""
+    return _shade.adapter()
+
+
+def backend() -> str:
+    """The wgpu backend shade renders on, in lower case (``vulkan``, ``gl``, ...)."""
+    return _shade.backend()
+
+
+def _rgba(image: Any, what: str) -> Tuple[bytes, Tuple[int, int]]:
+    """``image`` as RGBA8 bytes and ``(width, height)``; ``(H, W, 3)`` gets an opaque alpha."""
+    array = np.asarray(image)
+    if array.dtype != np.uint8:
+        raise TypeError(f"{what}: the image must be uint8, not {array.dtype}")
+    if array.ndim == 3 and array.shape[2] == 3:
+        alpha = np.full(array.shape[:2] + (1,), 255, dtype=np.uint8)
+        array = np.concatenate([array, alpha], axis=2)
+    if array.ndim != 3 or array.shape[2] != 4:
+        raise ValueError(f"{what}: the image must be (H, W, 4) RGBA, not {array.shape}")
+    return np.ascontiguousarray(array).tobytes(), (array.shape[1], array.shape[0])
+
+
+def _tolerance(tolerance: ToleranceLike) -> Tuple[str, Optional[str]]:
+    if isinstance(tolerance, str):
+        return tolerance, None
+    fields = dict(tolerance)
+    preset = fields.pop("preset", "default")
+    return preset, json.dumps(fields)
+
+
+@dataclasses.dataclass(frozen=True)
+class Comparison:
+    """What ``compare`` found."""
+
+    #: Whether every rule of the tolerance held.
+    passed: bool
+    #: The figures (``shade::golden::Report`` as a dict: ``max_delta``, ``bad_pixels``,
+    #: ``bad_fraction``, ``bad_bbox``, ``worst``, ``tolerance``, ...).
+    report: Dict[str, Any]
+    #: One sentence per broken rule; empty when it passed.
+    failures: List[str]
+    #: The figures in words, as the Rust failure message gives them.
+    text: str
+    #: The heat map, ``(H, W, 4)`` ``uint8``: dark grey equal, light grey within the tolerance,
+    #: red to yellow beyond it.
+    heat_map: Image
+
+
+def compare(reference: Any, actual: Any, tolerance: ToleranceLike = "default") -> Comparison:
+    """Compare two RGBA images (``(H, W, 4)`` ``uint8``) under ``tolerance``, as shade's golden
+    tests do: figures, broken rules and a heat map."""
+    ref, ref_size = _rgba(reference, "reference")
+    act, act_size = _rgba(actual, "actual")
+    preset, overrides = _tolerance(tolerance)
+    report, failures, text, heat, h, w = _shade.compare(
+        ref, ref_size, act, act_size, preset, overrides
+    )
+    report = json.loads(report)
+    heat_map = Image(np.frombuffer(heat, dtype=np.uint8).reshape(h, w, 4))
+    return Comparison(report["passed"], report, failures, text, heat_map)
+
+
+def check_image(
+    name: str,
+    image: Any,
+    *,
+    refs: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"],
+    tolerance: ToleranceLike = "default",
+    bless: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Check ``image`` against ``<refs>/<name>.png`` as ``shade::golden::Checker`` does, with
+    artefacts (``<name>.actual.png``, ``.diff.png``, ``.report.json``) in ``out``.
+
+    ``bless``: ``None`` reads ``SHADE_BLESS``; else ``"all"``, ``"missing"``, ``"changed"`` or
+    names, as ``SHADE_BLESS`` takes them (refused when ``CI`` is set). Returns the figures;
+    raises ``MismatchError`` (attributes ``report``, ``actual``, ``diff``, ``report_json``,
+    ``reference``), ``MissingReferenceError``, ``BlessRefusedError`` or ``GoldenError``, each
+    with the Rust message.
+    """
+    pixels, size = _rgba(image, name)
+    preset, overrides = _tolerance(tolerance)
+    report, blessed = _shade.check(
+        name, pixels, size, os.fspath(refs), os.fspath(out), preset, overrides, bless
+    )
+    figures = json.loads(report)
+    figures["blessed"] = blessed
+    return figures
+
+
+@dataclasses.dataclass(frozen=True)
+class Verdict:
+    """What ``verify`` found."""
+
+    #: Whether the render is within the f64 reference's bounds.
+    passed: bool
+    #: The verdict's sentence; on failure with the artefacts' paths, as ``shade verify`` says.
+    message: str
+    #: The verdict's figures (``NAME.verdict.json`` as a dict).
+    figures: Dict[str, Any]
+
+
+def verify(
+    scene: SceneLike,
+    *,
+    name: str = "scene",
+    out: Union[str, "os.PathLike[str]"] = "shade-verify",
+    width: Optional[int] = None,
+    height: Optional[int] = None,
+    mode: Optional[str] = None,
+) -> Verdict:
+    """Verify ``scene``'s render against shade's f64 reference, with no stored image (``shade
+    verify``): the verdict, and on failure the images of the guilty terms, go to ``out``."""
+    kind, value = _scene(scene)
+    passed, message, figures = _shade.verify(
+        kind, value, name, os.fspath(out), width, height, mode
+    )
+    return Verdict(passed, message, json.loads(figures) if figures else {})
+
+
+def check(
+    folder: Union[str, "os.PathLike[str]"],
+    *,
+    refs: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"] = "shade-check",
+    tolerance: ToleranceLike = "default",
+    bless: Optional[str] = None,
+) -> Dict[str, Any]:
+    """Render every scene file of ``folder`` and compare each with ``<refs>/<name>.png``, as
+    ``shade check FOLDER --refs REFS --out OUT`` does (a scene's ``[check]`` table and
+    ``<name>.check.toml`` sidecars included). Writes artefacts and ``results.json`` (which
+    ``shade check --accept`` reads) into ``out`` and returns the results as a dict
+    (``cases``: ``name``, ``status``, ``message``, ``figures``, ...).
+
+    ``bless``: ``None`` (compare only), ``"missing"``, ``"changed"`` or ``"all"``; refused
+    (``BlessRefusedError``) when ``CI`` is set.
+    """
+    preset, overrides = _tolerance(tolerance)
+    results = _shade.check_folder(
+        os.fspath(folder), os.fspath(refs), os.fspath(out), preset, overrides, bless
+    )
+    return json.loads(results)

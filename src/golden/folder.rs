@@ -1,0 +1,225 @@
+//! `shade check` over a folder as a library call: [`check_folder`] renders every scene file of
+//! a folder on the caller's device and compares each with its reference, as the CLI does, for
+//! bindings (the Python wheel) that must not carry a renderer loop of their own.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::bless::BlessPolicy;
+use super::checker::Checker;
+use super::error::GoldenError;
+use super::results::{to_url, Case, Figures, Images, Results, Status};
+use super::rules::Rules;
+use super::tolerance::Tolerance;
+use crate::gpu::{HeadlessGpu, ImageRenderer, RenderError, Renderer, RendererOptions};
+use crate::scene::{Scene, SceneError};
+
+/// What [`check_folder`] is told: where references are, where artefacts go, the tolerance and
+/// what to bless.
+#[derive(Debug, Clone)]
+pub struct FolderCheck {
+    /// The folder of reference PNGs (`<refs>/<name>.png`, or `<name>@<backend>.png`).
+    pub refs: PathBuf,
+    /// Where artefacts (`<name>.actual.png`, `.diff.png`, `.report.json`, `.reference.png`) and
+    /// `results.json` go.
+    pub out: PathBuf,
+    /// The run's tolerance; a scene's `[check]` table or a `<name>.check.toml` sidecar
+    /// overrides it for its case.
+    pub tolerance: Tolerance,
+    /// What to bless (refused under CI: [`BlessPolicy::ci`]).
+    pub bless: BlessPolicy,
+}
+
+/// Why [`check_folder`] could not run (a scene that differs is a [`Status::Fail`] case, not an
+/// error).
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum FolderError {
+    /// The folder holds no scene file, or cannot be read.
+    #[error("{}: {message}", path.display())]
+    Folder {
+        /// The folder.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A scene file is bad: the message names the file, line, column, key and range.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// A scene could not be rendered.
+    #[error("{}: cannot render the scene: {source}", path.display())]
+    Render {
+        /// The scene file.
+        path: PathBuf,
+        /// Why.
+        source: RenderError,
+    },
+    /// A case's rules are bad, or results could not be written.
+    #[error(transparent)]
+    Golden(#[from] GoldenError),
+}
+
+/// The scene files (`*.toml`) of `folder`, by name, in name order.
+fn scene_files(folder: &Path) -> Result<Vec<(String, PathBuf)>, FolderError> {
+    let error = |message: String| FolderError::Folder {
+        path: folder.to_path_buf(),
+        message,
+    };
+    let entries = std::fs::read_dir(folder).map_err(|e| error(format!("cannot read: {e}")))?;
+    let mut out: Vec<(String, PathBuf)> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| {
+            let stem = p.file_stem().unwrap_or_default().to_string_lossy();
+            (stem.into_owned(), p)
+        })
+        .collect();
+    out.sort();
+    if out.is_empty() {
+        return Err(error("the folder holds no scene (.toml) file".to_owned()));
+    }
+    Ok(out)
+}
+
+/// Renders every scene file (`*.toml`) of `folder` on `gpu` and compares each with its
+/// reference under its rules (a scene's `[check]` table, a `<name>.check.toml` sidecar, or the
+/// run's tolerance), blessing as `check.bless` says; writes the artefacts and `results.json`
+/// (what `shade check --accept` and `--merge` read) into `check.out`. Every scene and its rules
+/// are read before anything is rendered: a bad one stops the run.
+///
+/// # Errors
+/// [`FolderError`] for a folder without scenes, a bad scene or rules, a render that fails, or
+/// results that cannot be written.
+pub fn check_folder(
+    gpu: &HeadlessGpu,
+    folder: &Path,
+    check: &FolderCheck,
+) -> Result<Results, FolderError> {
+    let scenes = scene_files(folder)?;
+    let mut rules = HashMap::new();
+    for (name, path) in &scenes {
+        Scene::load(path)?;
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let given = Rules::from_scene_toml_over(&text, path, check.tolerance)
+            .map_err(|e| GoldenError::Rules(e.to_string()))?;
+        if let Some(r) = given {
+            rules.insert(name.clone(), r);
+        }
+    }
+    std::fs::create_dir_all(&check.out).map_err(|e| GoldenError::io(&check.out, e))?;
+    let checker = Checker::new(&check.refs)
+        .output(&check.out)
+        .tolerance(check.tolerance)
+        .adapter_info(gpu.describe())
+        .backend(gpu.backend())
+        .bless(check.bless.clone())
+        .record(false);
+    for (name, _) in &scenes {
+        checker.rules_for(name, rules.get(name))?;
+    }
+    let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
+    let mut cases = Vec::with_capacity(scenes.len());
+    for (name, path) in &scenes {
+        let start = std::time::Instant::now();
+        let scene = Scene::load(path)?;
+        let options = RendererOptions::for_encoding(scene.image.encoding);
+        let images = renderers.entry(options).or_insert_with(|| {
+            ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options))
+        });
+        let image = images
+            .render(&gpu.device, &gpu.queue, &scene)
+            .map_err(|source| FolderError::Render {
+                path: path.clone(),
+                source,
+            })?;
+        let mut case = compare(&checker, name, &image, rules.get(name))?;
+        case.scene = path.display().to_string();
+        case.seconds = start.elapsed().as_secs_f64();
+        cases.push(case);
+    }
+    let results = Results {
+        adapter: gpu.describe(),
+        backend: Some(gpu.backend().to_owned()),
+        refs: Some(
+            check
+                .refs
+                .canonicalize()
+                .unwrap_or(check.refs.clone())
+                .display()
+                .to_string(),
+        ),
+        tolerance: check.tolerance,
+        shard: None,
+        cases,
+    };
+    results.write(&check.out)?;
+    Ok(results)
+}
+
+/// One case of [`check_folder`]: `checker.check_with` turned into a [`Case`].
+fn compare(
+    checker: &Checker,
+    name: &str,
+    image: &image::RgbaImage,
+    rules: Option<&Rules>,
+) -> Result<Case, FolderError> {
+    let out = checker.output_dir();
+    let file = |suffix: &str| format!("{name}.{suffix}");
+    let mut case = Case {
+        reference: Some(checker.reference_path(name).display().to_string()),
+        ..Case::new(name)
+    };
+    let existed = checker.bless_path(name).is_ok_and(|p| p.is_file());
+    match checker.check_with(name, image, rules) {
+        Ok(outcome) if outcome.skipped => {
+            case.status = Status::Skipped;
+            case.message = "its rules name other backends than this run's".to_owned();
+        }
+        Ok(outcome) => {
+            let report = outcome.report;
+            case.figures = Some(Figures::of(&report));
+            if let Some(written) = outcome.blessed {
+                case.status = Status::Blessed;
+                case.message = if existed {
+                    format!("changed reference {}", written.display())
+                } else {
+                    format!("new reference {}", written.display())
+                };
+                case.reference = Some(written.display().to_string());
+            }
+        }
+        Err(GoldenError::MissingReference { path, .. }) => {
+            case.status = Status::Missing;
+            case.message = format!("no reference at {}", path.display());
+            case.images.actual = Some(file("actual.png"));
+            case.fix = Some(checker.fix(name, true));
+        }
+        Err(GoldenError::Mismatch { report, .. }) => {
+            case.status = Status::Fail;
+            case.message = report.failures().join("\n");
+            case.figures = Some(Figures::of(&report));
+            let copy = out.join(file("reference.png"));
+            let from = checker.reference_path(name);
+            std::fs::copy(&from, &copy).map_err(|e| GoldenError::io(&copy, e))?;
+            case.images = Images {
+                reference: Some(to_url(Path::new(&file("reference.png")))),
+                actual: Some(file("actual.png")),
+                diff: Some(file("diff.png")),
+                flip: out
+                    .join(file("flip.png"))
+                    .is_file()
+                    .then(|| file("flip.png")),
+            };
+            case.fix = Some(checker.fix(name, false));
+        }
+        Err(e @ GoldenError::BlessInCi { .. }) => return Err(e.into()),
+        Err(e) => {
+            case.status = Status::Error;
+            case.message = e.to_string();
+        }
+    }
+    Ok(case)
+}
