@@ -51,8 +51,8 @@ pub enum FolderError {
     Render {
         /// The scene file.
         path: PathBuf,
-        /// Why.
-        source: RenderError,
+        /// Why (boxed, to keep the error small).
+        source: Box<RenderError>,
     },
     /// A case's rules are bad, or results could not be written.
     #[error(transparent)]
@@ -133,7 +133,7 @@ pub fn check_folder(
             .render(&gpu.device, &gpu.queue, &scene)
             .map_err(|source| FolderError::Render {
                 path: path.clone(),
-                source,
+                source: Box::new(source),
             })?;
         let mut case = compare(&checker, name, &image, rules.get(name))?;
         case.scene = path.display().to_string();
