@@ -41,7 +41,11 @@ def test_a_bad_scene_raises_what_the_cli_says(scene, cli, tmp_path):
 def test_the_message_names_the_key_and_the_range():
     with pytest.raises(shade_render.SceneError) as e:
         shade_render.render(str(BAD / "fov-180.toml"))
-    assert "`camera.fov_y_deg`: 180 is out of range: must be in (0, 180) degrees" in str(e.value)
+    # As docs/python.md shows it.
+    assert str(e.value) == (
+        f"{BAD / 'fov-180.toml'}:2:13: "
+        "`camera.fov_y_deg`: 180 is out of range: must be in (0, 180) degrees"
+    )
 
 
 def test_a_bad_dict_names_the_key_and_the_range(cli, tmp_path):
