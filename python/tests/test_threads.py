@@ -43,7 +43,7 @@ def test_the_gil_is_released_while_the_gpu_works():
 
     def work():
         window["start"] = time.perf_counter()
-        shade_render.render(SCENES[0], width=1024, height=1024)
+        shade_render.render(SCENES[0], width=2048, height=2048)
         window["end"] = time.perf_counter()
 
     ticks = []
@@ -52,10 +52,17 @@ def test_the_gil_is_released_while_the_gpu_works():
     while t.is_alive():
         ticks.append(time.perf_counter())
     t.join()
-    inside = [x for x in ticks if window["start"] < x < window["end"]]
     took = window["end"] - window["start"]
-    # With the GIL held for the render, this thread could not run at all inside the window.
-    assert len(inside) > 1000, (len(inside), took)
+    inside = [x for x in ticks if window["start"] <= x <= window["end"]]
+    inside = [window["start"]] + inside + [window["end"]]
+    longest = max(b - a for a, b in zip(inside, inside[1:]))
+    # With the GIL held through the render, this thread would stop for the whole of it: its
+    # longest pause would be about the render's time. Released, it pauses for a GIL switch
+    # interval (5 ms) at the render's start and end, and whatever the OS takes.
+    assert took > 0.05, f"the render took {took * 1000:.0f} ms: too short to tell"
+    assert longest < took / 2, (
+        f"the main thread stopped for {longest * 1000:.0f} ms of the {took * 1000:.0f} ms render"
+    )
 
 
 def rss_bytes():
