@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Dict, Optional
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 import pytest
@@ -51,15 +51,27 @@ def pytest_configure(config: pytest.Config) -> None:
         )
 
 
+_BLESSED = pytest.StashKey[List[str]]()
+
+
+def pytest_terminal_summary(terminalreporter: Any, config: pytest.Config) -> None:
+    blessed = config.stash.get(_BLESSED, [])
+    if blessed:
+        terminalreporter.section("shade_render: references written")
+        for path in blessed:
+            terminalreporter.write_line(path)
+
+
 class ShadeGolden:
     """What the ``shade_golden`` fixture gives a test."""
 
-    def __init__(self, refs: Path, out: Path, bless: bool) -> None:
+    def __init__(self, refs: Path, out: Path, bless: bool, blessed: List[str]) -> None:
         #: The folder of reference PNGs.
         self.refs = refs
         #: Where this test's artefacts go (under its ``tmp_path``).
         self.out = out
         self._bless = "changed" if bless else None
+        self._blessed = blessed
 
     def check(
         self,
@@ -79,13 +91,18 @@ class ShadeGolden:
         else:
             image = shade_render.render(image_or_scene, width=width, height=height, mode=mode)
         try:
-            return shade_render.check_image(
+            figures = shade_render.check_image(
                 name, image, refs=self.refs, out=self.out, tolerance=tolerance, bless=self._bless
             )
+            if figures["blessed"]:
+                self._blessed.append(figures["blessed"])
+            return figures
         except (shade_render.MismatchError, shade_render.MissingReferenceError) as e:
-            pytest.fail(f"{e}\n{_BLESS_HINT}", pytrace=False)
+            message = f"{e}\n{_BLESS_HINT}"
         except shade_render.BlessRefusedError as e:
-            pytest.fail(str(e), pytrace=False)
+            message = str(e)
+        # Outside the `except`: the failure alone, not chained to the exception it reports.
+        pytest.fail(message, pytrace=False)
 
     def verify(
         self,
@@ -112,9 +129,9 @@ def shade_golden(request: pytest.FixtureRequest, tmp_path: Path) -> ShadeGolden:
     ``tests/golden/NAME.png``; artefacts under ``tmp_path``."""
     config = request.config
     refs = Path(config.rootpath) / config.getini("shade_golden_dir")
-    return ShadeGolden(
-        refs, tmp_path / "shade-golden", bool(config.getoption("shade_bless", False))
-    )
+    blessed = config.stash.setdefault(_BLESSED, [])
+    bless = bool(config.getoption("shade_bless", False))
+    return ShadeGolden(refs, tmp_path / "shade-golden", bless, blessed)
 
 
 __all__ = ["ShadeGolden", "shade_golden"]

@@ -58,6 +58,8 @@ def test_missing_then_bless_then_pass_then_fail(project, monkeypatch):
     out = result.stdout.str()
     assert "no reference image for `lp-image`" in out
     assert "--shade-bless" in out
+    assert out.count("lp-image.actual.png for inspection") == 1, "said more than once"
+    assert "During handling of the above exception" not in out
     actual = re.search(r"written to (\S+lp-image\.actual\.png)", out).group(1)
     assert Path(actual).is_file() and "shade-golden" in actual
     assert not refs(project).exists()
@@ -65,11 +67,14 @@ def test_missing_then_bless_then_pass_then_fail(project, monkeypatch):
     # Bless: writes both references and passes.
     result = project.runpytest("--shade-bless")
     result.assert_outcomes(passed=2)
+    result.stdout.fnmatch_lines(["*shade_render: references written*", "*golden/lp-image.png"])
     assert (refs(project) / "lp-image.png").is_file()
     assert (refs(project) / "lp-scene.png").is_file()
 
-    # Pass: nothing changed.
-    project.runpytest().assert_outcomes(passed=2)
+    # Pass: nothing changed (and nothing written).
+    result = project.runpytest()
+    result.assert_outcomes(passed=2)
+    assert "references written" not in result.stdout.str()
 
     # Fail: a planted change, with the Rust message's figures and the artefacts' paths.
     monkeypatch.setenv("PLANT_CHANGE", "1")
@@ -84,6 +89,14 @@ def test_missing_then_bless_then_pass_then_fail(project, monkeypatch):
         assert Path(path).is_file(), path
         assert "pytest-" in path, f"{path} is not under pytest's temporary folder"
     assert "--shade-bless" in out
+
+
+def test_shade_bless_the_variable_blesses_one_name(project, monkeypatch):
+    monkeypatch.setenv("SHADE_BLESS", "lp-scene")
+    result = project.runpytest()
+    result.assert_outcomes(passed=1, failed=1)
+    assert (refs(project) / "lp-scene.png").is_file()
+    assert not (refs(project) / "lp-image.png").exists()
 
 
 def test_bless_is_refused_under_ci(project, monkeypatch):
