@@ -84,6 +84,11 @@ def test_bad_options_say_the_range():
         shade_render.render(LIGHT_POINT, mode="gourad")
 
 
+def test_a_model_file_as_the_scene_says_it_is_not_rendered_yet():
+    with pytest.raises(shade_render.ShadeError, match=r"model files .* not yet by shade_render"):
+        shade_render.render("model.glb")
+
+
 def test_a_missing_file_names_it():
     with pytest.raises(shade_render.SceneError, match=r"no-such\.toml: cannot read the scene file"):
         shade_render.render("no-such.toml")

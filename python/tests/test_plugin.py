@@ -116,3 +116,23 @@ def test_verified(shade_golden):
 '''
     )
     pytester.runpytest().assert_outcomes(passed=1)
+
+
+def test_a_failed_verdict_fails_the_test_with_its_sentence(pytester):
+    # No shipped scene fails verify on a working GPU (the Rust tests plant shader bugs for
+    # that): the verdict is planted here, to show the fixture fails with its message.
+    pytester.makepyfile(
+        f'''
+import shade_render
+
+def test_verified(shade_golden, monkeypatch):
+    failed = shade_render.Verdict(False, "verify `lp` failed: specular of light 1 (point): 3 "
+                                  "pixels over their bound", {{}})
+    monkeypatch.setattr(shade_render, "verify", lambda *a, **k: failed)
+    shade_golden.verify("lp", {str(SCENE)!r})
+'''
+    )
+    result = pytester.runpytest()
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*verify `lp` failed: specular of light 1 (point): 3 pixels*"])
+
