@@ -100,11 +100,11 @@ fn compare(
     preset: &str,
     overrides: Option<&str>,
 ) -> PyResult<(String, Vec<String>, String, Py<PyByteArray>, u32, u32)> {
-    let reference = image_of(reference, reference_size.0, reference_size.1)?;
-    let actual = image_of(actual, actual_size.0, actual_size.1)?;
-    let tol = tolerance(preset, overrides)?;
     let (report, heat) = py.detach(|| {
         guarded(|| {
+            let reference = image_of(reference, reference_size.0, reference_size.1)?;
+            let actual = image_of(actual, actual_size.0, actual_size.1)?;
+            let tol = tolerance(preset, overrides)?;
             Ok((
                 golden::compare(&reference, &actual, &tol),
                 golden::diff_image(&reference, &actual, &tol),
@@ -140,14 +140,18 @@ fn check(
     overrides: Option<&str>,
     bless: Option<&str>,
 ) -> PyResult<(String, Option<String>)> {
-    let image = image_of(pixels, size.0, size.1)?;
-    let checker = with_device(
-        Checker::new(refs)
-            .output(out)
-            .tolerance(tolerance(preset, overrides)?)
-            .bless(bless_policy(bless)),
-    );
-    let outcome = py.detach(|| guarded(|| Ok(checker.check_detailed(name, &image))))?;
+    let outcome = py.detach(|| {
+        guarded(|| {
+            let image = image_of(pixels, size.0, size.1)?;
+            let checker = with_device(
+                Checker::new(refs)
+                    .output(out)
+                    .tolerance(tolerance(preset, overrides)?)
+                    .bless(bless_policy(bless)),
+            );
+            Ok(checker.check_detailed(name, &image))
+        })
+    })?;
     match outcome {
         Ok(o) => {
             let json =
@@ -209,10 +213,10 @@ fn verify(
     height: Option<u32>,
     mode: Option<&str>,
 ) -> PyResult<(bool, String, Option<String>)> {
-    let source = Source::new(kind, source)?;
-    let scene = source.scene(width, height, mode)?;
+    let source = guarded(|| Source::new(kind, source))?;
     py.detach(|| {
         guarded(|| {
+            let scene = source.scene(width, height, mode)?;
             let gpu = device::gpu().map_err(device::gpu_error)?;
             let checker = Checker::new(&out)
                 .output(&out)
@@ -248,16 +252,17 @@ fn check_folder(
     overrides: Option<&str>,
     bless: Option<&str>,
 ) -> PyResult<String> {
-    let check = FolderCheck {
-        refs,
-        out,
-        tolerance: tolerance(preset, overrides)?,
-        bless: bless.map_or(BlessPolicy::NEVER.in_ci(bless_policy(None).ci), |b| {
-            bless_policy(Some(b))
-        }),
-    };
     let results = py.detach(|| {
         guarded(|| {
+            let check = FolderCheck {
+                refs,
+                out,
+                tolerance: tolerance(preset, overrides)?,
+                bless: match bless {
+                    None => BlessPolicy::NEVER.in_ci(BlessPolicy::from_env().ci),
+                    Some(which) => bless_policy(Some(which)),
+                },
+            };
             let gpu = device::gpu().map_err(device::gpu_error)?;
             Ok(golden::check_folder(gpu, &folder, &check))
         })

@@ -110,9 +110,13 @@ fn render(
     height: Option<u32>,
     mode: Option<&str>,
 ) -> PyResult<(Py<PyByteArray>, u32, u32)> {
-    let source = Source::new(kind, source)?;
-    let scene = source.scene(width, height, mode)?;
-    let image = py.detach(|| guarded(|| device::render(&scene).map_err(|e| source.error(e))))?;
+    let source = guarded(|| Source::new(kind, source))?;
+    let image = py.detach(|| {
+        guarded(|| {
+            let scene = source.scene(width, height, mode)?;
+            device::render(&scene).map_err(|e| source.error(e))
+        })
+    })?;
     let (w, h) = image.dimensions();
     Ok((PyByteArray::new(py, image.as_raw()).unbind(), h, w))
 }
@@ -129,10 +133,13 @@ fn render_f32(
     height: Option<u32>,
     mode: Option<&str>,
 ) -> PyResult<(Py<PyByteArray>, u32, u32)> {
-    let source = Source::new(kind, source)?;
-    let scene = source.scene(width, height, mode)?;
-    let image =
-        py.detach(|| guarded(|| device::render_f32(&scene).map_err(|e| source.error(e))))?;
+    let source = guarded(|| Source::new(kind, source))?;
+    let image = py.detach(|| {
+        guarded(|| {
+            let scene = source.scene(width, height, mode)?;
+            device::render_f32(&scene).map_err(|e| source.error(e))
+        })
+    })?;
     let (w, h) = image.dimensions();
     let bytes: Vec<u8> = image
         .as_raw()
@@ -157,9 +164,9 @@ fn backend(py: Python<'_>) -> PyResult<&'static str> {
 /// Encodes RGBA8 pixels (`width` × `height`) as PNG, as `shade render` writes it.
 #[pyfunction]
 fn encode_png(py: Python<'_>, pixels: &[u8], width: u32, height: u32) -> PyResult<Py<PyBytes>> {
-    let image = golden::image_of(pixels, width, height)?;
     let png = py.detach(|| {
         guarded(|| {
+            let image = golden::image_of(pixels, width, height)?;
             shade::output::encode_png(&image).map_err(|e| ShadeError::new_err(e.to_string()))
         })
     })?;
