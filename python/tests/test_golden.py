@@ -137,6 +137,10 @@ def test_check_a_folder_as_the_cli_does(cli, tmp_path, monkeypatch):
     assert fig == cli_fig
     assert (tmp_path / "py-out" / "results.json").is_file()
     assert (tmp_path / "py-out" / "light-spot.diff.png").is_file()
+    # A sidecar's rules judge its case, as in the CLI.
+    (refs / "light-spot.check.toml").write_text("per_channel = 255\nhard_max = 255\n")
+    py = shade_render.check(scenes, refs=refs, out=tmp_path / "py-out")
+    assert {c["name"]: c["status"] for c in py["cases"]}["light-spot"] == "pass"
 
 
 def test_check_bless_is_refused_under_ci(tmp_path, monkeypatch):

@@ -96,6 +96,25 @@ def test_every_shipped_scene_as_a_dict(scene):
     )
 
 
+def test_a_none_value_is_an_absent_key():
+    with_none = dict(LIGHT_POINT, shadows=None)
+    assert np.array_equal(shade_render.render(with_none), shade_render.render(LIGHT_POINT))
+
+
+TRIANGLE_OBJ = "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n"
+
+
+def test_toml_text_reads_relative_meshes_from_the_current_folder(tmp_path, monkeypatch):
+    (tmp_path / "tri.obj").write_text(TRIANGLE_OBJ)
+    text = '[image]\nwidth = 32\nheight = 32\n[[object]]\nmesh = "tri.obj"\n'
+    monkeypatch.chdir(tmp_path)
+    image = shade_render.render(text)
+    assert image.shape == (32, 32, 4)
+    monkeypatch.chdir(tmp_path.parent)
+    with pytest.raises(shade_render.SceneError, match="tri.obj"):
+        shade_render.render(text)
+
+
 def test_the_result_is_writable_and_owned():
     image = shade_render.render(LIGHT_POINT, width=8, height=8)
     image[0, 0] = 7
