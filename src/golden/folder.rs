@@ -6,9 +6,10 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use super::bless::BlessPolicy;
+use super::case::case_of;
 use super::checker::Checker;
 use super::error::GoldenError;
-use super::results::{to_url, Case, Figures, Images, Results, Status};
+use super::results::Results;
 use super::rules::Rules;
 use super::tolerance::Tolerance;
 use crate::gpu::{HeadlessGpu, ImageRenderer, RenderError, Renderer, RendererOptions};
@@ -135,7 +136,8 @@ pub fn check_folder(
                 path: path.clone(),
                 source: Box::new(source),
             })?;
-        let mut case = compare(&checker, name, &image, rules.get(name))?;
+        let fix = |missing| checker.fix(name, missing);
+        let mut case = case_of(&checker, name, &image, rules.get(name), gpu.backend(), &fix)?;
         case.scene = path.display().to_string();
         case.seconds = start.elapsed().as_secs_f64();
         cases.push(case);
@@ -157,69 +159,4 @@ pub fn check_folder(
     };
     results.write(&check.out)?;
     Ok(results)
-}
-
-/// One case of [`check_folder`]: `checker.check_with` turned into a [`Case`].
-fn compare(
-    checker: &Checker,
-    name: &str,
-    image: &image::RgbaImage,
-    rules: Option<&Rules>,
-) -> Result<Case, FolderError> {
-    let out = checker.output_dir();
-    let file = |suffix: &str| format!("{name}.{suffix}");
-    let mut case = Case {
-        reference: Some(checker.reference_path(name).display().to_string()),
-        ..Case::new(name)
-    };
-    let existed = checker.bless_path(name).is_ok_and(|p| p.is_file());
-    match checker.check_with(name, image, rules) {
-        Ok(outcome) if outcome.skipped => {
-            case.status = Status::Skipped;
-            case.message = "its rules name other backends than this run's".to_owned();
-        }
-        Ok(outcome) => {
-            let report = outcome.report;
-            case.figures = Some(Figures::of(&report));
-            if let Some(written) = outcome.blessed {
-                case.status = Status::Blessed;
-                case.message = if existed {
-                    format!("changed reference {}", written.display())
-                } else {
-                    format!("new reference {}", written.display())
-                };
-                case.reference = Some(written.display().to_string());
-            }
-        }
-        Err(GoldenError::MissingReference { path, .. }) => {
-            case.status = Status::Missing;
-            case.message = format!("no reference at {}", path.display());
-            case.images.actual = Some(file("actual.png"));
-            case.fix = Some(checker.fix(name, true));
-        }
-        Err(GoldenError::Mismatch { report, .. }) => {
-            case.status = Status::Fail;
-            case.message = report.failures().join("\n");
-            case.figures = Some(Figures::of(&report));
-            let copy = out.join(file("reference.png"));
-            let from = checker.reference_path(name);
-            std::fs::copy(&from, &copy).map_err(|e| GoldenError::io(&copy, e))?;
-            case.images = Images {
-                reference: Some(to_url(Path::new(&file("reference.png")))),
-                actual: Some(file("actual.png")),
-                diff: Some(file("diff.png")),
-                flip: out
-                    .join(file("flip.png"))
-                    .is_file()
-                    .then(|| file("flip.png")),
-            };
-            case.fix = Some(checker.fix(name, false));
-        }
-        Err(e @ GoldenError::BlessInCi { .. }) => return Err(e.into()),
-        Err(e) => {
-            case.status = Status::Error;
-            case.message = e.to_string();
-        }
-    }
-    Ok(case)
 }

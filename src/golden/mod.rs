@@ -57,6 +57,7 @@
 
 mod accept;
 mod bless;
+mod case;
 mod checker;
 mod collector;
 mod compare;
@@ -82,6 +83,7 @@ mod tolerance;
 mod verify;
 
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
+pub use case::case_of;
 pub use checker::{Checker, Outcome};
 pub use collector::Collector;
 pub use compare::{compare, compare_with};

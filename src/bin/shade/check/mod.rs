@@ -15,13 +15,13 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
-use shade::golden::{BlessPolicy, Checker, GoldenError, Rules, Tolerance};
+use shade::golden::{BlessPolicy, Checker, Rules, Tolerance};
 use shade::gpu::ImageRenderer;
 use shade::{Renderer, RendererOptions};
 
 use crate::exit::BadInput;
 use crate::render;
-use shade::golden::results::{to_url, Case, Figures, Images, Results, Status};
+use shade::golden::results::{to_url, Case, Results, Status};
 use shard::Shard;
 
 #[derive(Parser)]
@@ -317,11 +317,8 @@ fn check(args: &CheckArgs) -> Result<Results> {
         let image = images
             .render(&gpu.device, &gpu.queue, &scene)
             .with_context(|| format!("{}: cannot render the scene", path.display()))?;
-        let run = Run {
-            ci,
-            backend: gpu.backend(),
-        };
-        let mut case = compare(&checker, name, &image, rules, run)?;
+        let fix = |missing| fix(name, checker.output_dir(), ci, missing);
+        let mut case = shade::golden::case_of(&checker, name, &image, rules, gpu.backend(), &fix)?;
         case.scene = path.display().to_string();
         case.seconds = start.elapsed().as_secs_f64();
         cases.push(case);
@@ -365,86 +362,6 @@ fn skipped(name: &str, path: &Path, rules: &Rules, backend: &str) -> Case {
     }
 }
 
-/// Where a run happens.
-#[derive(Clone, Copy)]
-struct Run {
-    ci: bool,
-    backend: &'static str,
-}
-
-/// Checks one image under its rules (blessing as the checker's policy says).
-fn compare(
-    checker: &Checker,
-    name: &str,
-    image: &image::RgbaImage,
-    rules: Option<&Rules>,
-    run: Run,
-) -> Result<Case> {
-    let ci = run.ci;
-    let out = checker.output_dir();
-    let file = |suffix: &str| format!("{name}.{suffix}");
-    let mut case = Case {
-        reference: Some(checker.reference_path(name).display().to_string()),
-        ..Case::new(name)
-    };
-    let existed = checker.bless_path(name).is_ok_and(|p| p.is_file());
-    match checker.check_with(name, image, rules) {
-        Ok(outcome) if outcome.skipped => {
-            case.status = Status::Skipped;
-            case.message = format!("its rules name other backends than {}", run.backend);
-        }
-        Ok(outcome) => {
-            let report = outcome.report;
-            case.figures = Some(Figures::of(&report));
-            if let Some(written) = outcome.blessed {
-                case.status = Status::Blessed;
-                case.message = if !existed {
-                    format!("new reference {}", written.display())
-                } else if report.passed {
-                    format!(
-                        "rewritten reference {} (it was within the tolerance)",
-                        written.display()
-                    )
-                } else {
-                    format!(
-                        "changed reference {} (it differed: {})",
-                        written.display(),
-                        Figures::of(&report).summary()
-                    )
-                };
-                case.reference = Some(written.display().to_string());
-                case.images.actual = Some(copy_reference(checker, name, out, "actual.png")?);
-            }
-        }
-        Err(GoldenError::MissingReference { path, .. }) => {
-            case.status = Status::Missing;
-            case.message = format!("no reference at {}", path.display());
-            case.images.actual = Some(file("actual.png"));
-            case.fix = Some(fix(name, out, ci, true));
-        }
-        Err(GoldenError::Mismatch { report, .. }) => {
-            case.status = Status::Fail;
-            case.message = report.failures().join("\n");
-            case.figures = Some(Figures::of(&report));
-            case.images = Images {
-                reference: Some(copy_reference(checker, name, out, "reference.png")?),
-                actual: Some(file("actual.png")),
-                diff: Some(file("diff.png")),
-                flip: out
-                    .join(file("flip.png"))
-                    .is_file()
-                    .then(|| file("flip.png")),
-            };
-            case.fix = Some(fix(name, out, ci, false));
-        }
-        Err(e) => {
-            case.status = Status::Error;
-            case.message = e.to_string();
-        }
-    }
-    Ok(case)
-}
-
 /// How to act on the failure of `name`, whose actual image is in `out`: locally, accept it or
 /// bless; under CI, download `out` and accept it where the references live.
 fn fix(name: &str, out: &Path, ci: bool, missing: bool) -> String {
@@ -467,16 +384,6 @@ fn fix(name: &str, out: &Path, ci: bool, missing: bool) -> String {
             }
         )
     }
-}
-
-/// Copies the reference of `name` beside the artefacts (so the output folder shows everything on
-/// its own, uploaded as a CI artefact), returning its file name.
-fn copy_reference(checker: &Checker, name: &str, out: &Path, suffix: &str) -> Result<String> {
-    let to = format!("{name}.{suffix}");
-    let from = checker.reference_path(name);
-    std::fs::copy(&from, out.join(&to))
-        .with_context(|| format!("cannot copy {} into {}", from.display(), out.display()))?;
-    Ok(to_url(Path::new(&to)))
 }
 
 /// Whether `a` and `b` name one existing file.
