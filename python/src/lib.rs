@@ -98,6 +98,23 @@ fn headless_environment() -> Vec<(String, String)> {
         .collect()
 }
 
+/// Reads the scene (with the options applied) and draws it with `draw`, the GIL released and
+/// both under [`guarded`].
+fn drawn<T: Send>(
+    py: Python<'_>,
+    (kind, source): (&str, &Bound<'_, PyAny>),
+    (width, height, mode): (Option<u32>, Option<u32>, Option<&str>),
+    draw: impl FnOnce(&shade::Scene) -> Result<T, shade::RenderError> + Send,
+) -> PyResult<T> {
+    let source = guarded(|| Source::new(kind, source))?;
+    py.detach(|| {
+        guarded(|| {
+            let scene = source.scene(width, height, mode)?;
+            draw(&scene).map_err(|e| source.error(e))
+        })
+    })
+}
+
 /// Renders a scene to RGBA8, encoded as the scene says: `(bytearray, height, width)`.
 /// `kind` is `path`, `toml` or `table` (a dict); `mode` a shading mode name.
 #[pyfunction]
@@ -110,13 +127,7 @@ fn render(
     height: Option<u32>,
     mode: Option<&str>,
 ) -> PyResult<(Py<PyByteArray>, u32, u32)> {
-    let source = guarded(|| Source::new(kind, source))?;
-    let image = py.detach(|| {
-        guarded(|| {
-            let scene = source.scene(width, height, mode)?;
-            device::render(&scene).map_err(|e| source.error(e))
-        })
-    })?;
+    let image = drawn(py, (kind, source), (width, height, mode), device::render)?;
     let (w, h) = image.dimensions();
     Ok((PyByteArray::new(py, image.as_raw()).unbind(), h, w))
 }
@@ -133,13 +144,12 @@ fn render_f32(
     height: Option<u32>,
     mode: Option<&str>,
 ) -> PyResult<(Py<PyByteArray>, u32, u32)> {
-    let source = guarded(|| Source::new(kind, source))?;
-    let image = py.detach(|| {
-        guarded(|| {
-            let scene = source.scene(width, height, mode)?;
-            device::render_f32(&scene).map_err(|e| source.error(e))
-        })
-    })?;
+    let image = drawn(
+        py,
+        (kind, source),
+        (width, height, mode),
+        device::render_f32,
+    )?;
     let (w, h) = image.dimensions();
     let bytes: Vec<u8> = image
         .as_raw()
