@@ -286,18 +286,26 @@ def check(
     out: Union[str, "os.PathLike[str]"] = "shade-check",
     tolerance: ToleranceLike = "default",
     bless: Optional[str] = None,
+    junit: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]:
     """Render every scene file of ``folder`` and compare each with ``<refs>/<name>.png``, as
     ``shade check FOLDER --refs REFS --out OUT`` does (a scene's ``[check]`` table and
-    ``<name>.check.toml`` sidecars included). Writes artefacts and ``results.json`` (which
-    ``shade check --accept`` reads) into ``out`` and returns the results as a dict
-    (``cases``: ``name``, ``status``, ``message``, ``figures``, ...).
+    ``<name>.check.toml`` sidecars included). Writes artefacts, ``results.json`` (which
+    ``shade check --accept`` reads) and the HTML report ``index.html`` into ``out``, and with
+    ``junit`` JUnit XML there, as ``--junit`` does; returns the results as a dict (``cases``:
+    ``name``, ``status``, ``message``, ``figures``, ...).
 
     ``bless``: ``None`` (compare only), ``"missing"``, ``"changed"`` or ``"all"``; refused
     (``BlessRefusedError``) when ``CI`` is set.
     """
     preset, overrides = _tolerance(tolerance)
     results = _shade.check_folder(
-        os.fspath(folder), os.fspath(refs), os.fspath(out), preset, overrides, bless
+        os.fspath(folder),
+        os.fspath(refs),
+        os.fspath(out),
+        preset,
+        overrides,
+        bless,
+        None if junit is None else os.fspath(junit),
     )
     return json.loads(results)

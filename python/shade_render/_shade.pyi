@@ -89,6 +89,7 @@ def check_folder(
     preset: str,
     overrides: Optional[str] = None,
     bless: Optional[str] = None,
+    junit: Optional[str] = None,
 ) -> str: ...
 def _test_panic() -> None:
     """Internal: panics inside the boundary's guard (for the test that shows it)."""

@@ -239,10 +239,11 @@ fn verify(
 }
 
 /// `shade check` over a folder of scene files: renders each and compares it with
-/// `<refs>/<name>.png`; writes artefacts and `results.json` into `out`; returns the results as
-/// JSON.
+/// `<refs>/<name>.png`; writes artefacts, `results.json`, `index.html` and (with `junit`) JUnit
+/// XML into `out`; returns the results as JSON.
 #[pyfunction]
-#[pyo3(signature = (folder, refs, out, preset, overrides=None, bless=None))]
+#[pyo3(signature = (folder, refs, out, preset, overrides=None, bless=None, junit=None))]
+#[allow(clippy::too_many_arguments)]
 fn check_folder(
     py: Python<'_>,
     folder: PathBuf,
@@ -251,6 +252,7 @@ fn check_folder(
     preset: &str,
     overrides: Option<&str>,
     bless: Option<&str>,
+    junit: Option<PathBuf>,
 ) -> PyResult<String> {
     let results = py.detach(|| {
         guarded(|| {
@@ -262,6 +264,7 @@ fn check_folder(
                     None => BlessPolicy::NEVER.in_ci(BlessPolicy::from_env().ci),
                     Some(which) => bless_policy(Some(which)),
                 },
+                junit,
             };
             let gpu = device::gpu().map_err(device::gpu_error)?;
             Ok(golden::check_folder(gpu, &folder, &check))

@@ -1,7 +1,9 @@
 """compare, check_image, verify and check over a folder, against the Rust library's figures
 and the CLI's `shade check`."""
 
+import html
 import json
+import re
 import shutil
 
 import numpy as np
@@ -125,10 +127,34 @@ def test_check_a_folder_as_the_cli_does(cli, tmp_path, monkeypatch):
     broken = refs / "light-spot.png"
     run = cli("render", scenes / "light-point.toml", "-o", broken)
     assert run.returncode == 0, run.stderr
-    py = shade_render.check(scenes, refs=refs, out=tmp_path / "py-out")
-    run = cli("check", scenes, "--refs", refs, "--out", tmp_path / "cli-out")
+    py = shade_render.check(
+        scenes, refs=refs, out=tmp_path / "py-out", junit=tmp_path / "py-out" / "junit.xml"
+    )
+    run = cli(
+        "check", scenes, "--refs", refs, "--out", tmp_path / "cli-out",
+        "--junit", tmp_path / "cli-out" / "junit.xml",
+    )
     assert run.returncode == 1
     cli_results = json.loads((tmp_path / "cli-out" / "results.json").read_text())
+    # The same report page and JUnit, but for the folder each names, the timings and the
+    # hint on how to act (the CLI names its own flags).
+    fixes = {c["name"]: c["fix"] for c in py["cases"] if c.get("fix")}
+    cli_fixes = {c["name"]: c["fix"] for c in cli_results["cases"] if c.get("fix")}
+    assert fixes.keys() == cli_fixes.keys() == {"light-spot"}
+
+    def strip(text):
+        for hint in (*fixes.values(), *cli_fixes.values()):
+            for form in (hint, html.escape(hint, quote=True).replace("&#x27;", "&apos;")):
+                text = text.replace(form, "")
+        return re.sub(r'time="[0-9.]+"|[0-9.]+ s\b|py-out|cli-out', "", text)
+
+    for report in ("index.html", "junit.xml"):
+        ours = (tmp_path / "py-out" / report).read_text()
+        theirs = (tmp_path / "cli-out" / report).read_text()
+        assert "light-spot" in ours and "fail" in ours.lower(), report
+        assert strip(ours) == strip(theirs), report
+    messages = {c["name"]: c["message"] for c in py["cases"]}
+    assert messages == {c["name"]: c["message"] for c in cli_results["cases"]}
     statuses = {c["name"]: c["status"] for c in py["cases"]}
     assert statuses == {"cube-ambient": "pass", "light-point": "pass", "light-spot": "fail"}
     assert statuses == {c["name"]: c["status"] for c in cli_results["cases"]}

@@ -29,6 +29,8 @@ pub struct FolderCheck {
     pub tolerance: Tolerance,
     /// What to bless (refused under CI: [`BlessPolicy::ci`]).
     pub bless: BlessPolicy,
+    /// Where to write the run's JUnit XML, as `shade check --junit` does (`None`: none).
+    pub junit: Option<PathBuf>,
 }
 
 /// Why [`check_folder`] could not run (a scene that differs is a [`Status::Fail`] case, not an
@@ -85,7 +87,8 @@ fn scene_files(folder: &Path) -> Result<Vec<(String, PathBuf)>, FolderError> {
 /// Renders every scene file (`*.toml`) of `folder` on `gpu` and compares each with its
 /// reference under its rules (a scene's `[check]` table, a `<name>.check.toml` sidecar, or the
 /// run's tolerance), blessing as `check.bless` says; writes the artefacts and `results.json`
-/// (what `shade check --accept` and `--merge` read) into `check.out`. Every scene and its rules
+/// (what `shade check --accept` and `--merge` read), the report page `index.html` and, where
+/// asked, JUnit XML into `check.out`, as `shade check` does. Every scene and its rules
 /// are read before anything is rendered: a bad one stops the run.
 ///
 /// # Errors
@@ -158,5 +161,16 @@ pub fn check_folder(
         cases,
     };
     results.write(&check.out)?;
+    // The report page and JUnit of `shade check`, from the same results.
+    let index = check.out.join("index.html");
+    let page = super::html::html(&results, &check.out);
+    let written = |path: &Path, text: String| {
+        crate::output::write_atomically(path, text.as_bytes())
+            .map_err(|e| GoldenError::io(path, std::io::Error::other(e.message)))
+    };
+    written(&index, page)?;
+    if let Some(path) = &check.junit {
+        written(path, super::junit::junit(&results, &check.out))?;
+    }
     Ok(results)
 }

@@ -68,6 +68,8 @@ mod flip;
 #[cfg(all(feature = "gpu", feature = "scene-files"))]
 mod folder;
 mod heatmap;
+pub mod html;
+pub mod junit;
 mod legend;
 mod record;
 pub mod references;

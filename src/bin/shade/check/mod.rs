@@ -4,8 +4,7 @@
 
 mod accept;
 pub mod github;
-pub mod html;
-pub mod junit;
+pub use shade::golden::{html, junit};
 pub mod shard;
 mod unreferenced;
 

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use shade::golden::results::{Case, Results, Status};
+use super::results::{Case, Results, Status};
 
 /// The JUnit XML of `results`, whose artefacts are in `out`.
 pub fn junit(results: &Results, out: &Path) -> String {

@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::junit::escape;
-use shade::golden::results::{Case, Results, Status, TermFiles};
+use super::results::{Case, Results, Status, TermFiles};
 
 /// How many times the zoom magnifies, and the side of the region it shows, in image pixels.
 const ZOOM: u32 = 8;
