@@ -33,7 +33,7 @@ pub struct FolderCheck {
     pub junit: Option<PathBuf>,
 }
 
-/// Why [`check_folder`] could not run (a scene that differs is a [`Status::Fail`] case, not an
+/// Why [`check_folder`] could not run (a scene that differs is a [`Status::Fail`](super::results::Status::Fail) case, not an
 /// error).
 #[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
