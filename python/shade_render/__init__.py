@@ -80,6 +80,63 @@ ToleranceLike = Union[str, Mapping[str, Any]]
 
 _MODEL_SUFFIXES = (".gltf", ".glb", ".obj")
 
+#: The process that made the device (``None``: none made yet). A process forked after that
+#: inherits a device whose driver threads did not come along: its first render would wait for
+#: them forever, so it is refused instead.
+_DEVICE_PID: Optional[int] = None
+
+
+def _on_device() -> None:
+    """Refuses a device made by the parent of a forked process; else notes this process."""
+    global _DEVICE_PID
+    if _DEVICE_PID is not None and _DEVICE_PID != os.getpid():
+        raise GpuError(
+            "this process was forked after shade_render made its device in the parent "
+            f"(pid {_DEVICE_PID}): a GPU device does not survive fork. Start workers with "
+            "multiprocessing's 'spawn' or 'forkserver' context "
+            "(multiprocessing.get_context('spawn')), or fork before the first render"
+        )
+    _DEVICE_PID = os.getpid()
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays turned into Python numbers and lists (a dict
+    scene may hold them)."""
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _options(
+    width: Optional[int], height: Optional[int], mode: Optional[str]
+) -> Tuple[Optional[int], Optional[int], Optional[str]]:
+    """The render options, checked for their type: sizes are integers (the scene's own check
+    then holds them to 1..=65536 and says so), the mode a name."""
+    sizes = []
+    for name, v in (("image.width", width), ("image.height", height)):
+        if v is not None:
+            if isinstance(v, np.integer):
+                v = int(v)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise SceneError(
+                    f"`{name}`: {v!r} is not an image size: must be an integer in 1..=65536"
+                )
+            if not 0 <= v < 2**32:
+                raise SceneError(f"`{name}`: {v} is out of range: must be in 1..=65536")
+        sizes.append(v)
+    if mode is not None and not isinstance(mode, str):
+        raise SceneError(
+            f"`mode`: {mode!r} is not a shading mode: must be \"flat\", \"gouraud\" or \"phong\""
+        )
+    return sizes[0], sizes[1], mode
+
+
 
 class Image(np.ndarray):
     """An ``(H, W, 4)`` ``uint8`` RGBA image: a numpy array that Jupyter displays as a picture.
@@ -90,6 +147,14 @@ class Image(np.ndarray):
 
     def __new__(cls, array: Any) -> "Image":
         return np.asarray(array).view(cls)
+
+    def __array_wrap__(self, array: Any, context: Any = None, return_scalar: bool = False) -> Any:
+        """What numpy computes from an image (``img.mean()``, ``img / 255``) is a plain array,
+        or a Python-level scalar for a reduction: a picture no more."""
+        plain = np.asarray(array)
+        if return_scalar or plain.ndim == 0:
+            return plain[()]
+        return plain
 
     def _repr_png_(self) -> Optional[bytes]:
         """The image as PNG, as ``shade render`` writes it (``None`` unless ``(H, W, 4)`` uint8)."""
@@ -107,9 +172,12 @@ def _scene(scene: SceneLike) -> Tuple[str, Any]:
             raise TypeError("a scene path must be a str path, not bytes")
         kind = "path"
     elif isinstance(scene, Mapping):
-        return "table", dict(scene)
+        return "table", _plain(scene)
     elif isinstance(scene, str):
-        kind = "toml" if ("\n" in scene or "=" in scene) else "path"
+        # Text with a newline or `=` is TOML, but for an existing scene file's path.
+        toml_like = "\n" in scene or "=" in scene
+        is_file = "\n" not in scene and scene.lower().endswith(".toml") and os.path.isfile(scene)
+        kind = "toml" if toml_like and not is_file else "path"
     else:
         raise TypeError(
             f"a scene is a path, TOML text or a dict, not {type(scene).__name__}"
@@ -136,11 +204,15 @@ def render(
     the shading mode of every object, as ``shade render --width --height --mode`` do. For a
     scene file the pixels are those of ``shade render SCENE -o X.png``, byte for byte.
 
-    Raises ``SceneError`` for a bad scene (the CLI's message: file, line, column, key and
-    range), ``GpuError`` when the GPU fails.
+    Raises ``SceneError`` for a bad scene or option (the CLI's message: file, line, column,
+    key and range), ``GpuError`` when the GPU fails or in a process forked after the device
+    was made (use multiprocessing's ``spawn`` context), ``TypeError`` for a scene of another
+    type.
     """
     kind, value = _scene(scene)
-    data, h, w = _shade.render(kind, value, width, height, mode)
+    options = _options(width, height, mode)
+    _on_device()
+    data, h, w = _shade.render(kind, value, *options)
     return Image(np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4))
 
 
@@ -154,17 +226,21 @@ def render_f32(
     """Render ``scene`` into a float target: ``(H, W, 4)`` ``float32``, linear values after the
     scene's tone map (``tone_map = "none"`` keeps values above 1). Options as ``render``."""
     kind, value = _scene(scene)
-    data, h, w = _shade.render_f32(kind, value, width, height, mode)
+    options = _options(width, height, mode)
+    _on_device()
+    data, h, w = _shade.render_f32(kind, value, *options)
     return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
 
 
 def adapter() -> str:
     """The adapter shade renders on, in one line (creating the device if need be)."""
+    _on_device()
     return _shade.adapter()
 
 
 def backend() -> str:
     """The wgpu backend shade renders on, in lower case (``vulkan``, ``gl``, ...)."""
+    _on_device()
     return _shade.backend()
 
 
@@ -273,9 +349,9 @@ def verify(
     """Verify ``scene``'s render against shade's f64 reference, with no stored image (``shade
     verify``): the verdict, and on failure the images of the guilty terms, go to ``out``."""
     kind, value = _scene(scene)
-    passed, message, figures = _shade.verify(
-        kind, value, name, os.fspath(out), width, height, mode
-    )
+    options = _options(width, height, mode)
+    _on_device()
+    passed, message, figures = _shade.verify(kind, value, name, os.fspath(out), *options)
     return Verdict(passed, message, json.loads(figures) if figures else {})
 
 
@@ -299,6 +375,7 @@ def check(
     (``BlessRefusedError``) when ``CI`` is set.
     """
     preset, overrides = _tolerance(tolerance)
+    _on_device()
     results = _shade.check_folder(
         os.fspath(folder),
         os.fspath(refs),

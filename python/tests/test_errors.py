@@ -120,3 +120,50 @@ def test_a_rust_panic_becomes_an_exception():
     assert isinstance(e.value, Exception)
     # The process goes on: the next render works.
     assert shade_render.render(LIGHT_POINT, width=8, height=8).shape == (8, 8, 4)
+
+
+@pytest.mark.parametrize(
+    "options, says",
+    [
+        ({"width": -1}, "`image.width`: -1 is out of range: must be in 1..=65536"),
+        ({"height": 2**40}, "`image.height`: 1099511627776 is out of range: must be in 1..=65536"),
+        ({"height": 2**20}, "`image.height`: 1048576 is out of range"),
+        ({"width": True}, "`image.width`: True is not an image size"),
+        ({"width": 3.5}, "`image.width`: 3.5 is not an image size"),
+        ({"mode": 3}, "`mode`: 3 is not a shading mode"),
+    ],
+)
+def test_bad_options_are_scene_errors_naming_the_option(options, says):
+    with pytest.raises(shade_render.SceneError) as e:
+        shade_render.render(LIGHT_POINT, **options)
+    assert says in str(e.value)
+
+
+def test_a_process_forked_after_the_device_was_made_is_refused_not_hung():
+    # Before the guard the child's first render waited forever for driver threads that did
+    # not survive the fork; it must now raise GpuError at once. In a subprocess, with a
+    # timeout, so that a hang fails the test instead of stopping the suite.
+    script = """
+import os, sys
+import shade_render
+early = os.fork()
+if early == 0:
+    # Forked before any device: the child makes its own.
+    image = shade_render.render({"image": {"width": 8, "height": 8}})
+    os._exit(0 if image.shape == (8, 8, 4) else 5)
+_, status = os.waitpid(early, 0)
+if os.waitstatus_to_exitcode(status) != 0:
+    sys.exit(10 + os.waitstatus_to_exitcode(status))
+shade_render.render({"image": {"width": 8, "height": 8}})
+pid = os.fork()
+if pid == 0:
+    try:
+        shade_render.render({"image": {"width": 8, "height": 8}})
+        os._exit(3)
+    except shade_render.GpuError as e:
+        os._exit(0 if "spawn" in str(e) else 4)
+_, status = os.waitpid(pid, 0)
+sys.exit(os.waitstatus_to_exitcode(status))
+"""
+    run = subprocess.run([sys.executable, "-c", script], timeout=120, capture_output=True)
+    assert run.returncode == 0, (run.returncode, run.stderr.decode())

@@ -139,3 +139,30 @@ def test_help_shows_the_signatures():
 
     params = inspect.signature(shade_render.render).parameters
     assert list(params) == ["scene", "width", "height", "mode"]
+
+
+def test_numpy_values_stand_in_a_dict_scene():
+    plain = {**LIGHT_POINT, "image": {"width": 64, "height": 48}}
+    with_numpy = {
+        **plain,
+        "image": {"width": np.int64(64), "height": np.uint16(48)},
+        "camera": {"eye": np.array([0.0, 2.0, 6.0]), "target": (0.0, 0.0, 0.0)},
+        "ambient": {"intensity": np.float32(0.05)},
+    }
+    assert np.array_equal(shade_render.render(plain), shade_render.render(with_numpy))
+
+
+def test_what_numpy_computes_from_an_image_is_a_plain_value():
+    image = shade_render.render(LIGHT_POINT, width=32, height=24)
+    mean = image.mean()
+    assert not isinstance(mean, shade_render.Image) and float(mean) > 0
+    assert type(image / 255) is np.ndarray
+    assert image._repr_png_() is not None
+
+
+def test_an_existing_scene_path_holding_an_equals_sign_is_a_path(tmp_path):
+    folder = tmp_path / "a=b"
+    folder.mkdir()
+    scene = folder / "light-point.toml"
+    scene.write_text((REPO / "assets" / "scenes" / "light-point.toml").read_text())
+    assert shade_render.render(str(scene), width=32, height=24).shape == (24, 32, 4)
