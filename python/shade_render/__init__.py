@@ -260,9 +260,19 @@ def _rgba(image: Any, what: str) -> Tuple[bytes, Tuple[int, int]]:
 def _tolerance(tolerance: ToleranceLike) -> Tuple[str, Optional[str]]:
     if isinstance(tolerance, str):
         return tolerance, None
-    fields = dict(tolerance)
+    fields = _plain(dict(tolerance))
     preset = fields.pop("preset", "default")
+    # The integer fields' types and ranges, in the words the library uses for the fraction's
+    # (`max_bad_fraction 2: must lie in 0.0..=1.0`), which it checks itself.
+    for key, high in _TOLERANCE_COUNTS.items():
+        v = fields.get(key)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= high):
+            raise ValueError(f"tolerance: {key} {v!r}: must be an integer in 0..={high}")
     return preset, json.dumps(fields)
+
+
+#: The largest value of each integer field of a tolerance.
+_TOLERANCE_COUNTS = {"per_channel": 255, "hard_max": 255, "max_bad_pixels": 2**64 - 1}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -279,8 +289,8 @@ class Comparison:
     #: The figures in words, as the Rust failure message gives them.
     text: str
     #: The heat map, ``(H, W, 4)`` ``uint8``: dark grey equal, light grey within the tolerance,
-    #: red to yellow beyond it.
-    heat_map: Image
+    #: red to yellow beyond it (left out of the repr: it is the size of the image).
+    heat_map: Image = dataclasses.field(repr=False)
 
 
 def compare(reference: Any, actual: Any, tolerance: ToleranceLike = "default") -> Comparison:
@@ -371,8 +381,8 @@ def check(
     ``junit`` JUnit XML there, as ``--junit`` does; returns the results as a dict (``cases``:
     ``name``, ``status``, ``message``, ``figures``, ...).
 
-    ``bless``: ``None`` (compare only), ``"missing"``, ``"changed"`` or ``"all"``; refused
-    (``BlessRefusedError``) when ``CI`` is set.
+    ``bless``: ``None`` reads ``SHADE_BLESS`` (unset: compare only), else ``"missing"``,
+    ``"changed"`` or ``"all"``; refused (``BlessRefusedError``) when ``CI`` is set.
     """
     preset, overrides = _tolerance(tolerance)
     _on_device()

@@ -260,8 +260,10 @@ fn check_folder(
                 refs,
                 out,
                 tolerance: tolerance(preset, overrides)?,
+                // As the fixture and check_image: `SHADE_BLESS` where no selection is given, so
+                // that the failure's hint (rerun with SHADE_BLESS=NAME) holds here too.
                 bless: match bless {
-                    None => BlessPolicy::NEVER.in_ci(BlessPolicy::from_env().ci),
+                    None => BlessPolicy::from_env(),
                     Some(which) => bless_policy(Some(which)),
                 },
                 junit,

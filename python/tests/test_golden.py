@@ -108,6 +108,7 @@ def test_verify_a_shipped_scene(tmp_path):
 
 def test_check_a_folder_as_the_cli_does(cli, tmp_path, monkeypatch):
     monkeypatch.delenv("CI", raising=False)
+    monkeypatch.delenv("SHADE_BLESS", raising=False)
     scenes = tmp_path / "scenes"
     scenes.mkdir()
     for name in ("light-point", "light-spot", "cube-ambient"):
@@ -176,3 +177,32 @@ def test_check_bless_is_refused_under_ci(tmp_path, monkeypatch):
     shutil.copy(REPO / "assets" / "scenes" / "light-point.toml", scenes)
     with pytest.raises(shade_render.BlessRefusedError):
         shade_render.check(scenes, refs=tmp_path / "refs", out=tmp_path / "out", bless="all")
+
+
+def test_check_reads_shade_bless_as_its_hint_says(tmp_path, monkeypatch):
+    monkeypatch.delenv("CI", raising=False)
+    scenes = tmp_path / "scenes"
+    scenes.mkdir()
+    shutil.copy(REPO / "assets" / "scenes" / "light-point.toml", scenes)
+    missing = shade_render.check(scenes, refs=tmp_path / "refs", out=tmp_path / "out")
+    assert missing["cases"][0]["status"] == "missing"
+    assert "SHADE_BLESS=light-point" in missing["cases"][0]["fix"]
+    monkeypatch.setenv("SHADE_BLESS", "light-point")
+    blessed = shade_render.check(scenes, refs=tmp_path / "refs", out=tmp_path / "out")
+    assert blessed["cases"][0]["status"] == "blessed"
+
+
+@pytest.mark.parametrize(
+    "tolerance, says",
+    [
+        ({"per_channel": 300}, "tolerance: per_channel 300: must be an integer in 0..=255"),
+        ({"hard_max": "big"}, "tolerance: hard_max 'big': must be an integer in 0..=255"),
+        ({"max_bad_pixels": -1}, "tolerance: max_bad_pixels -1: must be an integer in 0..="),
+    ],
+)
+def test_a_bad_tolerance_names_its_field_and_range(tolerance, says):
+    image = np.zeros((4, 4, 4), dtype=np.uint8)
+    with pytest.raises(ValueError) as e:
+        shade_render.compare(image, image, tolerance)
+    assert says in str(e.value)
+    assert "heat_map" not in repr(shade_render.compare(image, image))
