@@ -41,8 +41,8 @@ const EVER_FAILED: &[&str] = &[
     "tinyobjloader/models/issue-295-trianguation-failure.obj",
 ];
 
-/// Models verify still fails on, with the reason (`docs/verify.md`, "Where verify is not yet
-/// sound"). Each must still fail: remove it here when it passes.
+/// Models verify still fails on, with the reason (`docs/verify.md`, "Models, and what made them
+/// pass"): none now. Each listed must still fail: remove it here when it passes.
 const KNOWN_FAILURES: &[(&str, &str)] = &[];
 
 fn data() -> PathBuf {

@@ -86,17 +86,27 @@ _MODEL_SUFFIXES = (".gltf", ".glb", ".obj")
 _DEVICE_PID: Optional[int] = None
 
 
-def _on_device() -> None:
-    """Refuses a device made by the parent of a forked process; else notes this process."""
-    global _DEVICE_PID
-    if _DEVICE_PID is not None and _DEVICE_PID != os.getpid():
-        raise GpuError(
-            "this process was forked after shade_render made its device in the parent "
-            f"(pid {_DEVICE_PID}): a GPU device does not survive fork. Start workers with "
-            "multiprocessing's 'spawn' or 'forkserver' context "
-            "(multiprocessing.get_context('spawn')), or fork before the first render"
-        )
-    _DEVICE_PID = os.getpid()
+class _OnDevice:
+    """Around a call that may make or use the device: refuses a device that the parent of a
+    forked process made, and notes which process made it once one exists (a call that fails
+    before making it, a bad scene say, notes nothing)."""
+
+    def __enter__(self) -> None:
+        if _DEVICE_PID is not None and _DEVICE_PID != os.getpid():
+            raise GpuError(
+                "this process was forked after shade_render made its device in the parent "
+                f"(pid {_DEVICE_PID}): a GPU device does not survive fork. Start workers with "
+                "multiprocessing's 'spawn' or 'forkserver' context "
+                "(multiprocessing.get_context('spawn')), or fork before the first render"
+            )
+
+    def __exit__(self, *_: Any) -> None:
+        global _DEVICE_PID
+        if _DEVICE_PID is None and _shade.device_made():
+            _DEVICE_PID = os.getpid()
+
+
+_on_device = _OnDevice()
 
 
 def _plain(value: Any) -> Any:
@@ -176,7 +186,11 @@ def _scene(scene: SceneLike) -> Tuple[str, Any]:
     elif isinstance(scene, str):
         # Text with a newline or `=` is TOML, but for an existing scene file's path.
         toml_like = "\n" in scene or "=" in scene
-        is_file = "\n" not in scene and scene.lower().endswith(".toml") and os.path.isfile(scene)
+        is_file = (
+            "\n" not in scene
+            and scene.lower().endswith((".toml", *_MODEL_SUFFIXES))
+            and os.path.isfile(scene)
+        )
         kind = "toml" if toml_like and not is_file else "path"
     else:
         raise TypeError(
@@ -211,8 +225,8 @@ def render(
     """
     kind, value = _scene(scene)
     options = _options(width, height, mode)
-    _on_device()
-    data, h, w = _shade.render(kind, value, *options)
+    with _on_device:
+        data, h, w = _shade.render(kind, value, *options)
     return Image(np.frombuffer(data, dtype=np.uint8).reshape(h, w, 4))
 
 
@@ -227,21 +241,21 @@ def render_f32(
     scene's tone map (``tone_map = "none"`` keeps values above 1). Options as ``render``."""
     kind, value = _scene(scene)
     options = _options(width, height, mode)
-    _on_device()
-    data, h, w = _shade.render_f32(kind, value, *options)
+    with _on_device:
+        data, h, w = _shade.render_f32(kind, value, *options)
     return np.frombuffer(data, dtype=np.float32).reshape(h, w, 4)
 
 
 def adapter() -> str:
     """The adapter shade renders on, in one line (creating the device if need be)."""
-    _on_device()
-    return _shade.adapter()
+    with _on_device:
+        return _shade.adapter()
 
 
 def backend() -> str:
     """The wgpu backend shade renders on, in lower case (``vulkan``, ``gl``, ...)."""
-    _on_device()
-    return _shade.backend()
+    with _on_device:
+        return _shade.backend()
 
 
 def _rgba(image: Any, what: str) -> Tuple[bytes, Tuple[int, int]]:
@@ -262,6 +276,8 @@ def _tolerance(tolerance: ToleranceLike) -> Tuple[str, Optional[str]]:
         return tolerance, None
     fields = _plain(dict(tolerance))
     preset = fields.pop("preset", "default")
+    if not isinstance(preset, str):
+        raise ValueError(f"tolerance: preset {preset!r}: must be \"exact\", \"default\" or \"loose\"")
     # The integer fields' types and ranges, in the words the library uses for the fraction's
     # (`max_bad_fraction 2: must lie in 0.0..=1.0`), which it checks itself.
     for key, high in _TOLERANCE_COUNTS.items():
@@ -360,8 +376,8 @@ def verify(
     verify``): the verdict, and on failure the images of the guilty terms, go to ``out``."""
     kind, value = _scene(scene)
     options = _options(width, height, mode)
-    _on_device()
-    passed, message, figures = _shade.verify(kind, value, name, os.fspath(out), *options)
+    with _on_device:
+        passed, message, figures = _shade.verify(kind, value, name, os.fspath(out), *options)
     return Verdict(passed, message, json.loads(figures) if figures else {})
 
 
@@ -385,14 +401,20 @@ def check(
     ``"changed"`` or ``"all"``; refused (``BlessRefusedError``) when ``CI`` is set.
     """
     preset, overrides = _tolerance(tolerance)
-    _on_device()
-    results = _shade.check_folder(
-        os.fspath(folder),
-        os.fspath(refs),
-        os.fspath(out),
-        preset,
-        overrides,
-        bless,
-        None if junit is None else os.fspath(junit),
-    )
+    if bless is not None and _shade.in_ci():
+        # Refused before anything is drawn, as `shade check --bless` is.
+        raise BlessRefusedError(
+            f"check(bless={bless!r}) is refused: CI is set; references are blessed locally "
+            "(or accepted from a downloaded run: `shade check --accept`)"
+        )
+    with _on_device:
+        results = _shade.check_folder(
+            os.fspath(folder),
+            os.fspath(refs),
+            os.fspath(out),
+            preset,
+            overrides,
+            bless,
+            None if junit is None else os.fspath(junit),
+        )
     return json.loads(results)

@@ -14,8 +14,14 @@ use crate::GpuError;
 
 /// The device, once made.
 static GPU: Mutex<Option<&'static HeadlessGpu>> = Mutex::new(None);
-/// Renderers not in use, with the options they were made for.
-static POOL: Mutex<Vec<(RendererOptions, ImageRenderer)>> = Mutex::new(Vec::new());
+/// Renderers not in use, with the device (its address: [`id`]) and options they were made for.
+static POOL: Mutex<Vec<(usize, RendererOptions, ImageRenderer)>> = Mutex::new(Vec::new());
+
+/// Which device `gpu` is: its address, which no other device takes while it lives (devices
+/// are never freed).
+fn id(gpu: &'static HeadlessGpu) -> usize {
+    std::ptr::from_ref(gpu) as usize
+}
 
 /// Locks `m`, through a panic of an earlier holder (what it guards stays usable).
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -38,6 +44,12 @@ pub(crate) fn existing() -> Option<&'static HeadlessGpu> {
     *lock(&GPU)
 }
 
+/// Whether this process has made its device (the fork guard of the Python package asks).
+#[pyo3::pyfunction]
+pub(crate) fn device_made() -> bool {
+    existing().is_some()
+}
+
 /// A device error as an exception.
 pub(crate) fn gpu_error(e: RenderError) -> PyErr {
     GpuError::new_err(e.to_string())
@@ -52,8 +64,10 @@ fn with_renderer<T>(
     let gpu = gpu()?;
     let pooled = {
         let mut pool = lock(&POOL);
-        let found = pool.iter().position(|(o, _)| *o == options);
-        found.map(|i| pool.swap_remove(i).1)
+        let found = pool
+            .iter()
+            .position(|(d, o, _)| *d == id(gpu) && *o == options);
+        found.map(|i| pool.swap_remove(i).2)
     };
     let mut images = match pooled {
         Some(images) => images,
@@ -63,14 +77,25 @@ fn with_renderer<T>(
         }
     };
     let result = f(gpu, &mut images);
-    if let Err(RenderError::DeviceLost { .. }) = &result {
-        // The lost device (and its renderers) are left as they are, never torn down.
-        *lock(&GPU) = None;
-        let stale = std::mem::take(&mut *lock(&POOL));
+    let lost = matches!(&result, Err(RenderError::DeviceLost { .. }));
+    let mut slot = lock(&GPU);
+    let current = slot.is_some_and(|g| id(g) == id(gpu));
+    if lost && current {
+        // The lost device and its renderers are left as they are, never torn down; the next
+        // call makes a new device. (Another thread may have replaced it already: then only
+        // this renderer, of the old device, is left.)
+        *slot = None;
+        let mut pool = lock(&POOL);
+        let (stale, kept): (Vec<_>, Vec<_>) = std::mem::take(&mut *pool)
+            .into_iter()
+            .partition(|(d, _, _)| *d == id(gpu));
+        *pool = kept;
         std::mem::forget(stale);
-        std::mem::forget(images);
+    }
+    if current && !lost {
+        lock(&POOL).push((id(gpu), options, images));
     } else {
-        lock(&POOL).push((options, images));
+        std::mem::forget(images);
     }
     result
 }

@@ -151,12 +151,9 @@ fn render_f32(
         device::render_f32,
     )?;
     let (w, h) = image.dimensions();
-    let bytes: Vec<u8> = image
-        .as_raw()
-        .iter()
-        .flat_map(|v| v.to_ne_bytes())
-        .collect();
-    Ok((PyByteArray::new(py, &bytes).unbind(), h, w))
+    // The f32 values' native bytes, copied once, into the bytearray.
+    let bytes: &[u8] = bytemuck::cast_slice(image.as_raw());
+    Ok((PyByteArray::new(py, bytes).unbind(), h, w))
 }
 
 /// The adapter shade renders on, in one line (creating the device if need be).
@@ -206,6 +203,7 @@ fn _shade(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BlessRefusedError", py.get_type::<BlessRefusedError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     m.add("MAX_IMAGE_SIDE", shade::scene::MAX_IMAGE_SIDE)?;
+    m.add_function(wrap_pyfunction!(device::device_made, m)?)?;
     m.add_function(wrap_pyfunction!(headless_environment, m)?)?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(render_f32, m)?)?;

@@ -146,6 +146,11 @@ def test_a_process_forked_after_the_device_was_made_is_refused_not_hung():
     script = """
 import os, sys
 import shade_render
+# A call that fails before any device is made marks nothing: a child forked after it renders.
+try:
+    shade_render.render({"image": {"width": 0}})
+except shade_render.SceneError:
+    pass
 early = os.fork()
 if early == 0:
     # Forked before any device: the child makes its own.

@@ -177,6 +177,8 @@ def test_check_bless_is_refused_under_ci(tmp_path, monkeypatch):
     shutil.copy(REPO / "assets" / "scenes" / "light-point.toml", scenes)
     with pytest.raises(shade_render.BlessRefusedError):
         shade_render.check(scenes, refs=tmp_path / "refs", out=tmp_path / "out", bless="all")
+    # Refused before anything was drawn or written, as `shade check --bless` is.
+    assert not (tmp_path / "out").exists()
 
 
 def test_check_reads_shade_bless_as_its_hint_says(tmp_path, monkeypatch):

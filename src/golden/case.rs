@@ -91,6 +91,21 @@ pub fn case_of(
     Ok(case)
 }
 
+/// The case of `name` (scene file `path`) not run on `backend`, as its rules say: nothing is
+/// rendered for it.
+#[must_use]
+pub fn skipped_case(name: &str, path: &Path, rules: &Rules, backend: &str) -> Case {
+    Case {
+        scene: path.display().to_string(),
+        status: Status::Skipped,
+        message: format!(
+            "runs on {} only, not on {backend}",
+            rules.backends.as_deref().unwrap_or_default().join(", ")
+        ),
+        ..Case::new(name)
+    }
+}
+
 /// Copies the reference of `name` into `out` as `NAME.SUFFIX`, returning that file's URL.
 fn copy_reference(
     checker: &Checker,

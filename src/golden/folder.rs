@@ -128,6 +128,11 @@ pub fn check_folder(
     let mut cases = Vec::with_capacity(scenes.len());
     for (name, path) in &scenes {
         let start = std::time::Instant::now();
+        // Rules that name other backends skip the case before anything is drawn, as the CLI.
+        if let Some(r) = rules.get(name).filter(|r| !r.runs_on(gpu.backend())) {
+            cases.push(super::case::skipped_case(name, path, r, gpu.backend()));
+            continue;
+        }
         let scene = Scene::load(path)?;
         let options = RendererOptions::for_encoding(scene.image.encoding);
         let images = renderers.entry(options).or_insert_with(|| {

@@ -85,7 +85,7 @@ mod tolerance;
 mod verify;
 
 pub use bless::{BlessPolicy, BlessSelection, BLESS_ENV};
-pub use case::case_of;
+pub use case::{case_of, skipped_case};
 pub use checker::{Checker, Outcome};
 pub use collector::Collector;
 pub use compare::{compare, compare_with};

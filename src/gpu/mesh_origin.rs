@@ -53,8 +53,10 @@ fn axis_origin(lo: f32, hi: f32) -> f32 {
         return 0.0;
     }
     let farthest = lo.abs().max(hi.abs());
-    // The f32 spacing at the largest magnitude (a power of two).
-    let unit = f64::from(f32::from_bits(farthest.to_bits() + 1) - farthest);
+    // The f32 spacing at the largest magnitude, a power of two, from its exponent bits (the
+    // next float up would be infinite at f32::MAX); subnormals are spaced 2^-149.
+    let exponent = ((farthest.to_bits() >> 23) & 0xff) as i32;
+    let unit = 2f64.powi(exponent.max(1) - 127 - 23);
     (((l + h) * 0.5 / unit).round() * unit) as f32
 }
 
@@ -102,6 +104,26 @@ mod tests {
         assert_eq!(upload_origin(&q), Vec3::ZERO);
         assert_eq!(upload_origin(&[]), Vec3::ZERO);
         assert_eq!(upload_origin(&[Vec3::new(f32::NAN, 5.0, 5.0)]), Vec3::ZERO);
+    }
+
+    #[test]
+    fn the_largest_and_the_smallest_floats_have_a_finite_exact_origin() {
+        for points in [
+            vec![Vec3::splat(f32::MAX), Vec3::splat(f32::MAX * 0.75)],
+            vec![Vec3::splat(-f32::MAX), Vec3::splat(-f32::MAX * 0.75)],
+            vec![Vec3::splat(3e-45), Vec3::splat(4e-45)],
+            vec![Vec3::splat(1.0e-38), Vec3::splat(1.2e-38)],
+        ] {
+            let o = upload_origin(&points);
+            assert!(o.is_finite() && o != Vec3::ZERO, "{points:?}: {o}");
+            for p in &points {
+                assert_eq!(
+                    f64::from((*p - o).x),
+                    f64::from(p.x) - f64::from(o.x),
+                    "{p} − {o}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -107,19 +107,18 @@ pub(crate) fn at_point(world: &World, screen: &Screen, id: u32, x: f64, y: f64) 
     };
     let p = screen.eye + dir * t;
     let bary = barycentric(c, p);
-    // Screen-linear weights: the 2-D barycentrics of (x, y) among the projected corners. A
-    // corner behind the eye (w < 0) projects through it to the far side of the image: the
-    // values stay the affine function of image position that the three projected corners
-    // define, which is what the clipper gives the vertices it makes on the near plane (Vulkan,
-    // "Clipping Shader Outputs": a NoPerspective output's t is adjusted to vary linearly in
-    // framebuffer space; Mesa's draw_pipe_clip.c computes that t from the corners divided by
-    // their own w). A corner on the eye plane (w = 0) has no image: perspective weights then.
-    let clips = c.map(|q| screen.clip(q));
-    let screen_w = if clips.iter().all(|q| q.w != 0.0) {
-        barycentric2(clips.map(|q| screen.image_of(q)), DVec2::new(x, y)).unwrap_or(bary)
-    } else {
-        bary
-    };
+    // Screen-linear weights: the 2-D barycentrics of (x, y) among the projected corners,
+    // μ_i = λ_i w_i / Σ λ_j w_j from the plane's weights λ and the corners' clip w. A corner
+    // behind the eye (w < 0) projects through it to the far side of the image: the values stay
+    // the affine function of image position that the three projected corners define, which is
+    // what the clipper gives the vertices it makes on the near plane (Vulkan, "Clipping Shader
+    // Outputs": a NoPerspective output's t is adjusted to vary linearly in framebuffer space;
+    // Mesa's draw_pipe_clip.c computes that t from the corners divided by their own w). A
+    // corner on the eye plane (w = 0) gets weight 0, the limit of its image going to infinity.
+    let w = DVec3::from_array(c.map(|q| screen.clip(q).w));
+    let lw = bary * w;
+    let sum = lw.x + lw.y + lw.z;
+    let screen_w = if sum.abs() > 1e-300 { lw / sum } else { bary };
     let mut geometric = safe_normalize(g);
     if geometric.dot(screen.eye - p) < 0.0 {
         geometric = -geometric;
@@ -150,17 +149,6 @@ pub(crate) fn barycentric(c: [DVec3; 3], p: DVec3) -> DVec3 {
     let v = (cc * d1 - b * d2) / det;
     let w = (a * d2 - b * d1) / det;
     DVec3::new(1.0 - v - w, v, w)
-}
-
-fn barycentric2(c: [DVec2; 3], p: DVec2) -> Option<DVec3> {
-    let (e1, e2, d) = (c[1] - c[0], c[2] - c[0], p - c[0]);
-    let det = e1.perp_dot(e2);
-    if det.abs() <= 1e-300 || !det.is_finite() {
-        return None;
-    }
-    let v = d.perp_dot(e2) / det;
-    let w = e1.perp_dot(d) / det;
-    Some(DVec3::new(1.0 - v - w, v, w))
 }
 
 /// What a ray met: the opaque (or masked) surface the depth test keeps, and the blended

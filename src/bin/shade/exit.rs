@@ -66,6 +66,11 @@ fn code(e: &anyhow::Error) -> u8 {
     if e.downcast_ref::<shade::output::WriteError>().is_some() {
         return IO_FAILURE;
     }
+    if let Some(shade::golden::GoldenError::Io { .. }) =
+        e.downcast_ref::<shade::golden::GoldenError>()
+    {
+        return IO_FAILURE;
+    }
     if e.downcast_ref::<BadInput>().is_some() {
         return BAD_INPUT;
     }

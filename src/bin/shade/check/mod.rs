@@ -20,7 +20,7 @@ use shade::{Renderer, RendererOptions};
 
 use crate::exit::BadInput;
 use crate::render;
-use shade::golden::results::{to_url, Case, Results, Status};
+use shade::golden::results::{to_url, Results};
 use shard::Shard;
 
 #[derive(Parser)]
@@ -300,7 +300,7 @@ fn check(args: &CheckArgs) -> Result<Results> {
         let start = Instant::now();
         let rules = rules.get(name);
         if let Some(r) = rules.filter(|r| !r.runs_on(gpu.backend())) {
-            cases.push(skipped(name, path, r, gpu.backend()));
+            cases.push(shade::golden::skipped_case(name, path, r, gpu.backend()));
             continue;
         }
         let scene = render::load(
@@ -346,19 +346,6 @@ fn scene_rules(path: &Path, tolerance: Tolerance) -> Result<Option<Rules>> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     Rules::from_scene_toml_over(&text, path, tolerance).map_err(|e| BadInput(e.to_string()).into())
-}
-
-/// A case not run on `backend`, as its rules say.
-fn skipped(name: &str, path: &Path, rules: &Rules, backend: &str) -> Case {
-    Case {
-        scene: path.display().to_string(),
-        status: Status::Skipped,
-        message: format!(
-            "runs on {} only, not on {backend}",
-            rules.backends.as_deref().unwrap_or_default().join(", ")
-        ),
-        ..Case::new(name)
-    }
 }
 
 /// How to act on the failure of `name`, whose actual image is in `out`: locally, accept it or
