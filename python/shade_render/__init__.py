@@ -127,7 +127,7 @@ def _options(
     width: Optional[int], height: Optional[int], mode: Optional[str]
 ) -> Tuple[Optional[int], Optional[int], Optional[str]]:
     """The render options, checked for their type: sizes are integers (the scene's own check
-    then holds them to 1..=65536 and says so), the mode a name."""
+    then holds them to 1..=MAX_IMAGE_SIDE and says so), the mode a name."""
     sizes = []
     for name, v in (("image.width", width), ("image.height", height)):
         if v is not None:
@@ -135,10 +135,11 @@ def _options(
                 v = int(v)
             if isinstance(v, bool) or not isinstance(v, int):
                 raise SceneError(
-                    f"`{name}`: {v!r} is not an image size: must be an integer in 1..=65536"
+                    f"`{name}`: {v!r} is not an image size: "
+                    f"must be an integer in 1..={MAX_IMAGE_SIDE}"
                 )
             if not 0 <= v < 2**32:
-                raise SceneError(f"`{name}`: {v} is out of range: must be in 1..=65536")
+                raise SceneError(f"`{name}`: {v} is out of range: must be in 1..={MAX_IMAGE_SIDE}")
         sizes.append(v)
     if mode is not None and not isinstance(mode, str):
         raise SceneError(

@@ -262,10 +262,7 @@ fn check_folder(
                 tolerance: tolerance(preset, overrides)?,
                 // As the fixture and check_image: `SHADE_BLESS` where no selection is given, so
                 // that the failure's hint (rerun with SHADE_BLESS=NAME) holds here too.
-                bless: match bless {
-                    None => BlessPolicy::from_env(),
-                    Some(which) => bless_policy(Some(which)),
-                },
+                bless: bless_policy(bless),
                 junit,
             };
             let gpu = device::gpu().map_err(device::gpu_error)?;

@@ -142,7 +142,7 @@ impl MeshInfo {
             has_colors: mesh.colors.is_some(),
             has_uvs: mesh.uvs.is_some(),
             normals_face_out: false,
-            origin: super::mesh_origin::upload_origin(&mesh.positions),
+            origin: super::mesh_origin::origin_of_range(lo, hi),
         }
     }
 }
@@ -434,7 +434,8 @@ impl GpuMesh {
         let mut normals_face_out = false;
         // Normals, tangents and draw order come from the mesh's own coordinates; only the
         // uploaded positions are relative to the origin (exactly: `mesh_origin`).
-        let mesh_origin = super::mesh_origin::upload_origin(&mesh.positions);
+        let info = MeshInfo::of(mesh);
+        let mesh_origin = info.origin;
         let mut gpu = Self {
             smooth: smooth.then(|| {
                 let colors = |origin: Option<&[u32]>| {
@@ -508,7 +509,7 @@ impl GpuMesh {
                     (colors, uvs, None),
                 )
             }),
-            info: MeshInfo::of(mesh),
+            info,
         };
         gpu.info.normals_face_out = normals_face_out;
         Ok(gpu)

@@ -29,7 +29,13 @@ pub fn upload_origin(positions: &[Vec3]) -> Vec3 {
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    if positions.is_empty() || !lo.is_finite() || !hi.is_finite() {
+    origin_of_range(lo, hi)
+}
+
+/// [`upload_origin`] of a mesh whose coordinates span `lo..=hi` (an empty mesh's fold, with
+/// `lo` infinite, gives zero).
+pub(crate) fn origin_of_range(lo: Vec3, hi: Vec3) -> Vec3 {
+    if !lo.is_finite() || !hi.is_finite() {
         return Vec3::ZERO;
     }
     Vec3::new(
