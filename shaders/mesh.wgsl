@@ -170,7 +170,14 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#if directional
     var next_directional = 0u;
     //#if directional_single
-    if (counts.x > 0u) {
+    // A variant for exactly one light of a kind knows it is there and where (constants, below):
+    // only variants that do not know test a count read from storage. sphere-720p 1.70-1.85 →
+    // 1.45-1.57 times its floor (`shade bench --equation`).
+    var has_directional = true;
+    //#if directional_many
+    has_directional = counts.x > 0u;
+    //#endif
+    if (has_directional) {
         let light = light_at(0u);
         color = color + shadowed(light, 0u, p, n, directional_contribution(light, obj, form, n, v));
         next_directional = 1u;
@@ -184,10 +191,22 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#endif
     //#endif
     //#if point
-    let first_point = counts.x;
+    // The first point light: after the directional ones, a constant where their count is known.
+    var first_point = 0u;
+    //#if directional_many
+    first_point = counts.x;
+    //#else
+    //#if directional_single
+    first_point = 1u;
+    //#endif
+    //#endif
     var next_point = 0u;
     //#if point_single
-    if (counts.y > 0u) {
+    var has_point = true;
+    //#if point_many
+    has_point = counts.y > 0u;
+    //#endif
+    if (has_point) {
         let light = light_at(first_point);
         color = color + shadowed(light, first_point, p, n, positional_contribution(light, obj, form, p, n, v));
         next_point = 1u;
@@ -201,10 +220,29 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#endif
     //#endif
     //#if spot
-    let first_spot = counts.x + counts.y;
+    // The first spotlight: after the directional and point lights, likewise.
+    var first_spot = 0u;
+    //#if directional_many
+    first_spot = counts.x;
+    //#else
+    //#if directional_single
+    first_spot = 1u;
+    //#endif
+    //#endif
+    //#if point_many
+    first_spot = first_spot + counts.y;
+    //#else
+    //#if point_single
+    first_spot = first_spot + 1u;
+    //#endif
+    //#endif
     var next_spot = 0u;
     //#if spot_single
-    if (counts.z > 0u) {
+    var has_spot = true;
+    //#if spot_many
+    has_spot = counts.z > 0u;
+    //#endif
+    if (has_spot) {
         let light = light_at(first_spot);
         color = color + shadowed(light, first_spot, p, n, positional_contribution(light, obj, form, p, n, v));
         next_spot = 1u;

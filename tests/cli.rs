@@ -249,4 +249,32 @@ fn models_exr_and_shader_listing() {
     assert!(!text.contains("fn positional_contribution"));
     let general = shade().args(["shader", "--general"]).output().unwrap();
     assert!(String::from_utf8_lossy(&general.stdout).contains("fn positional_contribution"));
+    // The pipeline each object got: the demo's objects, each named with its shading mode, point
+    // at pipelines whose keys have that mode.
+    let demo = shade().arg("shader").output().unwrap();
+    let text = String::from_utf8_lossy(&demo.stdout);
+    let objects: Vec<(String, usize)> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("//   object "))
+        .map(|l| {
+            let (_, rest) = l.split_once(" (").unwrap();
+            let (mode, k) = rest.split_once("): pipeline ").unwrap();
+            (mode.to_lowercase(), k.parse().unwrap())
+        })
+        .collect();
+    assert!(objects.len() >= 4, "{text}");
+    let modes: std::collections::HashSet<_> = objects.iter().map(|(m, _)| m.clone()).collect();
+    assert_eq!(
+        modes.len(),
+        3,
+        "flat, gouraud and phong objects: {objects:?}"
+    );
+    for (mode, k) in &objects {
+        let header = format!("// ==== pipeline {k} of ");
+        let line = text.lines().find(|l| l.starts_with(&header)).unwrap();
+        assert!(
+            line.contains(&format!(": {mode} ")),
+            "{mode} object on {line}"
+        );
+    }
 }

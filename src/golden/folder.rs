@@ -9,6 +9,7 @@ use super::bless::BlessPolicy;
 use super::case::case_of;
 use super::checker::Checker;
 use super::error::GoldenError;
+use super::overlap::{check_overlapped, Drawn};
 use super::results::Results;
 use super::rules::Rules;
 use super::tolerance::Tolerance;
@@ -124,32 +125,49 @@ pub fn check_folder(
     for (name, _) in &scenes {
         checker.rules_for(name, rules.get(name))?;
     }
-    let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
-    let mut cases = Vec::with_capacity(scenes.len());
-    for (name, path) in &scenes {
-        let start = std::time::Instant::now();
+    // One lane, as `shade check` by default (docs/performance.md measures a second).
+    let lanes: Vec<HashMap<RendererOptions, ImageRenderer>> = vec![HashMap::new()];
+    let draw = |renderers: &mut HashMap<RendererOptions, ImageRenderer>,
+                name: &str,
+                path: &Path|
+     -> Result<Drawn, FolderError> {
         // Rules that name other backends skip the case before anything is drawn, as the CLI.
         if let Some(r) = rules.get(name).filter(|r| !r.runs_on(gpu.backend())) {
-            cases.push(super::case::skipped_case(name, path, r, gpu.backend()));
-            continue;
+            return Ok(Drawn::Case(Box::new(super::case::skipped_case(
+                name,
+                path,
+                r,
+                gpu.backend(),
+            ))));
         }
         let scene = Scene::load(path)?;
         let options = RendererOptions::for_encoding(scene.image.encoding);
         let images = renderers.entry(options).or_insert_with(|| {
-            ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options))
+            let mut images =
+                ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options));
+            images.time_on_gpu(false);
+            images
         });
         let image = images
             .render(&gpu.device, &gpu.queue, &scene)
             .map_err(|source| FolderError::Render {
-                path: path.clone(),
+                path: path.to_path_buf(),
                 source: Box::new(source),
             })?;
+        Ok(Drawn::Image(image))
+    };
+    let check_one = |name: &str, image: &image::RgbaImage| -> Result<_, FolderError> {
         let fix = |missing| checker.fix(name, missing);
-        let mut case = case_of(&checker, name, &image, rules.get(name), gpu.backend(), &fix)?;
-        case.scene = path.display().to_string();
-        case.seconds = start.elapsed().as_secs_f64();
-        cases.push(case);
-    }
+        Ok(case_of(
+            &checker,
+            name,
+            image,
+            rules.get(name),
+            gpu.backend(),
+            &fix,
+        )?)
+    };
+    let (cases, _) = check_overlapped(&scenes, lanes, draw, check_one)?;
     let results = Results {
         adapter: gpu.describe(),
         backend: Some(gpu.backend().to_owned()),

@@ -71,6 +71,7 @@ mod heatmap;
 pub mod html;
 pub mod junit;
 mod legend;
+mod overlap;
 mod record;
 pub mod references;
 mod report;
@@ -96,6 +97,7 @@ pub use flip::{flip_map, flip_score};
 #[cfg(all(feature = "gpu", feature = "scene-files"))]
 pub use folder::{check_folder, FolderCheck, FolderError};
 pub use heatmap::{diff_image, diff_image_with};
+pub use overlap::{check_overlapped, Drawn, QUEUED_IMAGES};
 pub use references::Provenance;
 pub use report::{FlipScore, PixelDiff, Report, WORST_PIXELS};
 pub use results::{Case, Figures, Images, Results, Status, RESULTS_FILE};

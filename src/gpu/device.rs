@@ -82,9 +82,12 @@ impl HeadlessGpu {
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("shade headless device"),
-            // Blending into 32-bit float targets (blended materials in float renders) wherever
-            // the adapter has it.
-            required_features: (wanted | wgpu::Features::FLOAT32_BLENDABLE) & adapter.features(),
+            // Blending into 32-bit float targets (blended materials in float renders) and
+            // pipeline caches (`PipelineStore`) wherever the adapter has them.
+            required_features: (wanted
+                | wgpu::Features::FLOAT32_BLENDABLE
+                | wgpu::Features::PIPELINE_CACHE)
+                & adapter.features(),
             required_limits: adapter.limits(),
             ..Default::default()
         }))

@@ -6,7 +6,7 @@ use super::attachments::OffscreenTarget;
 use super::device::lost_or;
 use super::error::RenderError;
 use super::prepared::PreparedScene;
-use super::readback::{read_rows, record_copy, RowLayout};
+use super::readback::{read_rows_timed, record_copy, RowLayout};
 use super::renderer::Renderer;
 use super::texels::into_rgba8;
 use super::tiles::{place, TilePlan};
@@ -66,6 +66,10 @@ pub struct ImageRenderer {
     fullscreen: bool,
     /// Tiles at most this many pixels a side; `None`: the device's largest texture.
     tile_side: Option<u32>,
+    /// Time spent waiting for submitted frames (on a CPU device: drawing them).
+    waited: std::time::Duration,
+    /// Time spent copying frames out of mapped memory.
+    readback: std::time::Duration,
 }
 
 /// Images this large or larger are refused by the in-memory paths ([`ImageRenderer::render`]):
@@ -106,6 +110,8 @@ impl ImageRenderer {
             last_gpu_ms: None,
             fullscreen: false,
             tile_side: None,
+            waited: std::time::Duration::ZERO,
+            readback: std::time::Duration::ZERO,
         }
     }
 
@@ -222,6 +228,20 @@ impl ImageRenderer {
             .map_err(|e| lost_or(device, queue, "rendering a frame", e))?;
         *image = to_image(scene, format, texels)?;
         Ok(())
+    }
+
+    /// Seconds spent so far waiting for submitted frames: the device's drawing and its copy
+    /// into the readback buffer (a CPU device such as lavapipe runs them then, llvmpipe
+    /// generating a pipeline's code at its first draw).
+    #[must_use]
+    pub fn wait_seconds(&self) -> f64 {
+        self.waited.as_secs_f64()
+    }
+
+    /// Seconds spent so far copying frames out of mapped memory into the caller's images.
+    #[must_use]
+    pub fn readback_seconds(&self) -> f64 {
+        self.readback.as_secs_f64()
     }
 
     /// GPU time of the last frame's render pass in milliseconds, from timestamp queries; `None`
@@ -468,8 +488,10 @@ impl ImageRenderer {
             timer.resolve(&mut encoder);
         }
         record_copy(&mut encoder, &target.color, buffer, *layout);
-        queue.submit([encoder.finish()]);
-        read_rows(device, buffer, *layout, texels)?;
+        let submission = queue.submit([encoder.finish()]);
+        let (waited, copied) = read_rows_timed(device, submission, buffer, *layout, texels)?;
+        self.waited += waited;
+        self.readback += copied;
         self.last_gpu_ms = match timer {
             Some(timer) => Some(timer.read_ms(device)?),
             None => None,

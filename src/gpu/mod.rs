@@ -21,6 +21,7 @@ mod mesh_buffers;
 mod mesh_origin;
 mod mesh_sources;
 mod pipeline_cache;
+mod pipeline_store;
 mod prepared;
 mod readback;
 mod renderer;
@@ -43,6 +44,7 @@ pub use frame::encode_frame;
 pub use headless::{render_custom_image, render_image, render_image_f32};
 pub use image_renderer::{BandPixels, ImageRenderer, RowBand};
 pub use limits::{check_device, required_limits};
+pub use pipeline_store::PipelineStore;
 pub use prepared::PreparedScene;
 pub use readback::{copy_texture_to_buffer, PendingReadback};
 pub use renderer::Renderer;
@@ -83,9 +85,9 @@ pub mod low_level {
         pub use crate::gpu::uniforms::*;
     }
     pub use super::variants::{
-        check_user_wgsl, custom_shader_source, mesh_shader_source, preprocess, scene_variants,
-        user_variant_source, validate_wgsl, variant_source, FeatureKey, LightBucket, PipelineKind,
-        TargetWrite, WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL, MESH_WGSL,
-        USER_SHADE_SIGNATURE, WGSL_FILES,
+        check_user_wgsl, custom_shader_source, mesh_shader_source, preprocess, scene_pipelines,
+        scene_variants, user_variant_source, validate_wgsl, variant_source, FeatureKey,
+        LightBucket, PipelineKind, TargetWrite, WgslFiles, CUSTOM_WGSL, FLOOR_WGSL, LIGHTING_WGSL,
+        MESH_WGSL, USER_SHADE_SIGNATURE, WGSL_FILES,
     };
 }

@@ -51,6 +51,12 @@ pub(crate) struct PipelineCache {
     shadowed: Option<Shadowed>,
     modules: HashMap<FeatureKey, wgpu::ShaderModule>,
     pipelines: HashMap<FeatureKey, wgpu::RenderPipeline>,
+    /// The driver's cache new pipelines are built through (a [`PipelineStore`]'s), if any.
+    ///
+    /// [`PipelineStore`]: super::PipelineStore
+    driver_cache: Option<wgpu::PipelineCache>,
+    /// Time spent building pipelines (and their modules) so far.
+    compile: std::time::Duration,
 }
 
 /// What drawing with shadows adds to a cache.
@@ -129,6 +135,8 @@ impl PipelineCache {
             shadowed: None,
             modules: HashMap::new(),
             pipelines: HashMap::new(),
+            driver_cache: None,
+            compile: std::time::Duration::ZERO,
         })
     }
 
@@ -202,27 +210,115 @@ impl PipelineCache {
         self.pipelines.len()
     }
 
+    /// Time spent building pipelines so far: WGSL through naga and the driver's pipeline
+    /// creation (llvmpipe generates its code later, at the first draw).
+    pub(crate) fn compile_time(&self) -> std::time::Duration {
+        self.compile
+    }
+
+    pub(crate) fn set_driver_cache(&mut self, cache: Option<wgpu::PipelineCache>) {
+        self.driver_cache = cache;
+    }
+
     pub(crate) fn pipeline(&self, key: &FeatureKey) -> Option<&wgpu::RenderPipeline> {
         self.pipelines.get(key)
     }
 
     /// Builds (or finds) the pipeline of `key`.
     pub(crate) fn ensure(&mut self, device: &wgpu::Device, key: FeatureKey) {
-        if self.pipelines.contains_key(&key) {
+        self.ensure_all(device, &[key]);
+    }
+
+    /// Builds (or finds) the pipelines of `keys`. New ones are built on up to one thread per
+    /// core, each thread taking the keys of one shader module at a time: naga's translation and
+    /// the driver's pipeline creation are the whole cost of a scene with features not seen
+    /// before, and threads let a scene's pipelines build side by side.
+    ///
+    /// wgpu's error scopes belong to a thread, so a group that fails on a helper thread is built
+    /// again on this one: its errors then reach the caller's scopes (e.g. `ImageRenderer`'s,
+    /// which return them as [`RenderError`]s), as they did when everything was built here.
+    pub(crate) fn ensure_all(&mut self, device: &wgpu::Device, keys: &[FeatureKey]) {
+        let mut new: Vec<FeatureKey> = Vec::new();
+        for key in keys {
+            if !self.pipelines.contains_key(key) && !new.contains(key) {
+                new.push(*key);
+            }
+        }
+        if new.is_empty() {
             return;
         }
-        let source_key = key.source_key();
-        let (program, wgsl) = (&self.program, &self.wgsl);
-        self.modules.entry(source_key).or_insert_with(|| {
-            let source = match program {
-                Program::Custom(user) => wgsl.user_variant_source(&source_key, user),
-                _ => wgsl.variant_source(&source_key),
+        let start = std::time::Instant::now();
+        for key in &new {
+            self.make_layouts(device, *key);
+        }
+        // One group per shader module, so no module is made twice.
+        let mut groups: Vec<(FeatureKey, Vec<FeatureKey>)> = Vec::new();
+        for key in new {
+            let source = key.source_key();
+            match groups.iter_mut().find(|(s, _)| *s == source) {
+                Some((_, keys)) => keys.push(key),
+                None => groups.push((source, vec![key])),
+            }
+        }
+        let threads = std::thread::available_parallelism()
+            .map_or(1, usize::from)
+            .min(groups.len());
+        let this = &*self;
+        let built: Vec<Built> = if threads <= 1 {
+            groups.iter().map(|g| this.build(device, g)).collect()
+        } else {
+            let next = std::sync::atomic::AtomicUsize::new(0);
+            // Groups taken in turn; on a helper thread (`scoped`), a group whose building raised
+            // an error is handed back by index instead.
+            let take = |scoped: bool| {
+                let (mut out, mut failed) = (Vec::new(), Vec::new());
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(group) = groups.get(i) else {
+                        return (out, failed);
+                    };
+                    if !scoped {
+                        out.push(this.build(device, group));
+                        continue;
+                    }
+                    let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+                    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                    let built = this.build(device, group);
+                    let invalid = pollster::block_on(validation.pop()).is_some();
+                    let oom = pollster::block_on(memory.pop()).is_some();
+                    if invalid || oom {
+                        failed.push(i);
+                    } else {
+                        out.push(built);
+                    }
+                }
             };
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("shade shader variant"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
+            std::thread::scope(|s| {
+                let helpers: Vec<_> = (1..threads).map(|_| s.spawn(|| take(true))).collect();
+                let (mut all, _) = take(false);
+                for helper in helpers {
+                    match helper.join() {
+                        Ok((built, failed)) => {
+                            all.extend(built);
+                            all.extend(failed.iter().map(|&i| this.build(device, &groups[i])));
+                        }
+                        Err(panic) => std::panic::resume_unwind(panic),
+                    }
+                }
+                all
             })
-        });
+        };
+        for (source, module, pipelines) in built {
+            if let Some(module) = module {
+                self.modules.insert(source, module);
+            }
+            self.pipelines.extend(pipelines);
+        }
+        self.compile += start.elapsed();
+    }
+
+    /// Makes the group layouts `key`'s pipeline layout needs.
+    fn make_layouts(&mut self, device: &wgpu::Device, key: FeatureKey) {
         if key.textured() {
             self.texture_layout(device);
         }
@@ -242,8 +338,11 @@ impl PipelineCache {
                 }
             }
         }
-        let module = &self.modules[&source_key];
-        let layout = match (&self.textured, &self.shadowed, key.textured(), key.shadows) {
+    }
+
+    /// The pipeline layout of `key` (its group layouts made: [`Self::make_layouts`]).
+    fn layout_for(&self, key: FeatureKey) -> &wgpu::PipelineLayout {
+        match (&self.textured, &self.shadowed, key.textured(), key.shadows) {
             (_, Some(s), false, true) => &s.plain,
             (
                 _,
@@ -255,11 +354,48 @@ impl PipelineCache {
             ) => l,
             (Some((_, textured)), _, true, _) => textured,
             _ => &self.pipeline_layout,
-        };
-        let pipeline = create(device, layout, module, self.options, key);
-        self.pipelines.insert(key, pipeline);
+        }
+    }
+
+    /// Builds the pipelines of one group (a module's source key and its keys), and the module
+    /// where the cache has none yet.
+    fn build(
+        &self,
+        device: &wgpu::Device,
+        (source, keys): &(FeatureKey, Vec<FeatureKey>),
+    ) -> Built {
+        let made = (!self.modules.contains_key(source)).then(|| {
+            let wgsl = match &self.program {
+                Program::Custom(user) => self.wgsl.user_variant_source(source, user),
+                _ => self.wgsl.variant_source(source),
+            };
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("shade shader variant"),
+                source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+            })
+        });
+        let module = made.as_ref().unwrap_or_else(|| &self.modules[source]);
+        let cache = self.driver_cache.as_ref();
+        let pipelines = keys
+            .iter()
+            .map(|&key| {
+                let layout = self.layout_for(key);
+                (
+                    key,
+                    create(device, layout, module, (self.options, cache), key),
+                )
+            })
+            .collect();
+        (*source, made, pipelines)
     }
 }
+
+/// What [`PipelineCache::build`] made: the source key, its module if new, and the pipelines.
+type Built = (
+    FeatureKey,
+    Option<wgpu::ShaderModule>,
+    Vec<(FeatureKey, wgpu::RenderPipeline)>,
+);
 
 /// Entry points and vertex layout of `kind`.
 fn stages(
@@ -304,7 +440,7 @@ fn create(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
-    options: RendererOptions,
+    (options, cache): (RendererOptions, Option<&wgpu::PipelineCache>),
     key: FeatureKey,
 ) -> wgpu::RenderPipeline {
     let (vs, fs, buffers) = stages(key.kind);
@@ -373,6 +509,6 @@ fn create(
             })],
         }),
         multiview_mask: None,
-        cache: None,
+        cache,
     })
 }

@@ -131,9 +131,8 @@ impl PreparedScene {
                 object,
             })
             .collect();
-        for d in &draws {
-            cache.ensure(device, d.key);
-        }
+        let keys: Vec<FeatureKey> = draws.iter().map(|d| d.key).collect();
+        cache.ensure_all(device, &keys);
         let format = cache.options().color_format;
         if draws.iter().any(|d| d.key.alpha_blend)
             && !super::pipeline_cache::can_blend(device, format)

@@ -1,5 +1,7 @@
 //! Copies out of colour textures into mappable buffers, and their rows into CPU memory.
 
+use std::time::{Duration, Instant};
+
 use super::error::RenderError;
 use super::texels::{into_rgba8, READBACK_FORMATS};
 use crate::scene::Encoding;
@@ -117,6 +119,20 @@ pub(crate) fn read_rows(
     layout: RowLayout,
     out: &mut Vec<u8>,
 ) -> Result<(), RenderError> {
+    read_rows_timed(device, None, buffer, layout, out).map(|_| ())
+}
+
+/// [`read_rows`], waiting for `submission` (or the latest one: `None`) and no later one
+/// (another thread's), returning how long it waited for the device (the submitted work, which a
+/// CPU device such as lavapipe runs then) and how long the copy out of mapped memory took.
+pub(crate) fn read_rows_timed(
+    device: &wgpu::Device,
+    submission: Option<wgpu::SubmissionIndex>,
+    buffer: &wgpu::Buffer,
+    layout: RowLayout,
+    out: &mut Vec<u8>,
+) -> Result<(Duration, Duration), RenderError> {
+    let start = Instant::now();
     let slice = buffer.slice(..layout.buffer_size());
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -126,11 +142,15 @@ pub(crate) fn read_rows(
         message: e.to_string(),
     };
     device
-        .poll(wgpu::PollType::wait_indefinitely())
+        .poll(wgpu::PollType::Wait {
+            submission_index: submission,
+            timeout: None,
+        })
         .map_err(|e| readback(&e))?;
     rx.recv()
         .map_err(|e| readback(&e))?
         .map_err(|e| readback(&e))?;
+    let waited = start.elapsed();
     let row = layout.row();
     out.clear();
     out.reserve(row * layout.height as usize);
@@ -146,7 +166,7 @@ pub(crate) fn read_rows(
         }
     }
     buffer.unmap();
-    Ok(())
+    Ok((waited, start.elapsed() - waited))
 }
 
 /// Records a copy of mip level 0 of `texture` into `buffer`, laid out as `layout`.

@@ -94,6 +94,20 @@ impl Renderer {
         self.cache.len()
     }
 
+    /// Seconds spent building pipelines so far: WGSL through naga to the driver's pipeline
+    /// creation. On lavapipe, llvmpipe generates each pipeline's code at its first draw, which
+    /// counts as drawing, not here.
+    #[must_use]
+    pub fn compile_seconds(&self) -> f64 {
+        self.cache.compile_time().as_secs_f64()
+    }
+
+    /// Builds later pipelines through `cache` (a [`PipelineStore`](super::PipelineStore)'s,
+    /// kept on disk across processes), or through none.
+    pub fn set_pipeline_cache(&mut self, cache: Option<wgpu::PipelineCache>) {
+        self.cache.set_driver_cache(cache);
+    }
+
     /// Checks `scene` ([`Scene::validate`]), uploads its meshes (reading model files), builds
     /// the pipelines its objects need and writes its uniforms for a target of the scene's image
     /// size: a draw right after it is correct. With lights that cast shadows it also draws their

@@ -245,6 +245,47 @@ pub fn probes() -> Vec<Probe> {
             1,
         )),
     );
+    // Where each kind starts in the sorted list: counts that differ per kind (2, 3, 1), exactly
+    // one of a kind before another, and a kind missing from the general shader's list.
+    add(
+        "two directional, three point lights and a spotlight",
+        phong(quad(
+            vec![
+                many_kinds[0],
+                many_kinds[1],
+                many_kinds[2],
+                many_kinds[3],
+                point(p(0.2, 1.2, 1.5), p(0.2, 0.3, 0.4), [1.0, 0.2, 0.0]),
+                many_kinds[4],
+            ],
+            lit(0.3, 0.6, 0.4, 20.0),
+            SpecularForm::Phong,
+            ShadingMode::Phong,
+            1,
+        )),
+    );
+    add(
+        "one point light and a spotlight",
+        phong(quad(
+            vec![many_kinds[2], many_kinds[4]],
+            lit(0.3, 0.6, 0.4, 20.0),
+            SpecularForm::Phong,
+            ShadingMode::Phong,
+            1,
+        )),
+    );
+    let mut general_no_point = phong(quad(
+        vec![many_kinds[0], many_kinds[4]],
+        lit(0.3, 0.6, 0.4, 20.0),
+        SpecularForm::Phong,
+        ShadingMode::Phong,
+        1,
+    ));
+    general_no_point.program = Program::General;
+    add(
+        "a directional light and a spotlight, general shader",
+        general_no_point,
+    );
     let mut general = phong(quad(
         many_kinds.clone(),
         lit(0.3, 0.6, 0.4, 20.0),

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use shade::gpu::low_level::scene_variants;
+use shade::gpu::low_level::scene_pipelines;
 use shade::gpu::Program;
 
 #[derive(Parser)]
@@ -116,7 +116,29 @@ fn shader(args: &ShaderArgs) -> Result<()> {
     } else {
         Program::Lit
     };
-    let variants = scene_variants(&scene, &program).context("cannot compose the shaders")?;
+    let (variants, of_object) =
+        scene_pipelines(&scene, &program).context("cannot compose the shaders")?;
+    // Which pipeline each object got, and why that kind: the measured choice is in
+    // docs/performance.md ("Compile or run") and `shade bench --suite`.
+    let kind = if args.general {
+        "the general pipeline (every feature: one compile serves every scene, frames \
+         1.6-4.3x slower on lavapipe, docs/specialisation.md)"
+    } else {
+        "a pipeline specialised to its features (a compile per new key, the fastest frames; \
+         measured against the general one by `shade bench --suite`)"
+    };
+    println!(
+        "// {} objects, {} pipelines; each object is drawn with {kind}",
+        of_object.len(),
+        variants.len()
+    );
+    for (object, pipeline) in of_object.iter().enumerate() {
+        println!(
+            "//   object {object} ({:?}): pipeline {}",
+            scene.mode_of(&scene.objects[object]),
+            pipeline + 1
+        );
+    }
     for (i, (key, wgsl)) in variants.iter().enumerate() {
         println!("// ==== pipeline {} of {}: {key}", i + 1, variants.len());
         println!("{wgsl}");

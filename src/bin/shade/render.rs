@@ -247,6 +247,7 @@ fn render_one(args: &RenderArgs, scene_path: Option<&Path>, output: &Path) -> Re
             program(args),
         )?;
         let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+        images.time_on_gpu(false);
         let image = images.render(&gpu.device, &gpu.queue, &scene)?;
         stats.lap("render_ms");
         encode_and_write(&image, output, &mut stats)?;
@@ -481,7 +482,9 @@ fn render_in_batch(
     let images = renderers.entry(options).or_insert_with(|| {
         let renderer = Renderer::with_program(&gpu.device, options, program(args))
             .expect("the lit programs have no user code to reject");
-        ImageRenderer::new(&gpu.device, &gpu.queue, renderer)
+        let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+        images.time_on_gpu(false);
+        images
     });
     images.render(&gpu.device, &gpu.queue, scene)
 }

@@ -30,6 +30,21 @@ pub fn scene_variants(
     scene: &crate::Scene,
     program: &Program,
 ) -> Result<Vec<(FeatureKey, String)>, RenderError> {
+    Ok(scene_pipelines(scene, program)?.0)
+}
+
+/// Shader variants with their keys, as [`scene_variants`] gives them.
+pub type Variants = Vec<(FeatureKey, String)>;
+
+/// [`scene_variants`], and for each of `scene.objects` the index of the variant it is drawn
+/// with.
+///
+/// # Errors
+/// [`RenderError::Mesh`] if a mesh cannot be read.
+pub fn scene_pipelines(
+    scene: &crate::Scene,
+    program: &Program,
+) -> Result<(Variants, Vec<usize>), RenderError> {
     let infos = scene
         .objects
         .iter()
@@ -37,14 +52,20 @@ pub fn scene_variants(
         .collect::<Result<Vec<_>, _>>()?;
     let drawing = Drawing::of(program, wgpu::TextureFormat::Rgba8UnormSrgb);
     let mut out: Vec<(FeatureKey, String)> = Vec::new();
+    let mut of_object = Vec::with_capacity(scene.objects.len());
     for key in object_keys(scene, &infos, drawing) {
-        if !out.iter().any(|(k, _)| *k == key) {
-            let source = match program {
-                Program::Custom(user) => user_variant_source(&key.source_key(), user),
-                _ => variant_source(&key.source_key()),
-            };
-            out.push((key, source));
-        }
+        let at = match out.iter().position(|(k, _)| *k == key) {
+            Some(at) => at,
+            None => {
+                let source = match program {
+                    Program::Custom(user) => user_variant_source(&key.source_key(), user),
+                    _ => variant_source(&key.source_key()),
+                };
+                out.push((key, source));
+                out.len() - 1
+            }
+        };
+        of_object.push(at);
     }
-    Ok(out)
+    Ok((out, of_object))
 }

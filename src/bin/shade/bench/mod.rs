@@ -1,9 +1,11 @@
 //! `shade bench`: how fast headless rendering is on this machine, scene by scene, against the
 //! floor (the same geometry with a constant-colour fragment stage), and how it scales.
 
+mod equation;
 mod measure;
 mod scaling;
 mod soak;
+mod suite;
 mod summary;
 mod verify_cost;
 
@@ -65,6 +67,30 @@ pub struct BenchArgs {
     /// (without scenes: the shipped assets/scenes), --frames runs of each (at most 5).
     #[arg(long)]
     pub verify: bool,
+    /// Instead of timing frames, time a golden suite: `shade check DIR` in one process
+    /// (--cold-runs times, at least 1) against one process per scene, with the split of the
+    /// time (compile, prepare, draw, readback, compare), peak memory, and the folder drawn with
+    /// the specialised pipelines against the general one.
+    #[arg(long, value_name = "DIR")]
+    pub suite: Option<PathBuf>,
+    /// The suite's references (--suite); without it, they are blessed into a scratch folder
+    /// first.
+    #[arg(
+        long,
+        value_name = "DIR",
+        requires = "suite",
+        conflicts_with = "copies"
+    )]
+    pub refs: Option<PathBuf>,
+    /// Time K copies of the --suite folder side by side (scenes renamed `NAME-01`, …): a suite
+    /// of many scenes sharing their pipelines.
+    #[arg(long, value_name = "K", requires = "suite")]
+    pub copies: Option<usize>,
+    /// Instead of timing scenes, time one scene (default: the shipped sphere-720p) drawn by the
+    /// floor, by shaders that build the equation up term by term over the same fragments, and
+    /// by the lit pipeline: what each term costs (--frames frames each, in turn).
+    #[arg(long)]
+    pub equation: bool,
 }
 
 /// The results of one scene (the `--json` object).
@@ -174,6 +200,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if args.verify {
         return run_verify(args);
     }
+    if let Some(folder) = &args.suite {
+        return run_suite(args, folder);
+    }
+    if args.equation {
+        return run_equation(args);
+    }
     let paths = if args.scenes.is_empty() {
         default_scenes()?
     } else {
@@ -236,14 +268,22 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         batch,
         scaling,
     };
-    let json = serde_json::to_string_pretty(&report)?;
+    emit(args, &report, || {
+        print_tables(&report, gpu.has_timestamps());
+    })
+}
+
+/// Writes `report` as JSON to `--output` if given, and prints it (`--json`) or, with `tables`,
+/// as tables.
+fn emit(args: &BenchArgs, report: &impl Serialize, tables: impl FnOnce()) -> Result<()> {
+    let json = serde_json::to_string_pretty(report)?;
     if let Some(out) = &args.output {
         shade::output::write_atomically(out, json.as_bytes())?;
     }
     if args.json {
         println!("{json}");
     } else {
-        print_tables(&report, gpu.has_timestamps());
+        tables();
     }
     Ok(())
 }
@@ -291,20 +331,60 @@ fn run_verify(args: &BenchArgs) -> Result<()> {
         runs,
         verify,
     };
-    let json = serde_json::to_string_pretty(&report)?;
-    if let Some(out) = &args.output {
-        shade::output::write_atomically(out, json.as_bytes())?;
-    }
-    if args.json {
-        println!("{json}");
-    } else {
+    emit(args, &report, || {
         println!(
             "adapter: {} ({} CPUs), {runs} runs each, medians",
             report.adapter, report.cpus
         );
         verify_cost::print(&report.verify);
+    })
+}
+
+/// `shade bench --equation [SCENE]`.
+fn run_equation(args: &BenchArgs) -> Result<()> {
+    let path = match args.scenes.as_slice() {
+        [] => PathBuf::from(BENCH_DIR).join("sphere-720p.toml"),
+        [one] => one.clone(),
+        _ => bail!(exit::BadInput(
+            "--equation times one scene: name at most one".to_owned()
+        )),
+    };
+    let scene = crate::render::load(Some(&path), (None, None), None, Default::default())?;
+    let gpu = crate::exit::device()?;
+    let report = equation::run(gpu, &scene, &path, args.frames)?;
+    emit(args, &report, || equation::print(&report))
+}
+
+/// `shade bench --suite DIR`.
+fn run_suite(args: &BenchArgs, folder: &Path) -> Result<()> {
+    let progress = |what: &str| {
+        if !args.json {
+            eprintln!("  timing {what}");
+        }
+    };
+    let gpu = crate::exit::device()?;
+    let suite = suite::run(
+        folder,
+        args.copies.unwrap_or(1),
+        args.refs.as_deref(),
+        args.cold_runs.max(1),
+        &progress,
+    )?;
+    #[derive(Serialize)]
+    struct SuiteReport<'a> {
+        adapter: String,
+        cpus: usize,
+        suite: &'a suite::Suite,
     }
-    Ok(())
+    let report = SuiteReport {
+        adapter: gpu.describe(),
+        cpus: std::thread::available_parallelism().map_or(1, usize::from),
+        suite: &suite,
+    };
+    emit(args, &report, || {
+        println!("adapter: {} ({} CPUs)", report.adapter, report.cpus);
+        suite::print(&suite);
+    })
 }
 
 fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
@@ -354,17 +434,10 @@ fn run_soak(args: &BenchArgs, n: usize) -> Result<()> {
         frames: n,
         soak: soak::Soak { runs, batch },
     };
-    let json = serde_json::to_string_pretty(&report)?;
-    if let Some(out) = &args.output {
-        shade::output::write_atomically(out, json.as_bytes())?;
-    }
-    if args.json {
-        println!("{json}");
-    } else {
+    emit(args, &report, || {
         println!("adapter: {}", report.adapter);
         soak::print(&report.soak);
-    }
-    Ok(())
+    })
 }
 
 fn time_scene(

@@ -10,11 +10,11 @@ mod unreferenced;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
-use shade::golden::{BlessPolicy, Checker, Rules, Tolerance};
+use shade::golden::{BlessPolicy, Checker, Drawn, Rules, Tolerance};
 use shade::gpu::ImageRenderer;
 use shade::{Renderer, RendererOptions};
 
@@ -88,6 +88,38 @@ pub struct CheckArgs {
     /// Confine every file a scene reads to DIR (as `shade render --root`).
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
+    /// Print where the run's time went (loading scenes, building pipelines, preparing, drawing,
+    /// readback, comparing, the report) and the peak memory, as one JSON object on stderr
+    /// (read by `shade bench --suite`).
+    #[arg(long)]
+    stats: bool,
+    /// Keep compiled pipelines in DIR across runs (wgpu's pipeline cache, Vulkan only; safe
+    /// for processes sharing DIR). On lavapipe, whose cache is empty, Mesa's own shader cache
+    /// does this instead (docs/performance.md).
+    #[arg(long, value_name = "DIR")]
+    pipeline_cache: Option<PathBuf>,
+    /// Scenes drawn at once, each lane with renderers and pipelines of its own (default 1; more
+    /// can pay on machines with more cores: docs/performance.md). Results do not depend on it.
+    #[arg(short = 'j', long, value_name = "N")]
+    jobs: Option<usize>,
+}
+
+/// Where a run's time went, in seconds (`--stats`), summed over the lanes. Lanes and the
+/// comparing thread run at once, so the parts add up to more than the run.
+#[derive(Default, serde::Serialize)]
+struct RunTimes {
+    scenes: usize,
+    lanes: usize,
+    seconds: f64,
+    load_s: f64,
+    compile_s: f64,
+    prepare_s: f64,
+    draw_s: f64,
+    readback_s: f64,
+    compare_s: f64,
+    report_s: f64,
+    pipelines: usize,
+    peak_mb: Option<f64>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -115,11 +147,14 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     if let Some(run_dir) = &args.review {
         return accept::review(args, run_dir);
     }
+    let started = std::time::Instant::now();
+    let mut times = RunTimes::default();
     let results = if args.merge.is_empty() {
-        check(args)?
+        check(args, &mut times)?
     } else {
         merge(args)?
     };
+    let reporting = std::time::Instant::now();
     results.write(&args.out)?;
     let index = args.out.join("index.html");
     shade::output::write_atomically(&index, html::html(&results, &args.out).as_bytes())
@@ -148,6 +183,13 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         if let Some(fix) = &case.fix {
             eprintln!("  {fix}");
         }
+    }
+    if args.stats {
+        times.report_s = reporting.elapsed().as_secs_f64();
+        times.seconds = started.elapsed().as_secs_f64();
+        times.scenes = results.cases.len();
+        times.peak_mb = crate::stats::peak_mb();
+        eprintln!("{}", serde_json::to_string(&times)?);
     }
     println!("{}; report: {}", results.summary(), index.display());
     github::report(&results, &args.out)?;
@@ -235,7 +277,7 @@ pub fn scene_files(
     Ok(out)
 }
 
-fn check(args: &CheckArgs) -> Result<Results> {
+fn check(args: &CheckArgs, times: &mut RunTimes) -> Result<Results> {
     let refs = args
         .refs
         .clone()
@@ -294,14 +336,36 @@ fn check(args: &CheckArgs) -> Result<Results> {
             .rules_for(name, rules.get(name))
             .map_err(|e| BadInput(e.to_string()))?;
     }
-    let mut renderers: HashMap<RendererOptions, ImageRenderer> = HashMap::new();
-    let mut cases = Vec::with_capacity(scenes.len());
-    for (name, path) in &scenes {
+    let store = match &args.pipeline_cache {
+        Some(dir) => {
+            let store = shade::gpu::PipelineStore::open(&gpu.device, &gpu.adapter.get_info(), dir)
+                .with_context(|| format!("cannot open the pipeline cache in {}", dir.display()))?;
+            if store.is_none() {
+                log::warn!(
+                    "--pipeline-cache {}: the {} backend keeps no pipeline cache; not used",
+                    dir.display(),
+                    gpu.backend()
+                );
+            }
+            store
+        }
+        None => None,
+    };
+    // Scenes are drawn on `jobs` lanes while another thread compares the images drawn so far
+    // and writes their artefacts.
+    let compare = std::sync::Mutex::new(Duration::ZERO);
+    let lanes: Vec<Lane> = (0..args.jobs.unwrap_or_else(default_jobs).max(1))
+        .map(|_| Lane::default())
+        .collect();
+    let draw = |lane: &mut Lane, name: &str, path: &Path| -> Result<Drawn> {
         let start = Instant::now();
-        let rules = rules.get(name);
-        if let Some(r) = rules.filter(|r| !r.runs_on(gpu.backend())) {
-            cases.push(shade::golden::skipped_case(name, path, r, gpu.backend()));
-            continue;
+        if let Some(r) = rules.get(name).filter(|r| !r.runs_on(gpu.backend())) {
+            return Ok(Drawn::Case(Box::new(shade::golden::skipped_case(
+                name,
+                path,
+                r,
+                gpu.backend(),
+            ))));
         }
         let scene = render::load(
             Some(path),
@@ -309,18 +373,59 @@ fn check(args: &CheckArgs) -> Result<Results> {
             args.root.as_deref(),
             Default::default(),
         )?;
+        let loaded = Instant::now();
+        lane.load += loaded - start;
         let options = RendererOptions::for_encoding(scene.image.encoding);
-        let images = renderers.entry(options).or_insert_with(|| {
-            ImageRenderer::new(&gpu.device, &gpu.queue, Renderer::new(&gpu.device, options))
+        let images = lane.renderers.entry(options).or_insert_with(|| {
+            let mut renderer = Renderer::new(&gpu.device, options);
+            renderer.set_pipeline_cache(store.as_ref().map(|s| s.cache().clone()));
+            let mut images = ImageRenderer::new(&gpu.device, &gpu.queue, renderer);
+            images.time_on_gpu(false);
+            images
         });
         let image = images
             .render(&gpu.device, &gpu.queue, &scene)
             .with_context(|| format!("{}: cannot render the scene", path.display()))?;
+        lane.render += loaded.elapsed();
+        Ok(Drawn::Image(image))
+    };
+    let check_one = |name: &str, image: &image::RgbaImage| -> Result<shade::golden::Case> {
+        let start = Instant::now();
         let fix = |missing| fix(name, checker.output_dir(), ci, missing);
-        let mut case = shade::golden::case_of(&checker, name, &image, rules, gpu.backend(), &fix)?;
-        case.scene = path.display().to_string();
-        case.seconds = start.elapsed().as_secs_f64();
-        cases.push(case);
+        let case =
+            shade::golden::case_of(&checker, name, image, rules.get(name), gpu.backend(), &fix)?;
+        *compare
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner) += start.elapsed();
+        Ok(case)
+    };
+    let (cases, lanes) = shade::golden::check_overlapped(&scenes, lanes, draw, check_one)?;
+    times.compare_s = compare
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .as_secs_f64();
+    times.lanes = lanes.len();
+    let mut render = 0.0;
+    for lane in &lanes {
+        times.load_s += lane.load.as_secs_f64();
+        render += lane.render.as_secs_f64();
+        for images in lane.renderers.values() {
+            times.compile_s += images.renderer().compile_seconds();
+            times.draw_s += images.wait_seconds();
+            times.readback_s += images.readback_seconds();
+            times.pipelines += images.renderer().pipeline_count();
+        }
+    }
+    times.prepare_s = (render - times.compile_s - times.draw_s - times.readback_s).max(0.0);
+    if let Some(store) = &store {
+        let saved = store
+            .save()
+            .with_context(|| format!("cannot save {}", store.path().display()))?;
+        log::info!(
+            "pipeline cache {}: {} bytes loaded, {saved} saved",
+            store.path().display(),
+            store.loaded_bytes()
+        );
     }
     Ok(Results {
         adapter: gpu.describe(),
@@ -335,6 +440,22 @@ fn check(args: &CheckArgs) -> Result<Results> {
         shard: args.shard.map(|s| (s.index, s.count)),
         cases,
     })
+}
+
+/// One lane of a run: its renderers (so its own pipelines) and where its time went.
+#[derive(Default)]
+struct Lane {
+    renderers: HashMap<RendererOptions, ImageRenderer>,
+    load: Duration,
+    render: Duration,
+}
+
+/// Lanes when `--jobs` is not given: one. On the 2-core machine docs/performance.md measures,
+/// a second lane made a suite of new features 10 % faster and a warm suite 5 % slower, with
+/// twice the memory; the one lane already builds a scene's pipelines on every core and
+/// compares on another thread.
+fn default_jobs() -> usize {
+    1
 }
 
 /// The `[check]` table of a scene file (`None` for a model file, or a scene without one), over
