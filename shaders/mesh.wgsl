@@ -164,15 +164,13 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     color = color + obj.ke.rgb;
     //#endif
     // Each kind's first light is peeled off its loop (`*_single`); a variant for exactly one light
-    // of a kind keeps only that, one for several only the loop (`*_many`), and the general shader
-    // both, the loop starting after the peeled light. On lavapipe a loop over the storage array
-    // costs about a sixth of a one-light Phong frame that the straight-line code does not.
+    // of a kind keeps only that, one for several only the loop (`*_many`), the general shader both
+    // (a loop costs lavapipe about a sixth of a one-light Phong frame). A variant for exactly one
+    // light of a kind knows it is there and where (constants): only variants that do not know
+    // test a count read from storage (sphere-720p 1.70-1.85 → 1.45-1.57 times its floor).
     //#if directional
     var next_directional = 0u;
     //#if directional_single
-    // A variant for exactly one light of a kind knows it is there and where (constants, below):
-    // only variants that do not know test a count read from storage. sphere-720p 1.70-1.85 →
-    // 1.45-1.57 times its floor (`shade bench --equation`).
     var has_directional = true;
     //#if directional_many
     has_directional = counts.x > 0u;

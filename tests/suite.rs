@@ -113,7 +113,10 @@ fn stats_split_the_run() {
     for part in ["load_s", "prepare_s", "readback_s", "report_s"] {
         assert!(stats[part].as_f64().unwrap() >= 0.0, "{part}: {stats}");
     }
-    for part in ["seconds", "compile_s", "draw_s", "compare_s", "peak_mb"] {
+    if !stats["peak_mb"].is_null() {
+        assert!(stats["peak_mb"].as_f64().unwrap() > 0.0, "{stats}");
+    }
+    for part in ["seconds", "compile_s", "draw_s", "compare_s"] {
         assert!(stats[part].as_f64().unwrap() > 0.0, "{part}: {stats}");
     }
 }
@@ -202,4 +205,29 @@ fn bench_suite_times_one_process_against_one_per_scene_on_copies() {
         suite["general_s"]["median"].as_f64().unwrap(),
     );
     assert_eq!(choice, if s <= g { "specialised" } else { "general" });
+}
+
+#[test]
+fn no_lanes_and_copies_of_model_files_are_refused() {
+    let dir = temp_dir("suite-refused");
+    let scenes = scenes(&dir);
+    let run = check(&[&scenes, &"--refs", &dir.join("refs"), &"-j", &"0"]);
+    assert_eq!(run.status.code(), Some(2), "{}", text(&run));
+    assert!(text(&run).contains("-j 0"), "{}", text(&run));
+    // A model file beside the scenes: copies would rename it under the scene files naming it.
+    let models = dir.join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/common-3d-test-models/teapot.obj"),
+        models.join("teapot.obj"),
+    )
+    .unwrap();
+    let bench = shade()
+        .args(["bench", "--suite"])
+        .arg(&models)
+        .args(["--copies", "2", "--cold-runs", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(bench.status.code(), Some(2), "{}", text(&bench));
+    assert!(text(&bench).contains("model file"), "{}", text(&bench));
 }

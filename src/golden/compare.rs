@@ -291,6 +291,9 @@ mod tests {
         assert!(!r.passed);
         assert_eq!(r.size_mismatch, Some(((10, 8), (8, 10))));
         assert_eq!((r.width, r.height), (8, 8));
+        // The overlap is compared row by row, each image's rows at its own width: the pattern
+        // is a function of (x, y), so every overlapping pixel agrees.
+        assert_eq!((r.bad_pixels, r.max_delta), (0, 0));
         assert!(r.failures()[0].contains("size mismatch"));
         let empty = RgbaImage::new(0, 0);
         let r = compare(&empty, &a, &Tolerance::LOOSE);

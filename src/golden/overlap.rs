@@ -4,7 +4,7 @@
 //! [`check_folder`](super::check_folder) both run their cases through it.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Mutex, PoisonError};
 use std::time::Instant;
 
@@ -37,10 +37,12 @@ pub const QUEUED_IMAGES: usize = 2;
 /// and the lanes' states.
 ///
 /// # Errors
-/// The first error of `draw` or `check`; the other threads stop at their next scene.
+/// The error of the first scene (in the order of `scenes`) whose drawing or check failed, as a
+/// run on one thread would return it: scenes after it are not started, scenes before it finish.
 ///
 /// # Panics
-/// When `lanes` is empty.
+/// When `lanes` is empty; a panic of `draw` or `check` stops every thread at its next scene
+/// and is raised again here.
 pub fn check_overlapped<E: Send, L: Send>(
     scenes: &[(String, PathBuf)],
     mut lanes: Vec<L>,
@@ -49,22 +51,27 @@ pub fn check_overlapped<E: Send, L: Send>(
 ) -> Result<(Vec<Case>, Vec<L>), E> {
     assert!(!lanes.is_empty(), "check_overlapped needs a lane");
     let next = AtomicUsize::new(0);
-    let stop = AtomicBool::new(false);
-    let first_error: Mutex<Option<E>> = Mutex::new(None);
-    let fail = |e: E| {
-        stop.store(true, Ordering::Relaxed);
+    // The index of the first scene that failed (usize::MAX: none): no later scene is started
+    // or checked.
+    let stop_at = AtomicUsize::new(usize::MAX);
+    let first_error: Mutex<Option<(usize, E)>> = Mutex::new(None);
+    let fail = |i: usize, e: E| {
+        stop_at.fetch_min(i, Ordering::Relaxed);
         let mut first = first_error.lock().unwrap_or_else(PoisonError::into_inner);
-        first.get_or_insert(e);
+        if first.as_ref().is_none_or(|(at, _)| i < *at) {
+            *first = Some((i, e));
+        }
     };
     let (draw, check, fail) = (&draw, &check, &fail);
-    let (next, stop) = (&next, &stop);
+    let (next, stop_at) = (&next, &stop_at);
     let cases = std::thread::scope(|s| {
         let (send, receive) = mpsc::sync_channel::<(usize, Drawn, Instant)>(QUEUED_IMAGES);
         let checker = s.spawn(move || {
+            let _stop = StopOnPanic(stop_at);
             let mut cases: Vec<Option<Case>> = (0..scenes.len()).map(|_| None).collect();
             for (i, drawn, start) in receive {
-                if stop.load(Ordering::Relaxed) {
-                    break;
+                if i > stop_at.load(Ordering::Relaxed) {
+                    continue;
                 }
                 let (name, path) = &scenes[i];
                 let case = match drawn {
@@ -77,30 +84,31 @@ pub fn check_overlapped<E: Send, L: Send>(
                         case.seconds = start.elapsed().as_secs_f64();
                         cases[i] = Some(case);
                     }
-                    Err(e) => {
-                        fail(e);
-                        break;
-                    }
+                    Err(e) => fail(i, e),
                 }
             }
             cases
         });
         let lane_loop = move |lane: &mut L, send: mpsc::SyncSender<(usize, Drawn, Instant)>| {
-            while !stop.load(Ordering::Relaxed) {
+            let _stop = StopOnPanic(stop_at);
+            loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some((name, path)) = scenes.get(i) else {
                     break;
                 };
+                if i > stop_at.load(Ordering::Relaxed) {
+                    break;
+                }
                 let start = Instant::now();
                 match draw(lane, name, path) {
-                    // A closed channel means the checking thread stopped on an error.
+                    // A closed channel means the checking thread is gone (it panicked).
                     Ok(drawn) => {
                         if send.send((i, drawn, start)).is_err() {
                             break;
                         }
                     }
                     Err(e) => {
-                        fail(e);
+                        fail(i, e);
                         break;
                     }
                 }
@@ -125,7 +133,7 @@ pub fn check_overlapped<E: Send, L: Send>(
             Err(panic) => std::panic::resume_unwind(panic),
         }
     });
-    if let Some(e) = first_error
+    if let Some((_, e)) = first_error
         .into_inner()
         .unwrap_or_else(PoisonError::into_inner)
     {
@@ -136,6 +144,17 @@ pub fn check_overlapped<E: Send, L: Send>(
         .map(|c| c.expect("every scene is checked when nothing failed"))
         .collect();
     Ok((cases, lanes))
+}
+
+/// Stops every thread of a run at its next scene when the thread holding it unwinds.
+struct StopOnPanic<'a>(&'a AtomicUsize);
+
+impl Drop for StopOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(0, Ordering::Relaxed);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -212,9 +231,12 @@ mod tests {
             )
             .unwrap_err();
             assert_eq!(err, "s2 failed");
-            // The lanes stop soon after: at most the queue and one in each lane's hands.
+            // One lane stops soon after: at most the queue and one more in its hands. (With
+            // several, a lane slow to queue s2 lets the others draw on until it does.)
             let n = drawn.load(std::sync::atomic::Ordering::Relaxed);
-            assert!(n <= 3 + QUEUED_IMAGES + lanes, "{n} scenes drawn");
+            if lanes == 1 {
+                assert!(n <= 3 + QUEUED_IMAGES + 1, "{n} scenes drawn");
+            }
             let err = check_overlapped(
                 &scenes,
                 vec![(); lanes],
@@ -229,6 +251,49 @@ mod tests {
             )
             .unwrap_err();
             assert_eq!(err, "draw s4");
+        }
+    }
+
+    #[test]
+    fn the_error_of_the_first_failing_scene_wins_and_a_panic_stops_every_lane() {
+        let scenes = scenes(40);
+        for lanes in [1, 2, 3] {
+            // The draw of s6 fails at once, the check of s3 only after a while: s3 is returned,
+            // as one thread drawing and checking in order would.
+            let err = check_overlapped(
+                &scenes,
+                vec![(); lanes],
+                |_, name, _| match name {
+                    "s6" => Err("draw s6".to_owned()),
+                    _ => Ok(Drawn::Image(RgbaImage::new(1, 1))),
+                },
+                |name, _| {
+                    std::thread::sleep(std::time::Duration::from_millis(3));
+                    match name {
+                        "s3" => Err("check s3".to_owned()),
+                        _ => Ok(case(name)),
+                    }
+                },
+            )
+            .unwrap_err();
+            assert_eq!(err, "check s3", "{lanes} lanes");
+            let drawn = std::sync::atomic::AtomicUsize::new(0);
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                check_overlapped(
+                    &scenes,
+                    vec![(); lanes],
+                    |_, name, _| -> Result<Drawn, String> {
+                        drawn.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        std::thread::sleep(std::time::Duration::from_millis(1));
+                        assert_ne!(name, "s5", "a planted panic");
+                        Ok(Drawn::Image(RgbaImage::new(1, 1)))
+                    },
+                    |name, _| Ok(case(name)),
+                )
+            }));
+            assert!(run.is_err(), "the panic is raised again");
+            let n = drawn.load(std::sync::atomic::Ordering::Relaxed);
+            assert!(n <= 6 + lanes, "{n} scenes drawn after a panic at s5");
         }
     }
 }

@@ -281,12 +281,14 @@ impl PipelineCache {
                         out.push(this.build(device, group));
                         continue;
                     }
+                    let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
                     let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
                     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
                     let built = this.build(device, group);
                     let invalid = pollster::block_on(validation.pop()).is_some();
                     let oom = pollster::block_on(memory.pop()).is_some();
-                    if invalid || oom {
+                    let broken = pollster::block_on(internal.pop()).is_some();
+                    if invalid || oom || broken {
                         failed.push(i);
                     } else {
                         out.push(built);

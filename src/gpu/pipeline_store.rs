@@ -22,8 +22,10 @@ const HEADER: usize = 24;
 /// store's file, so a reader finds a whole store or the old one, never a torn one, and the last
 /// save wins (wgpu merges no caches). Each file carries a length and a checksum of its data; a
 /// file that does not match them (cut short, edited, from another program) is ignored and the
-/// cache starts empty. On lavapipe (Mesa 22.3) the driver's cache holds nothing but its header:
-/// there Mesa's own shader cache keeps compiled code across processes instead.
+/// cache starts empty. The checksum catches accidents, not forgery: name a folder only you can
+/// write (not a shared temporary folder), as its bytes reach the driver. On lavapipe (Mesa 22.3)
+/// the driver's cache holds nothing but its header: there Mesa's own shader cache keeps
+/// compiled code across processes instead.
 ///
 /// ```no_run
 /// use shade::gpu::PipelineStore;
@@ -74,10 +76,11 @@ impl PipelineStore {
             Err(e) => return Err(e),
         };
         let data = file.as_deref().and_then(unwrap);
-        // SAFETY: `data` is only ever bytes that `PipelineCache::get_data` returned for an
-        // adapter with the same cache key (the file's name), checked by length and checksum
-        // against torn or altered files; wgpu then checks its own header (adapter, driver,
-        // version) and with `fallback` starts empty where the data does not fit.
+        // SAFETY: wgpu requires `data` to come from `PipelineCache::get_data`. The file is named
+        // by the adapter's cache key and written only by `save` (atomically, framed by a length
+        // and a checksum that catch torn or damaged files, not a forged one: the folder must be
+        // trusted, as the docs say); wgpu then checks its own header (adapter, driver, version)
+        // and with `fallback` starts empty where the data does not fit.
         let cache = unsafe {
             device.create_pipeline_cache(&wgpu::PipelineCacheDescriptor {
                 label: Some("shade pipeline store"),
@@ -104,7 +107,9 @@ impl PipelineStore {
         &self.path
     }
 
-    /// Bytes of cache data loaded when the store was opened (0: none, or none usable).
+    /// Bytes of cache data read from the store's file and handed to wgpu when the store was
+    /// opened (0: no whole file). wgpu may still set them aside (another driver version): that
+    /// is not seen here.
     #[must_use]
     pub fn loaded_bytes(&self) -> usize {
         self.loaded

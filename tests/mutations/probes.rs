@@ -286,6 +286,15 @@ pub fn probes() -> Vec<Probe> {
         "a directional light and a spotlight, general shader",
         general_no_point,
     );
+    let mut general_spot = phong(quad(
+        vec![many_kinds[4]],
+        lit(0.3, 0.6, 0.4, 20.0),
+        SpecularForm::Phong,
+        ShadingMode::Phong,
+        1,
+    ));
+    general_spot.program = Program::General;
+    add("a spotlight alone, general shader", general_spot);
     let mut general = phong(quad(
         many_kinds.clone(),
         lit(0.3, 0.6, 0.4, 20.0),

@@ -67,20 +67,24 @@ fn os(parts: &[&dyn AsRef<std::ffi::OsStr>]) -> Vec<OsString> {
 }
 
 /// Copies the tree `from` to `to`, its scenes (`scenes`, at its top) renamed `NAME-SUFFIX`, so
-/// that copies side by side have names of their own and keep their relative references.
+/// that copies side by side have names of their own and keep their relative references. A
+/// linked folder is linked again (to where it leads), not copied.
 fn copy_tree(from: &Path, to: &Path, scenes: &[(String, PathBuf)], suffix: &str) -> Result<()> {
     std::fs::create_dir_all(to).with_context(|| format!("cannot create {}", to.display()))?;
-    for entry in
-        std::fs::read_dir(from).with_context(|| format!("cannot read {}", from.display()))?
-    {
-        let path = entry?.path();
-        let name = path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
-        if path.is_dir() {
+    let entries =
+        std::fs::read_dir(from).with_context(|| format!("cannot read {}", from.display()))?;
+    for entry in entries {
+        let entry = entry?;
+        let path = entry.path();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let kind = entry.file_type()?;
+        if kind.is_dir() {
             copy_tree(&path, &to.join(&name), &[], suffix)?;
+            continue;
+        }
+        if kind.is_symlink() && path.is_dir() {
+            #[cfg(unix)]
+            std::os::unix::fs::symlink(path.canonicalize()?, to.join(&name))?;
             continue;
         }
         let renamed = match scenes
@@ -120,6 +124,18 @@ pub fn run(
         .prefix("shade-bench-suite-")
         .tempdir()
         .context("cannot create a scratch folder")?;
+    // Copies rename every scene; a model file renamed would no longer be found by a scene file
+    // that names it.
+    if let Some((_, model)) = originals
+        .iter()
+        .find(|(_, p)| copies > 1 && crate::render::is_model(p))
+    {
+        bail!(crate::exit::BadInput(format!(
+            "--copies {copies}: {} is a model file, which the folder's scene files may name; \
+             copies rename their scenes, so time a folder of scene files (.toml)",
+            model.display()
+        )));
+    }
     let folders: Vec<PathBuf> = if copies <= 1 {
         vec![folder.to_path_buf()]
     } else {

@@ -94,8 +94,9 @@ pub struct CheckArgs {
     #[arg(long)]
     stats: bool,
     /// Keep compiled pipelines in DIR across runs (wgpu's pipeline cache, Vulkan only; safe
-    /// for processes sharing DIR). On lavapipe, whose cache is empty, Mesa's own shader cache
-    /// does this instead (docs/performance.md).
+    /// for processes sharing DIR, which must be a folder only you can write: its bytes reach the
+    /// driver). On lavapipe, whose cache is empty, Mesa's own shader cache does this instead
+    /// (docs/performance.md).
     #[arg(long, value_name = "DIR")]
     pipeline_cache: Option<PathBuf>,
     /// Scenes drawn at once, each lane with renderers and pipelines of its own (default 1; more
@@ -283,6 +284,9 @@ fn check(args: &CheckArgs, times: &mut RunTimes) -> Result<Results> {
         .clone()
         .expect("clap requires --refs without --merge");
     let tolerance = tolerance(args)?;
+    if args.jobs == Some(0) {
+        bail!(BadInput("-j 0: at least one lane must draw".to_owned()));
+    }
     let ci = BlessPolicy::from_env().ci;
     if args.bless.is_some() && ci && !args.force {
         bail!(BadInput(
@@ -338,8 +342,12 @@ fn check(args: &CheckArgs, times: &mut RunTimes) -> Result<Results> {
     }
     let store = match &args.pipeline_cache {
         Some(dir) => {
+            // The cache is an optimisation: a folder that cannot hold it is named, not fatal.
             let store = shade::gpu::PipelineStore::open(&gpu.device, &gpu.adapter.get_info(), dir)
-                .with_context(|| format!("cannot open the pipeline cache in {}", dir.display()))?;
+                .unwrap_or_else(|e| {
+                    log::warn!("--pipeline-cache {}: {e}; not used", dir.display());
+                    None
+                });
             if store.is_none() {
                 log::warn!(
                     "--pipeline-cache {}: the {} backend keeps no pipeline cache; not used",
@@ -354,7 +362,8 @@ fn check(args: &CheckArgs, times: &mut RunTimes) -> Result<Results> {
     // Scenes are drawn on `jobs` lanes while another thread compares the images drawn so far
     // and writes their artefacts.
     let compare = std::sync::Mutex::new(Duration::ZERO);
-    let lanes: Vec<Lane> = (0..args.jobs.unwrap_or_else(default_jobs).max(1))
+    let jobs = args.jobs.unwrap_or_else(default_jobs);
+    let lanes: Vec<Lane> = (0..jobs.min(scenes.len()).max(1))
         .map(|_| Lane::default())
         .collect();
     let draw = |lane: &mut Lane, name: &str, path: &Path| -> Result<Drawn> {
@@ -418,14 +427,14 @@ fn check(args: &CheckArgs, times: &mut RunTimes) -> Result<Results> {
     }
     times.prepare_s = (render - times.compile_s - times.draw_s - times.readback_s).max(0.0);
     if let Some(store) = &store {
-        let saved = store
-            .save()
-            .with_context(|| format!("cannot save {}", store.path().display()))?;
-        log::info!(
-            "pipeline cache {}: {} bytes loaded, {saved} saved",
-            store.path().display(),
-            store.loaded_bytes()
-        );
+        match store.save() {
+            Ok(saved) => log::info!(
+                "pipeline cache {}: {} bytes read, {saved} saved",
+                store.path().display(),
+                store.loaded_bytes()
+            ),
+            Err(e) => log::warn!("cannot save {}: {e}", store.path().display()),
+        }
     }
     Ok(Results {
         adapter: gpu.describe(),
