@@ -340,25 +340,28 @@ fn check(args: &CheckArgs, times: &mut RunTimes) -> Result<Results> {
             .rules_for(name, rules.get(name))
             .map_err(|e| BadInput(e.to_string()))?;
     }
-    let store = match &args.pipeline_cache {
-        Some(dir) => {
-            // The cache is an optimisation: a folder that cannot hold it is named, not fatal.
-            let store = shade::gpu::PipelineStore::open(&gpu.device, &gpu.adapter.get_info(), dir)
-                .unwrap_or_else(|e| {
-                    log::warn!("--pipeline-cache {}: {e}; not used", dir.display());
+    // The cache is an optimisation: a folder that cannot hold it is named, not fatal.
+    let store =
+        args.pipeline_cache.as_ref().and_then(|dir| {
+            match shade::gpu::PipelineStore::open(&gpu.device, &gpu.adapter.get_info(), dir) {
+                Ok(Some(store)) => Some(store),
+                Ok(None) => {
+                    log::warn!(
+                        "--pipeline-cache {}: the {} backend keeps no pipeline cache; not used",
+                        dir.display(),
+                        gpu.backend()
+                    );
                     None
-                });
-            if store.is_none() {
-                log::warn!(
-                    "--pipeline-cache {}: the {} backend keeps no pipeline cache; not used",
-                    dir.display(),
-                    gpu.backend()
-                );
+                }
+                Err(e) => {
+                    log::warn!(
+                        "--pipeline-cache {}: cannot keep a cache there ({e}); not used",
+                        dir.display()
+                    );
+                    None
+                }
             }
-            store
-        }
-        None => None,
-    };
+        });
     // Scenes are drawn on `jobs` lanes while another thread compares the images drawn so far
     // and writes their artefacts.
     let compare = std::sync::Mutex::new(Duration::ZERO);
