@@ -163,11 +163,8 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#if emissive
     color = color + obj.ke.rgb;
     //#endif
-    // Each kind's first light is peeled off its loop (`*_single`); a variant for exactly one light
-    // of a kind keeps only that, one for several only the loop (`*_many`), the general shader both
-    // (a loop costs lavapipe about a sixth of a one-light Phong frame). A variant for exactly one
-    // light of a kind knows it is there and where (constants): only variants that do not know
-    // test a count read from storage (sphere-720p 1.70-1.85 → 1.45-1.57 times its floor).
+    // First lights peeled off loops (`*_single`; `*_many`; general: both; a loop: 1/6 of a frame).
+    // One light of a kind: no count test, constant index (sphere-720p 1.70-1.85 → 1.45-1.57× floor).
     //#if directional
     var next_directional = 0u;
     //#if directional_single
@@ -189,7 +186,8 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#endif
     //#endif
     //#if point
-    // The first point light: after the directional ones, a constant where their count is known.
+    // The first point light (and below, spotlight): after the kinds before it, a constant where
+    // their counts are known.
     var first_point = 0u;
     //#if directional_many
     first_point = counts.x;
@@ -218,7 +216,6 @@ fn light_sum(p: vec3<f32>, n: vec3<f32>, obj: Object) -> vec3<f32> {
     //#endif
     //#endif
     //#if spot
-    // The first spotlight: after the directional and point lights, likewise.
     var first_spot = 0u;
     //#if directional_many
     first_spot = counts.x;
